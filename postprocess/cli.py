@@ -1,0 +1,144 @@
+"""Command line: ``python -m postprocess`` or ``heapdip-post``.
+
+    profile RUN           base pressure profile, dip, angle of repose, mass balance
+    plot RUN...           profile.png and heap.png of each run
+    compare RUN...        one table and one plot across runs, beside the paper's values
+    check RUN...          check run directories against the data contract
+    synthetic OUT         write a synthetic run with a prescribed dip, flank angle and balance
+
+Errors in the input (a broken run directory, a run that cannot be measured) end in one line on
+stderr and exit status 1; a wrong command line in exit status 2.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from postprocess.contract import read_run
+from postprocess.errors import USER_ERRORS
+
+PROG = "heapdip-post"
+
+
+def _measure_args(p: argparse.ArgumentParser):
+    p.add_argument("--min-per-bin", type=int, default=12, metavar="N",
+                   help="base particles per bin and half (default 12, MODEL.md)")
+    p.add_argument("--flank-window", type=float, nargs=2, default=(0.2, 0.8), metavar=("LO", "HI"),
+                   help="heights, as fractions of h, between which the flanks are fitted (default 0.2 0.8)")
+
+
+def _measure(path, args):
+    from postprocess.summary import measure
+    run = read_run(path)
+    if run.status != "complete":
+        print(f"{PROG}: note: {path} has status {run.status!r}: {run.meta['status_reason']}", file=sys.stderr)
+    return measure(run, args.min_per_bin, tuple(args.flank_window))
+
+
+def cmd_profile(args):
+    from postprocess.summary import format_summary, write_results
+    m = _measure(args.run, args)
+    prof, summ = write_results(m)
+    print(format_summary(m))
+    print(f"\nwrote {prof} and {summ}")
+
+
+def cmd_plot(args):
+    from postprocess.plot import plot_heap, plot_profile
+    for path in args.runs:
+        m = _measure(path, args)
+        out = Path(args.out) if args.out else m.run.path
+        out.mkdir(parents=True, exist_ok=True)
+        stem = "" if not args.out else f"{m.run.path.name}-"
+        a = plot_profile(m, out / f"{stem}profile.png")
+        b = plot_heap(m, out / f"{stem}heap.png")
+        print(f"wrote {a} and {b}")
+
+
+def cmd_compare(args):
+    from postprocess.compare import compare, format_table
+    from postprocess.plot import plot_compare
+    ms = []
+    for path in args.runs:
+        run = read_run(path)
+        if run.status != "complete" and not args.include_incomplete:
+            print(f"{PROG}: leaving out {path}: status {run.status!r} ({run.meta['status_reason']}); "
+                  f"--include-incomplete keeps it", file=sys.stderr)
+            continue
+        ms.append(_measure(path, args))
+    if not ms:
+        raise SystemExit(f"{PROG}: error: no complete run to compare")
+    table, groups = compare(ms)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    md = format_table(table)
+    table.to_csv(out / "compare.csv", index=False)
+    (out / "compare.md").write_text(md + "\n")
+    png = plot_compare(groups, out / "compare.png")
+    print(md)
+    print(f"\nwrote {out / 'compare.csv'}, {out / 'compare.md'} and {png}")
+
+
+def cmd_check(args):
+    for path in args.runs:
+        run = read_run(path)
+        print(f"{path}: ok (contract {run.meta['contract_version']}, {run.meta['engine']}, "
+              f"{len(run.particles['id'])} particles, status {run.status})")
+
+
+def cmd_synthetic(args):
+    from postprocess.synthetic import synthetic_heap
+    path = synthetic_heap(args.out, dip=args.dip, angle_deg=args.angle, base_particles=args.base_particles,
+                          spec=args.spec, shape=args.shape, mass_balance=args.mass_balance, seed=args.seed,
+                          overwrite=args.overwrite)
+    print(f"wrote synthetic run {path}")
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog=PROG, description="heapdip post-processing of run directories")
+    sub = ap.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("profile", help="pressure profile, dip, angle of repose, mass balance of one run")
+    p.add_argument("run")
+    _measure_args(p)
+    p.set_defaults(func=cmd_profile)
+    p = sub.add_parser("plot", help="profile.png and heap.png of each run")
+    p.add_argument("runs", nargs="+")
+    p.add_argument("--out", help="directory for the PNGs (default: each run directory)")
+    _measure_args(p)
+    p.set_defaults(func=cmd_plot)
+    p = sub.add_parser("compare", help="one table and plot across runs and engines")
+    p.add_argument("runs", nargs="+")
+    p.add_argument("--out", default="runs/compare", help="output directory (default runs/compare)")
+    p.add_argument("--include-incomplete", action="store_true",
+                   help="keep runs whose status is not complete")
+    _measure_args(p)
+    p.set_defaults(func=cmd_compare)
+    p = sub.add_parser("check", help="check run directories against the data contract")
+    p.add_argument("runs", nargs="+")
+    p.set_defaults(func=cmd_check)
+    p = sub.add_parser("synthetic", help="write a synthetic run with known answers")
+    p.add_argument("out")
+    p.add_argument("--dip", type=float, default=0.25, help="prescribed dip, 1 - p(0)/max (default 0.25)")
+    p.add_argument("--angle", type=float, default=30.0, help="flank angle, degrees (default 30)")
+    p.add_argument("--base-particles", type=int, default=300, help="lattice sites along the base")
+    p.add_argument("--spec", default="4x5", help="particle spec in mm (default 4x5)")
+    p.add_argument("--shape", choices=("polygon", "disc"), default="polygon")
+    p.add_argument("--mass-balance", type=float, default=1.0, help="base forces over weight")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--overwrite", action="store_true", help="replace an existing run directory")
+    p.set_defaults(func=cmd_synthetic)
+    return ap
+
+
+def main(argv=None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        args.func(args)
+    except USER_ERRORS as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+    return 0

@@ -1,0 +1,89 @@
+"""Runs across engines and seeds: one table beside the paper's values.
+
+Runs that share a configuration (engine, protocol, particles without the seed, material, g and
+release parameters) form a group; each measure is its mean over the group's seeds with the
+standard error std / sqrt(n) (ddof 1; empty for a single run).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+
+import numpy as np
+import pandas as pd
+
+from postprocess.reference import paper_heap
+from postprocess.summary import Measurement, summary
+
+MEASURES = {  # column -> function of a summary dict
+    "angle_deg": lambda s: s["angle_of_repose_deg"]["mean"],
+    "dip_bins": lambda s: s["dip_ratio_bins"],
+    "dip_fit": lambda s: s["dip_ratio_fit"],
+    "mass_balance": lambda s: s["mass_balance"],
+    "height_m": lambda s: s["height_m"],
+    "n_particles": lambda s: s["n_particles"],
+    "particles_per_bin": lambda s: s["particles_per_bin"],
+}
+
+
+def configuration(meta: dict) -> tuple[str, str]:
+    """(label, key) of a run's configuration; the key ignores the seed."""
+    parts = {k: v for k, v in meta["particles"].items() if k not in ("seed", "redrawn")}
+    cfg = {"engine": meta["engine"], "protocol": meta["protocol"], "particles": parts,
+           "material": meta["material"], "g": meta["g"], "release": meta["release"]}
+    key = hashlib.sha1(json.dumps(cfg, sort_keys=True, default=str).encode()).hexdigest()[:8]
+    label = f"{meta['engine']} {meta['protocol']} {parts.get('spec', parts['shape'])}"
+    return label, key
+
+
+def compare(measurements: list[Measurement]) -> tuple[pd.DataFrame, list[dict]]:
+    """The comparison table (a row per configuration) and the groups behind it."""
+    rows = []
+    for m in measurements:
+        label, key = configuration(m.run.meta)
+        s = summary(m)
+        rows.append({"label": label, "key": key, "run": str(m.run.path),
+                     **{c: f(s) for c, f in MEASURES.items()}})
+    per_run = pd.DataFrame(rows)
+    # two configurations with the same label get their key appended
+    n_keys = per_run.groupby("label")["key"].transform("nunique")
+    per_run.loc[n_keys > 1, "label"] = per_run["label"] + " #" + per_run["key"]
+    table, groups = [], []
+    for label, g in per_run.groupby("label", sort=False):
+        meta = next(m.run.meta for m in measurements if str(m.run.path) == g["run"].iloc[0])
+        paper = paper_heap(meta["protocol"], meta["particles"].get("spec"))
+        row = {"configuration": label, "runs": len(g)}
+        for c in MEASURES:
+            row[c] = g[c].mean()
+            row[c + "_se"] = g[c].std(ddof=1) / np.sqrt(len(g)) if len(g) > 1 else np.nan
+        row.update({"paper_angle_deg": paper["angle_deg"] if paper else np.nan,
+                    "paper_height_m": paper["height_m"] if paper else np.nan,
+                    "paper_n_particles": paper["n_particles"] if paper else np.nan,
+                    "paper_particles_per_bin": paper["particles_per_bin"] if paper else np.nan,
+                    "paper_dip": paper["dip"] if paper else ""})
+        table.append(row)
+        groups.append({"label": label, "paper": paper, "angle": row["angle_deg"],
+                       "angle_se": row["angle_deg_se"], "dip_fit": row["dip_fit"],
+                       "dip_fit_se": row["dip_fit_se"],
+                       "measurements": [m for m in measurements if str(m.run.path) in set(g["run"])]})
+    return pd.DataFrame(table), groups
+
+
+def _pm(v, se, fmt):
+    return (fmt % v) if not np.isfinite(se) else f"{fmt % v} ± {fmt % se}"
+
+
+def format_table(table: pd.DataFrame) -> str:
+    """Markdown table of the comparison."""
+    head = ("| configuration | runs | angle [deg] | paper angle | dip (bins) | dip (fit) | paper dip "
+            "| mass balance | height [m] | paper height | particles | per bin |")
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    for r in table.itertuples():
+        lines.append("| " + " | ".join([
+            r.configuration, str(r.runs), _pm(r.angle_deg, r.angle_deg_se, "%.2f"),
+            "" if np.isnan(r.paper_angle_deg) else f"{r.paper_angle_deg:g}",
+            _pm(r.dip_bins, r.dip_bins_se, "%.3f"), _pm(r.dip_fit, r.dip_fit_se, "%.3f"), r.paper_dip,
+            _pm(r.mass_balance, r.mass_balance_se, "%.4f"), _pm(r.height_m, r.height_m_se, "%.3f"),
+            "" if np.isnan(r.paper_height_m) else f"{r.paper_height_m:g}",
+            f"{r.n_particles:.0f}", f"{r.particles_per_bin:.1f}"]) + " |")
+    return "\n".join(lines)

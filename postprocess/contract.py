@@ -1,0 +1,395 @@
+"""The run-directory data contract: one writer, one reader, one schema.
+
+Every engine (refsolver, the YADE scripts, the LIGGGHTS adapter) writes one run directory;
+every analysis reads it through :func:`read_run` and nothing else.  The layout, column names
+and units are documented in ``docs/data_contract.md``; this module is their executable form.
+
+Only the standard library and numpy are used, so the YADE scripts can import this module under
+Debian's own Python (numpy 1.24, no pandas).
+
+All quantities are SI and two-dimensional (MODEL.md): lengths m, masses kg (per particle of the
+2D model), forces N, 2D density kg/m^2, 2D modulus N/m.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+CONTRACT_VERSION = "1.0"
+KNOWN_VERSIONS = ("1.0",)
+
+SI_UNITS = {"length": "m", "mass": "kg", "time": "s", "force": "N", "angle": "rad"}
+STATUSES = ("complete", "failed", "interrupted")
+PROTOCOLS = ("wedge", "layered")
+SHAPES = ("polygon", "disc")
+
+RUN_JSON_KEYS = (
+    "contract_version", "engine", "engine_version", "protocol", "particles", "material", "g",
+    "dt", "release", "settle", "averaging_window", "counts", "wall_time_s", "status",
+    "status_reason", "units",
+)
+MATERIAL_KEYS = ("rho2d", "Y", "mu", "gamma_n")
+
+# file name -> (columns, columns that may be empty, count key in run.json["counts"])
+TABLES = {
+    "particles.csv": (("id", "x", "y", "theta", "area", "mass", "a", "b", "radius", "t_release"),
+                      ("a", "b", "radius", "t_release"), "particles"),
+    "shapes.csv": (("id", "k", "x", "y"), (), "shape_vertices"),
+    "base_contacts.csv": (("particle_id", "x", "fn", "ft"), (), "base_contacts"),
+    "contacts.csv": (("i", "j", "x", "y", "nx", "ny", "fn", "ft"), (), "contacts"),
+}
+INTEGER_COLUMNS = {"id", "k", "particle_id", "i", "j"}
+
+Table = dict  # column name -> 1D numpy array
+
+
+class ContractError(ValueError):
+    """A run directory that breaks the contract; the message names the file and the problem."""
+
+
+@dataclass
+class Run:
+    """One run directory, read and checked.
+
+    ``particles``, ``base_contacts`` and ``contacts`` map column names to 1D arrays (a row per
+    particle or contact). ``shapes`` maps a particle id to its body-frame vertices, shape (k, 2),
+    in m, counter-clockwise; it is empty for discs.
+    """
+
+    path: Path
+    meta: dict
+    particles: Table
+    base_contacts: Table
+    shapes: dict = field(default_factory=dict)
+    contacts: Table | None = None
+
+    @property
+    def status(self) -> str:
+        return self.meta["status"]
+
+    @property
+    def shape(self) -> str:
+        return self.meta["particles"]["shape"]
+
+    @property
+    def g(self) -> float:
+        return float(self.meta["g"])
+
+    @property
+    def total_mass(self) -> float:
+        """Sum of particle masses, kg."""
+        return float(np.sum(self.particles["mass"]))
+
+    def world_outlines(self, n_disc: int = 24) -> list[np.ndarray]:
+        """Outline of every particle in the lab frame, one (k, 2) array each, in particle order.
+
+        Polygons: body-frame vertices rotated by theta and shifted to (x, y).
+        Discs: ``n_disc`` points on the circle.
+        """
+        p = self.particles
+        out = []
+        if self.shape == "disc":
+            phi = np.linspace(0.0, 2.0 * np.pi, n_disc, endpoint=False)
+            ring = np.stack([np.cos(phi), np.sin(phi)], axis=1)
+            for x, y, r in zip(p["x"], p["y"], p["radius"]):
+                out.append(ring * r + (x, y))
+            return out
+        for pid, x, y, th in zip(p["id"], p["x"], p["y"], p["theta"]):
+            c, s = math.cos(th), math.sin(th)
+            v = self.shapes[int(pid)]
+            out.append(np.stack([c * v[:, 0] - s * v[:, 1] + x, s * v[:, 0] + c * v[:, 1] + y], axis=1))
+        return out
+
+
+# ----------------------------------------------------------------------------- writing
+
+def _fmt(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    f = float(v)
+    return "" if math.isnan(f) else repr(f)
+
+
+def _write_table(path: Path, columns, table: Table) -> int:
+    extra = [c for c in table if c not in columns]
+    cols = list(columns) + extra
+    n = len(next(iter(table.values()))) if table else 0
+    for c in cols:
+        if c not in table:
+            raise ContractError(f"{path.name}: writer got no column '{c}'")
+        if len(table[c]) != n:
+            raise ContractError(f"{path.name}: column '{c}' has {len(table[c])} rows, expected {n}")
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(cols)
+        for row in zip(*(table[c] for c in cols)):
+            w.writerow([_fmt(v) for v in row])
+        fh.flush()
+        os.fsync(fh.fileno())
+    return n
+
+
+def shapes_table(shapes: dict) -> Table:
+    """{id: (k, 2) vertices} -> the shapes.csv table."""
+    ids, ks, xs, ys = [], [], [], []
+    for pid in sorted(shapes):
+        v = np.asarray(shapes[pid], dtype=float)
+        for k, (x, y) in enumerate(v):
+            ids.append(int(pid)); ks.append(k); xs.append(x); ys.append(y)
+    return {"id": np.array(ids, dtype=int), "k": np.array(ks, dtype=int),
+            "x": np.array(xs), "y": np.array(ys)}
+
+
+def write_run(path, meta: dict, particles: Table, base_contacts: Table, shapes: dict | None = None,
+              contacts: Table | None = None, overwrite: bool = False) -> Path:
+    """Write a complete run directory atomically and return its path.
+
+    The files are built in a temporary sibling directory and renamed into place, so a reader
+    never sees a half-written run. An existing non-empty directory is refused unless
+    ``overwrite``; ``contract_version``, ``units`` and ``counts`` are filled in here.
+    """
+    path = Path(path)
+    if path.exists() and any(path.iterdir()) and not overwrite:
+        raise ContractError(f"{path}: already holds files; refusing to overwrite (use overwrite)")
+    meta = dict(meta)
+    meta["contract_version"] = CONTRACT_VERSION
+    meta.setdefault("units", dict(SI_UNITS))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    try:
+        counts = dict(meta.get("counts", {}))
+        counts["particles"] = _write_table(tmp / "particles.csv", TABLES["particles.csv"][0], particles)
+        counts["base_contacts"] = _write_table(tmp / "base_contacts.csv", TABLES["base_contacts.csv"][0],
+                                               base_contacts)
+        if shapes:
+            counts["shape_vertices"] = _write_table(tmp / "shapes.csv", TABLES["shapes.csv"][0],
+                                                    shapes_table(shapes))
+        if contacts is not None:
+            counts["contacts"] = _write_table(tmp / "contacts.csv", TABLES["contacts.csv"][0], contacts)
+        meta["counts"] = counts
+        missing = [k for k in RUN_JSON_KEYS if k not in meta]
+        if missing:
+            raise ContractError(f"run.json: writer got no key(s) {', '.join(missing)}")
+        with open(tmp / "run.json", "w") as fh:
+            json.dump(meta, fh, indent=2, sort_keys=False, default=_json_default)
+            fh.write("\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+        if path.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old.", dir=path.parent))
+            os.rename(path, old / "run")
+            os.rename(tmp, path)
+            shutil.rmtree(old)
+        else:
+            os.rename(tmp, path)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return path
+
+
+def _json_default(o):
+    if isinstance(o, np.integer):
+        return int(o)
+    if isinstance(o, np.floating):
+        return float(o)
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+# ----------------------------------------------------------------------------- reading
+
+def _fail(path: Path, problem: str):
+    raise ContractError(f"{path}: {problem}")
+
+
+def read_meta(path) -> dict:
+    """Read and check run.json of a run directory (no tables)."""
+    path = Path(path)
+    f = path / "run.json"
+    if not path.is_dir():
+        _fail(path, "no such run directory")
+    if not f.is_file():
+        _fail(f, "missing (not a heapdip run directory)")
+    try:
+        meta = json.loads(f.read_text())
+    except json.JSONDecodeError as e:
+        _fail(f, f"not valid JSON (truncated or corrupted?): {e.msg} at line {e.lineno}")
+    if not isinstance(meta, dict):
+        _fail(f, "top level is not a JSON object")
+    version = meta.get("contract_version")
+    if version not in KNOWN_VERSIONS:
+        _fail(f, f"unknown contract_version {version!r} (this heapdip reads {', '.join(KNOWN_VERSIONS)})")
+    missing = [k for k in RUN_JSON_KEYS if k not in meta]
+    if missing:
+        _fail(f, f"missing key(s) {', '.join(missing)}")
+    if meta["status"] not in STATUSES:
+        _fail(f, f"status {meta['status']!r} is not one of {', '.join(STATUSES)}")
+    if meta["protocol"] not in PROTOCOLS:
+        _fail(f, f"protocol {meta['protocol']!r} is not one of {', '.join(PROTOCOLS)}")
+    if meta["units"] != SI_UNITS:
+        _fail(f, f"units {meta['units']!r} are not the contract's SI units {SI_UNITS!r}")
+    parts = meta["particles"]
+    if not isinstance(parts, dict) or parts.get("shape") not in SHAPES:
+        _fail(f, f"particles.shape must be one of {', '.join(SHAPES)}")
+    mat = meta["material"]
+    missing = [k for k in MATERIAL_KEYS if not isinstance(mat, dict) or k not in mat]
+    if missing:
+        _fail(f, f"material lacks {', '.join(missing)}")
+    for key, value in (("g", meta["g"]), ("material.rho2d", mat["rho2d"]), ("material.Y", mat["Y"])):
+        if not _positive_number(value):
+            _fail(f, f"{key} = {value!r} is not a positive number")
+    if not isinstance(meta["counts"], dict):
+        _fail(f, "counts is not an object")
+    return meta
+
+
+def _positive_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0
+
+
+def _read_table(path: Path, name: str, expected_rows) -> Table:
+    columns, may_be_empty, _ = TABLES[name]
+    f = path / name
+    if not f.is_file():
+        _fail(f, "missing")
+    raw = f.read_bytes()
+    if not raw:
+        _fail(f, "empty (truncated?)")
+    if not raw.endswith(b"\n"):
+        _fail(f, "last line is incomplete (file truncated)")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        _fail(f, "is not UTF-8 text (corrupted?)")
+    rows = list(csv.reader(text.splitlines()))
+    header = rows[0]
+    absent = [c for c in columns if c not in header]
+    if absent:
+        _fail(f, f"missing column(s) {', '.join(absent)}")
+    body = rows[1:]
+    if expected_rows is not None and len(body) != expected_rows:
+        _fail(f, f"holds {len(body)} rows but run.json counts {expected_rows} (truncated?)")
+    width = len(header)
+    cols = {c: [] for c in header}
+    for lineno, row in enumerate(body, start=2):
+        if len(row) != width:
+            _fail(f, f"line {lineno} has {len(row)} fields, expected {width} (truncated or malformed)")
+        for c, v in zip(header, row):
+            cols[c].append(v)
+    table = {}
+    for c in header:
+        values = cols[c]
+        if c in INTEGER_COLUMNS:
+            try:
+                table[c] = np.array([int(v) for v in values], dtype=np.int64)
+            except ValueError:
+                bad = next(i for i, v in enumerate(values) if not _is_int(v))
+                _fail(f, f"line {bad + 2}, column {c}: {values[bad]!r} is not an integer")
+            continue
+        arr = np.empty(len(values))
+        for i, v in enumerate(values):
+            if v == "":
+                if c not in may_be_empty and c in columns:
+                    _fail(f, f"line {i + 2}, column {c}: empty value")
+                arr[i] = np.nan
+                continue
+            try:
+                arr[i] = float(v)
+            except ValueError:
+                _fail(f, f"line {i + 2}, column {c}: {v!r} is not a number")
+            if not math.isfinite(arr[i]):
+                _fail(f, f"line {i + 2}, column {c}: {v} (NaN or infinite)")
+        table[c] = arr
+    return table
+
+
+def _is_int(v: str) -> bool:
+    try:
+        int(v)
+        return True
+    except ValueError:
+        return False
+
+
+def read_run(path) -> Run:
+    """Read a run directory and check it against the contract; raise ContractError if not."""
+    path = Path(path)
+    meta = read_meta(path)
+    counts = meta["counts"]
+    shape = meta["particles"]["shape"]
+    particles = _read_table(path, "particles.csv", counts.get("particles"))
+    _check_particles(path / "particles.csv", particles, shape)
+    base = _read_table(path, "base_contacts.csv", counts.get("base_contacts"))
+    known = set(particles["id"].tolist())
+    unknown = [int(i) for i in base["particle_id"] if int(i) not in known]
+    if unknown:
+        _fail(path / "base_contacts.csv", f"particle_id {unknown[0]} is not in particles.csv")
+    if np.any(base["fn"] < 0):
+        _fail(path / "base_contacts.csv", "negative normal force fn (a base contact cannot pull)")
+    shapes = {}
+    if shape == "polygon":
+        shapes = _shapes_from_table(path / "shapes.csv", _read_table(path, "shapes.csv",
+                                                                     counts.get("shape_vertices")))
+        _check_shapes(path / "shapes.csv", shapes, particles)
+    contacts = None
+    if (path / "contacts.csv").exists():
+        contacts = _read_table(path, "contacts.csv", counts.get("contacts"))
+    return Run(path=path, meta=meta, particles=particles, base_contacts=base, shapes=shapes,
+               contacts=contacts)
+
+
+def _check_particles(f: Path, p: Table, shape: str):
+    if len(np.unique(p["id"])) != len(p["id"]):
+        _fail(f, "duplicate particle ids")
+    for c in ("area", "mass"):
+        bad = np.flatnonzero(~(p[c] > 0))
+        if bad.size:
+            _fail(f, f"line {bad[0] + 2}: {c} must be positive")
+    need = ("radius",) if shape == "disc" else ("a", "b")
+    for c in need:
+        bad = np.flatnonzero(~(p[c] > 0))
+        if bad.size:
+            _fail(f, f"line {bad[0] + 2}: {c} must be a positive number for {shape}s")
+
+
+def _shapes_from_table(f: Path, t: Table) -> dict:
+    shapes = {}
+    order = np.lexsort((t["k"], t["id"]))
+    ids, ks, xs, ys = (t[c][order] for c in ("id", "k", "x", "y"))
+    starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
+    for s, e in zip(starts, np.r_[starts[1:], len(ids)]):
+        if not np.array_equal(ks[s:e], np.arange(e - s)):
+            _fail(f, f"particle {ids[s]}: vertex indices k are not 0..{e - s - 1}")
+        shapes[int(ids[s])] = np.stack([xs[s:e], ys[s:e]], axis=1)
+    return shapes
+
+
+def polygon_area(v: np.ndarray) -> float:
+    """Signed area of a polygon with vertices v, shape (k, 2); positive when counter-clockwise."""
+    x, y = v[:, 0], v[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def _check_shapes(f: Path, shapes: dict, p: Table):
+    for pid, area in zip(p["id"], p["area"]):
+        v = shapes.get(int(pid))
+        if v is None:
+            _fail(f, f"no vertices for particle {pid}")
+        if len(v) < 3:
+            _fail(f, f"particle {pid} has {len(v)} vertices (at least 3)")
+        a = polygon_area(v)
+        if not math.isclose(a, area, rel_tol=1e-6):
+            _fail(f, f"particle {pid}: vertex polygon area {a:.6g} m^2 differs from particles.csv "
+                     f"area {area:.6g} m^2 (units or winding?)")

@@ -1,0 +1,98 @@
+"""All of heapdip's figures: pressure profiles (paper Figs. 6-7), heaps shaded by release time
+(Fig. 8) and comparisons across runs."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import PolyCollection  # noqa: E402
+
+from postprocess.summary import Measurement  # noqa: E402
+
+
+def _label(m: Measurement) -> str:
+    meta = m.run.meta
+    return f"{meta['engine']} {meta['protocol']} {meta['particles'].get('spec', meta['particles']['shape'])}"
+
+
+def plot_profile(m: Measurement, path: Path) -> Path:
+    """p / (g rho h) against x / R, both halves and the folded fit."""
+    pr = m.profile
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    ax.plot(-pr.s, pr.p_left / pr.norm, "o", ms=4, color="tab:blue", label="left half")
+    ax.plot(pr.s, pr.p_right / pr.norm, "s", ms=4, color="tab:orange", label="right half")
+    ax.plot(pr.s, pr.p_norm, "k.", ms=6, label="folded mean")
+    s = np.linspace(0.0, min(1.0, pr.s.max()), 200)
+    ax.plot(np.r_[-s[::-1], s], np.r_[pr.fit(s[::-1]), pr.fit(s)], "k-", lw=1.2,
+            label=f"4th-order fit (dip {pr.dip_ratio_fit:.2f})")
+    ax.axhline(0, color="0.7", lw=0.5)
+    ax.set_xlabel("x / R")
+    ax.set_ylabel(r"p / (g $\rho$ h)")
+    ax.set_title(f"{_label(m)}: p(0)/max = {pr.dip_ratio_bins:.2f} (bins)", fontsize=10)
+    ax.legend(fontsize=8, loc="lower center")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def plot_heap(m: Measurement, path: Path) -> Path:
+    """Every particle as its polygon (or disc), shaded by release time."""
+    run = m.run
+    t = run.particles["t_release"]
+    fig, ax = plt.subplots(figsize=(8.0, 3.6))
+    coll = PolyCollection(run.world_outlines(), array=np.nan_to_num(t), cmap="viridis",
+                          edgecolors="k", linewidths=0.1)
+    ax.add_collection(coll)
+    fig.colorbar(coll, ax=ax, label="release time [s]", shrink=0.8)
+    xs = np.r_[m.repose.foot_left, m.surface.centre, m.repose.foot_right]
+    ax.plot(xs[:2], np.polyval(m.repose.fits["left"], xs[:2]), "r--", lw=0.8)
+    ax.plot(xs[1:], np.polyval(m.repose.fits["right"], xs[1:]), "r--", lw=0.8,
+            label=f"flank fits: {m.repose.left_deg:.1f} / {m.repose.right_deg:.1f} deg")
+    ax.axhline(0, color="k", lw=1.0)
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"{_label(m)}: {len(t)} particles", fontsize=10)
+    ax.legend(fontsize=8, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def plot_compare(groups: list[dict], path: Path) -> Path:
+    """Profiles, angles of repose and dips of groups of runs, beside the paper's angles.
+
+    groups: dicts with ``label``, ``measurements`` (list of Measurement), ``angle`` and
+    ``angle_se``, ``dip_fit`` and ``dip_fit_se``, ``paper`` (a PAPER_HEAPS entry or None).
+    """
+    fig, (a0, a1, a2) = plt.subplots(1, 3, figsize=(13.0, 4.0))
+    s = np.linspace(0.0, 1.0, 200)
+    ticks = np.arange(len(groups))
+    for k, g in enumerate(groups):
+        color = f"C{k % 10}"
+        for m in g["measurements"]:
+            a0.plot(m.profile.s, m.profile.p_norm, ".", color=color, alpha=0.4, ms=3)
+        coef = np.mean([m.profile.fit_coef for m in g["measurements"]], axis=0)
+        a0.plot(s, coef[0] + coef[1] * s ** 2 + coef[2] * s ** 4, "-", color=color, label=g["label"])
+        a1.errorbar(k, g["angle"], yerr=np.nan_to_num(g["angle_se"]), fmt="o", color=color, capsize=3)
+        if g["paper"]:
+            a1.plot(k, g["paper"]["angle_deg"], "k*", ms=9)
+        a2.errorbar(k, g["dip_fit"], yerr=np.nan_to_num(g["dip_fit_se"]), fmt="o", color=color, capsize=3)
+    a0.set_xlabel("x / R"); a0.set_ylabel(r"p / (g $\rho$ h)"); a0.set_xlim(0, 1.2)
+    a0.legend(fontsize=7)
+    a1.set_ylabel("angle of repose [deg]  (* = paper)")
+    a2.set_ylabel("p(0) / max (fit)"); a2.axhline(1.0, color="0.7", lw=0.5)
+    for ax in (a1, a2):
+        ax.set_xticks(ticks)
+        ax.set_xticklabels([g["label"] for g in groups], rotation=30, ha="right", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path

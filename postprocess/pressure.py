@@ -1,0 +1,125 @@
+"""Base pressure profile and pressure dip (MODEL.md "Measurements"; paper Sec. 3.2, Figs. 6-7).
+
+Binning. The base contacts are folded about the heap centre (r = |x - x_c|) and sorted by r.
+Consecutive folded contacts form the bins, ``2 * min_per_bin`` of them each (so on average
+``min_per_bin`` from each half: the paper "averaged horizontally over at least 12 neighboring
+particles ... and over the left and the right half"); the outermost remainder joins the last bin.
+Bin edges lie half-way between the last contact of one bin and the first of the next, the first
+edge at r = 0, so no particle straddles an edge.  Folding both halves onto one axis, the
+pressure of a bin is
+
+    p = (sum of F_n in the bin) / (2 * bin width)        [N/m]
+
+which is the mean of the left and right halves' force per length of base; its integral over
+the folded axis, times two, is the sum of all base forces.
+
+Normalisation: p / (g rho h), with h the heap height and rho the bulk 2D density (heap mass over
+heap area, :class:`~postprocess.surface.HeapSurface`); ``p_norm_rho2d`` uses the material's rho2D.
+
+Dip: centre over maximum, 1.0 = no dip. ``dip_ratio_bins`` from the bins themselves;
+``dip_ratio_fit`` from the 4th-order polynomial that the paper draws "to guide the eye". On the
+folded axis the fit is even, p(s) = c0 + c2 s^2 + c4 s^4 with s = r/R (a general quartic fitted to
+the mirrored data gives the same), fitted to the bins with r <= R.  The fit matches each bin's
+*average* of the polynomial over the bin rather than its value at the bin centre, so bins of a
+dozen particles do not smear the fitted dip.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from postprocess.contract import Run
+from postprocess.errors import AnalysisError
+from postprocess.repose import AngleOfRepose
+from postprocess.surface import HeapSurface
+
+FIT_POWERS = (0, 2, 4)
+
+
+def fold_and_bin(x: np.ndarray, fn: np.ndarray, centre: float, per_bin: int):
+    """Folded bins of ``per_bin`` consecutive contacts.
+
+    x, fn: (M,) contact positions (m) and normal forces (N). Returns edges (B+1,) in m, then
+    per bin the force sums of the left and right halves (B,) in N and their contact counts (B,).
+    """
+    r = np.abs(x - centre)
+    order = np.argsort(r, kind="stable")
+    r, f, right = r[order], fn[order], (x - centre)[order] >= 0
+    n_bins = len(r) // per_bin
+    starts = np.arange(n_bins) * per_bin
+    ends = np.r_[starts[1:], len(r)]
+    inner = 0.5 * (r[starts[1:] - 1] + r[starts[1:]])
+    tail = r[-1] - r[-2] if len(r) > 1 else r[-1]
+    edges = np.r_[0.0, inner, r[-1] + 0.5 * tail]
+    f_right = np.add.reduceat(np.where(right, f, 0.0), starts)
+    n_right = np.add.reduceat(right.astype(np.int64), starts)
+    return edges, np.add.reduceat(f, starts) - f_right, f_right, (ends - starts) - n_right, n_right
+
+
+def fit_even_quartic(s_lo: np.ndarray, s_hi: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Least-squares coefficients (c0, c2, c4) such that the bin average of
+    c0 + c2 s^2 + c4 s^4 over [s_lo, s_hi] matches p in each bin."""
+    cols = [(s_hi ** (k + 1) - s_lo ** (k + 1)) / ((k + 1) * (s_hi - s_lo)) for k in FIT_POWERS]
+    coef, *_ = np.linalg.lstsq(np.stack(cols, axis=1), p, rcond=None)
+    return coef
+
+
+def even_quartic(coef: np.ndarray, s: np.ndarray) -> np.ndarray:
+    return sum(c * s ** k for c, k in zip(coef, FIT_POWERS))
+
+
+class BasePressureProfile:
+    """Folded, binned base pressure under a heap.
+
+    Parameters: ``min_per_bin`` base particles per bin and half (default 12, MODEL.md).
+
+    After ``compute(run)``: ``edges`` (m), ``r`` (bin centres, m), ``s`` (r/R), ``p`` (N/m, the
+    mean of ``p_left`` and ``p_right``, each half's force per length of base in the bin),
+    ``norm`` (g rho_bulk h, N/m), ``p_norm`` (p / norm), ``p_norm_rho2d`` (p / (g rho2D h)), ``n_left``,
+    ``n_right`` (contacts per bin and half), ``particles_per_bin`` (mean contacts per bin and
+    half), ``fit_coef`` ((c0, c2, c4) of p_norm in s), ``dip_ratio_bins``, ``dip_ratio_fit``,
+    ``centre``, ``radius``, ``height``, ``rho_bulk``.
+    """
+
+    def __init__(self, min_per_bin: int = 12):
+        if int(min_per_bin) != min_per_bin or min_per_bin < 1:
+            raise AnalysisError(f"min_per_bin must be a positive integer, got {min_per_bin}")
+        self.min_per_bin = int(min_per_bin)
+
+    def compute(self, run: Run, surface: HeapSurface | None = None,
+                repose: AngleOfRepose | None = None) -> "BasePressureProfile":
+        surface = surface or HeapSurface().compute(run)
+        repose = repose or AngleOfRepose().compute(run, surface)
+        bc = run.base_contacts
+        per_bin = 2 * self.min_per_bin
+        if len(bc["x"]) < 2 * per_bin:
+            raise AnalysisError(f"{run.path}: {len(bc['x'])} base contacts are too few for two bins "
+                                f"of {self.min_per_bin} per half (lower min_per_bin)")
+        self.centre, self.radius, self.height = surface.centre, repose.radius, surface.height
+        self.rho_bulk = surface.bulk_density
+        edges, f_left, f_right, n_left, n_right = fold_and_bin(bc["x"], bc["fn"], self.centre, per_bin)
+        width = np.diff(edges)
+        self.edges, self.n_left, self.n_right = edges, n_left, n_right
+        self.r = 0.5 * (edges[:-1] + edges[1:])
+        self.s = self.r / self.radius
+        self.p_left, self.p_right = f_left / width, f_right / width
+        self.p = 0.5 * (self.p_left + self.p_right)
+        self.norm = run.g * self.rho_bulk * self.height
+        self.p_norm = self.p / self.norm
+        self.p_norm_rho2d = self.p / (run.g * float(run.meta["material"]["rho2d"]) * self.height)
+        self.particles_per_bin = float(np.mean((n_left + n_right) / 2.0))
+        self.dip_ratio_bins = float(self.p[0] / self.p.max())
+
+        s_edges = edges / self.radius
+        inside = self.s <= 1.0
+        if inside.sum() < len(FIT_POWERS):
+            raise AnalysisError(f"{run.path}: only {inside.sum()} bins lie inside the heap radius; "
+                                f"the quartic fit needs {len(FIT_POWERS)} (lower min_per_bin)")
+        self.fit_coef = fit_even_quartic(s_edges[:-1][inside], s_edges[1:][inside], self.p_norm[inside])
+        grid = np.linspace(0.0, min(1.0, s_edges[1:][inside][-1]), 1001)
+        fit = even_quartic(self.fit_coef, grid)
+        self.dip_ratio_fit = float(fit[0] / fit.max())
+        return self
+
+    def fit(self, s: np.ndarray) -> np.ndarray:
+        """The fitted p / (g rho_bulk h) at s = r / R."""
+        return even_quartic(self.fit_coef, np.abs(s))

@@ -1,0 +1,114 @@
+"""One run measured: the compute objects together, profile.csv and summary.json."""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from postprocess import __version__
+from postprocess.balance import MassBalance
+from postprocess.contract import Run
+from postprocess.pressure import BasePressureProfile
+from postprocess.repose import AngleOfRepose
+from postprocess.surface import HeapSurface
+
+
+@dataclass
+class Measurement:
+    run: Run
+    surface: HeapSurface
+    repose: AngleOfRepose
+    profile: BasePressureProfile
+    balance: MassBalance
+
+
+def measure(run: Run, min_per_bin: int = 12, flank_window=(0.2, 0.8)) -> Measurement:
+    surface = HeapSurface().compute(run)
+    repose = AngleOfRepose(flank_window).compute(run, surface)
+    profile = BasePressureProfile(min_per_bin).compute(run, surface, repose)
+    return Measurement(run, surface, repose, profile, MassBalance().compute(run))
+
+
+def summary(m: Measurement) -> dict:
+    """The summary.json of a measured run (keys documented in docs/data_contract.md)."""
+    meta, pr = m.run.meta, m.profile
+    return {
+        "heapdip_version": __version__,
+        "contract_version": meta["contract_version"],
+        "engine": meta["engine"], "protocol": meta["protocol"], "status": meta["status"],
+        "particles": meta["particles"],
+        "dip_ratio_bins": pr.dip_ratio_bins,
+        "dip_ratio_fit": pr.dip_ratio_fit,
+        "angle_of_repose_deg": {"left": m.repose.left_deg, "right": m.repose.right_deg,
+                                "mean": m.repose.mean_deg},
+        "mass_balance": m.balance.ratio,
+        "weight_N": m.balance.weight,
+        "base_force_N": m.balance.base_force,
+        "height_m": m.surface.height,
+        "radius_m": m.repose.radius,
+        "centre_x_m": m.surface.centre,
+        "bulk_density_kg_m2": m.surface.bulk_density,
+        "n_particles": int(len(m.run.particles["id"])),
+        "n_base_contacts": int(len(m.run.base_contacts["x"])),
+        "particles_per_bin": pr.particles_per_bin,
+        "min_per_bin": pr.min_per_bin,
+        "n_bins": int(len(pr.p)),
+        "fit_coefficients_c0_c2_c4": [float(c) for c in pr.fit_coef],
+        "flank_window": list(m.repose.window),
+    }
+
+
+def profile_table(m: Measurement) -> dict:
+    pr = m.profile
+    return {"r_lo_m": pr.edges[:-1], "r_hi_m": pr.edges[1:], "r_m": pr.r, "x_over_R": pr.s,
+            "n_left": pr.n_left, "n_right": pr.n_right, "p_left_N_m": pr.p_left,
+            "p_right_N_m": pr.p_right, "p_N_m": pr.p, "p_norm": pr.p_norm,
+            "p_norm_rho2d": pr.p_norm_rho2d, "p_norm_fit": pr.fit(pr.s)}
+
+
+def _atomic_write(path: Path, text: str):
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def write_results(m: Measurement) -> tuple[Path, Path]:
+    """Write profile.csv and summary.json into the run directory (derived files, replaced)."""
+    t = profile_table(m)
+    lines = [",".join(t)]
+    for row in zip(*t.values()):
+        lines.append(",".join(str(int(v)) if isinstance(v, np.integer) else repr(float(v)) for v in row))
+    prof, summ = m.run.path / "profile.csv", m.run.path / "summary.json"
+    _atomic_write(prof, "\n".join(lines) + "\n")
+    _atomic_write(summ, json.dumps(summary(m), indent=2) + "\n")
+    return prof, summ
+
+
+def format_summary(m: Measurement) -> str:
+    s, pr = summary(m), m.profile
+    a = s["angle_of_repose_deg"]
+    head = [
+        f"run            {m.run.path}  ({s['engine']}, {s['protocol']}, {s['status']})",
+        f"particles      {s['n_particles']}  ({s['n_base_contacts']} on the base, "
+        f"{s['particles_per_bin']:.1f} per bin and half, {s['n_bins']} bins)",
+        f"height h       {s['height_m']:.4g} m     radius R {s['radius_m']:.4g} m",
+        f"repose angle   left {a['left']:.2f}  right {a['right']:.2f}  mean {a['mean']:.2f} deg",
+        f"dip p(0)/max   bins {s['dip_ratio_bins']:.3f}   fit {s['dip_ratio_fit']:.3f}   (1.0 = no dip)",
+        f"mass balance   {s['mass_balance']:.6f}  (base {s['base_force_N']:.6g} N / weight {s['weight_N']:.6g} N)",
+        "",
+        f"{'x/R':>7} {'n_L':>4} {'n_R':>4} {'p [N/m]':>11} {'p/(g rho h)':>12} {'fit':>7}",
+    ]
+    rows = [f"{x:7.3f} {nl:4d} {nr:4d} {p:11.4g} {pn:12.4f} {f:7.4f}"
+            for x, nl, nr, p, pn, f in zip(pr.s, pr.n_left, pr.n_right, pr.p, pr.p_norm, pr.fit(pr.s))]
+    return "\n".join(head + rows)

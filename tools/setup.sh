@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# heapdip set-up: Debian's engines (yade, liggghts) and the Python side in .venv/.
+# Idempotent: each step checks first and does nothing when its result is already there.
+# Usage: bash tools/setup.sh        (as root, or with sudo available, on Debian 12)
+#        HEAPDIP_NO_ENGINES=1 bash tools/setup.sh   skips the Debian engines
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PYTHON=${PYTHON:-python3}
+VENV=.venv
+STAMP=$VENV/.heapdip-deps
+
+say() { printf 'setup: %s\n' "$*"; }
+
+# --- 1. Debian packages -------------------------------------------------------
+missing=()
+if [ -z "${HEAPDIP_NO_ENGINES:-}" ]; then
+    command -v yade >/dev/null 2>&1 || missing+=(yade)
+    command -v liggghts >/dev/null 2>&1 || command -v lmp >/dev/null 2>&1 || missing+=(liggghts)
+    command -v mpirun >/dev/null 2>&1 || missing+=(openmpi-bin)
+fi
+"$PYTHON" -c 'import ensurepip, venv' >/dev/null 2>&1 || missing+=(python3-venv)
+
+if [ ${#missing[@]} -gt 0 ]; then
+    if [ "$(id -u)" -eq 0 ]; then SUDO=""; elif command -v sudo >/dev/null 2>&1; then SUDO=sudo; else
+        say "need Debian packages ${missing[*]} but am not root and have no sudo"; exit 1; fi
+    say "installing Debian packages: ${missing[*]}"
+    $SUDO apt-get update -q
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
+    say "Debian packages present"
+fi
+
+# --- 2. Python virtual environment -------------------------------------------
+if [ ! -x "$VENV/bin/python" ]; then
+    say "creating $VENV with $PYTHON ($("$PYTHON" --version 2>&1))"
+    "$PYTHON" -m venv "$VENV"
+fi
+want=$(sha256sum pyproject.toml | cut -d' ' -f1)
+if [ ! -f "$STAMP" ] || [ "$(cat "$STAMP")" != "$want" ]; then
+    say "installing Python dependencies into $VENV"
+    "$VENV/bin/python" -m pip install -q --upgrade pip
+    "$VENV/bin/python" -m pip install -q -e '.[test]'
+    echo "$want" > "$STAMP"
+else
+    say "$VENV up to date"
+fi
