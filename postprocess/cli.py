@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from postprocess.contract import read_run
-from postprocess.errors import USER_ERRORS
+from postprocess.errors import USER_ERRORS, ConfigError
 
 PROG = "heapdip-post"
 
@@ -89,9 +89,14 @@ def cmd_check(args):
 
 def cmd_synthetic(args):
     from postprocess.synthetic import synthetic_heap
-    path = synthetic_heap(args.out, dip=args.dip, angle_deg=args.angle, base_particles=args.base_particles,
-                          spec=args.spec, shape=args.shape, mass_balance=args.mass_balance, seed=args.seed,
-                          overwrite=args.overwrite)
+    try:
+        path = synthetic_heap(args.out, dip=args.dip, angle_deg=args.angle,
+                              base_particles=args.base_particles, spec=args.spec, shape=args.shape,
+                              mass_balance=args.mass_balance, seed=args.seed, overwrite=args.overwrite)
+    except ValueError as e:
+        if isinstance(e, USER_ERRORS):
+            raise
+        raise ConfigError(str(e)) from None
     print(f"wrote synthetic run {path}")
 
 

@@ -6,4 +6,8 @@ class AnalysisError(ValueError):
     """A run that is valid but cannot be measured as asked (too few base contacts, no flank...)."""
 
 
-USER_ERRORS = (ContractError, AnalysisError)
+class ConfigError(ValueError):
+    """A parameter out of range or malformed, found before any work starts."""
+
+
+USER_ERRORS = (ContractError, AnalysisError, ConfigError)

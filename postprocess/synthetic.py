@@ -46,6 +46,11 @@ def synthetic_heap(out, dip: float = 0.25, angle_deg: float = 30.0, base_particl
     base_particles: lattice sites along the base (the flanks' feet cut off a few of them).
     """
     t_start = time.perf_counter()
+    dip_law_coefficients(dip)  # checks the dip before any work
+    if base_particles < 4:
+        raise ValueError(f"base_particles must be >= 4, got {base_particles}")
+    if not mass_balance > 0:
+        raise ValueError(f"mass balance must be positive, got {mass_balance}")
     if not 0.0 < angle_deg < 80.0:
         raise ValueError(f"flank angle must lie in (0, 80) degrees, got {angle_deg}")
     ps = ParticleSpec.parse(spec)

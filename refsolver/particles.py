@@ -94,6 +94,11 @@ class Particles:
         return np.max(np.hypot(self.vertices[..., 0], self.vertices[..., 1]), axis=1)
 
 
+def _next_index(n: int) -> np.ndarray:
+    """Index of the following corner: (1, 2, ..., n-1, 0)."""
+    return np.r_[1:n, 0]
+
+
 def ellipse_polygon(a: float, b: float, t0: float, n: int = N_CORNERS) -> np.ndarray:
     """Corners (n, 2) at parametric angles t0 + 2 pi k / n on the ellipse of full axes a, b."""
     t = t0 + 2.0 * np.pi * np.arange(n) / n
@@ -104,7 +109,8 @@ def polygon_properties(v: np.ndarray) -> tuple[float, np.ndarray, float]:
     """Area (m^2), centroid (2,) and second moment of area about the centroid (m^4) of a
     counter-clockwise polygon v (n, 2)."""
     x, y = v[:, 0], v[:, 1]
-    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    nxt = _next_index(len(v))
+    xn, yn = x[nxt], y[nxt]
     cross = x * yn - xn * y
     area = 0.5 * cross.sum()
     cx = ((x + xn) * cross).sum() / (6.0 * area)
@@ -116,8 +122,9 @@ def polygon_properties(v: np.ndarray) -> tuple[float, np.ndarray, float]:
 
 def interior_angles(v: np.ndarray) -> np.ndarray:
     """Interior angle at each corner of a convex counter-clockwise polygon, rad."""
-    prev = np.roll(v, 1, axis=0) - v
-    nxt = np.roll(v, -1, axis=0) - v
+    n = len(v)
+    prev = v[np.r_[n - 1, 0:n - 1]] - v
+    nxt = v[_next_index(n)] - v
     cosang = (prev * nxt).sum(1) / (np.linalg.norm(prev, axis=1) * np.linalg.norm(nxt, axis=1))
     return np.arccos(np.clip(cosang, -1.0, 1.0))
 

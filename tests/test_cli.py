@@ -1,0 +1,98 @@
+"""The command line, as a user runs it: outputs written, bad input named in one line."""
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from postprocess.synthetic import synthetic_heap
+
+
+def cli(*args, exe=None):
+    cmd = [exe] if exe else [sys.executable, "-m", "postprocess"]
+    return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True, timeout=120)
+
+
+def test_profile_writes_summary_and_prints_the_table(dip_heap, tmp_path):
+    run = tmp_path / "run"
+    shutil.copytree(dip_heap, run)
+    r = cli("profile", run)
+    assert r.returncode == 0, r.stderr
+    s = json.loads((run / "summary.json").read_text())
+    for key in ("dip_ratio_bins", "dip_ratio_fit", "mass_balance", "height_m", "n_particles",
+                "particles_per_bin"):
+        assert key in s
+    assert set(s["angle_of_repose_deg"]) == {"left", "right", "mean"}
+    assert abs(s["dip_ratio_fit"] - 0.75) < 0.02 and abs(s["mass_balance"] - 0.97) < 1e-9
+    assert "repose angle" in r.stdout and "p/(g rho h)" in r.stdout
+    header = (run / "profile.csv").read_text().splitlines()[0].split(",")
+    assert {"x_over_R", "p_N_m", "p_norm", "p_norm_fit", "n_left", "n_right"} <= set(header)
+
+
+def _one_error_line(r):
+    assert r.returncode != 0
+    assert "Traceback" not in r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert lines[0].startswith("heapdip-post: error: ")
+    return lines[0]
+
+
+def test_truncated_base_contacts_gives_one_error_line(small_heap):
+    f = small_heap / "base_contacts.csv"
+    f.write_bytes(f.read_bytes()[:-10])
+    line = _one_error_line(cli("profile", small_heap))
+    assert "base_contacts.csv" in line and "truncated" in line
+    assert not (small_heap / "summary.json").exists()
+
+
+def test_unknown_contract_version_gives_one_error_line(small_heap):
+    meta = json.loads((small_heap / "run.json").read_text())
+    meta["contract_version"] = "2.0"
+    (small_heap / "run.json").write_text(json.dumps(meta))
+    line = _one_error_line(cli("profile", small_heap))
+    assert "unknown contract_version '2.0'" in line
+
+
+def test_a_run_that_is_no_heap_gives_one_error_line(tmp_path):
+    run = synthetic_heap(tmp_path / "tiny", base_particles=12)
+    line = _one_error_line(cli("profile", run))
+    assert "too few" in line or "flank" in line
+
+
+def test_plot_writes_pngs(small_heap, tmp_path):
+    r = cli("plot", small_heap, "--out", tmp_path / "png", "--min-per-bin", "6")
+    assert r.returncode == 0, r.stderr
+    for name in ("small-profile.png", "small-heap.png"):
+        png = (tmp_path / "png" / name).read_bytes()
+        assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+
+
+def test_compare_averages_seeds_and_leaves_out_incomplete_runs(tmp_path):
+    runs = [synthetic_heap(tmp_path / f"s{k}", base_particles=80, dip=0.2, seed=k) for k in (1, 2, 3)]
+    meta = json.loads((runs[2] / "run.json").read_text())
+    meta.update(status="interrupted", status_reason="SIGINT at step 10")
+    (runs[2] / "run.json").write_text(json.dumps(meta))
+    exe = Path(sys.executable).parent / "heapdip-post"  # the console script
+    r = cli("compare", *runs, "--out", tmp_path / "cmp", "--min-per-bin", "6",
+            exe=str(exe) if exe.exists() else None)
+    assert r.returncode == 0, r.stderr
+    assert "leaving out" in r.stderr and "interrupted" in r.stderr
+    rows = (tmp_path / "cmp" / "compare.csv").read_text().splitlines()
+    assert len(rows) == 2  # header + one configuration
+    header, row = rows[0].split(","), rows[1].split(",")
+    assert row[header.index("runs")] == "2"
+    assert float(row[header.index("angle_deg_se")]) > 0
+    assert "| synthetic wedge 4x5 | 2 |" in r.stdout
+    assert (tmp_path / "cmp" / "compare.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("args, message", [
+    (["synthetic", "X", "--dip", "1.5"], "dip must lie in [0, 1)"),
+    (["synthetic", "X", "--spec", "4by5"], "particle spec"),
+])
+def test_bad_synthetic_parameters(tmp_path, args, message):
+    r = cli(*[str(tmp_path / a) if a == "X" else a for a in args])
+    assert r.returncode != 0 and message in r.stderr and "Traceback" not in r.stderr

@@ -1,0 +1,136 @@
+"""The run-directory data contract: round trip, and every malformed input named clearly."""
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from postprocess.contract import CONTRACT_VERSION, ContractError, read_run, write_run
+from postprocess.synthetic import synthetic_heap
+
+
+def test_round_trip_keeps_every_value(small_heap):
+    run = read_run(small_heap)
+    assert run.meta["contract_version"] == CONTRACT_VERSION
+    assert run.meta["counts"]["particles"] == len(run.particles["id"]) > 400
+    copy = write_run(small_heap.parent / "copy", run.meta, run.particles, run.base_contacts,
+                     shapes=run.shapes)
+    again = read_run(copy)
+    for c in run.particles:
+        assert np.array_equal(run.particles[c], again.particles[c], equal_nan=True), c
+    for c in run.base_contacts:
+        assert np.array_equal(run.base_contacts[c], again.base_contacts[c]), c
+    assert all(np.array_equal(run.shapes[i], again.shapes[i]) for i in run.shapes)
+
+
+def test_disc_runs_need_no_shapes(tmp_path):
+    run = read_run(synthetic_heap(tmp_path / "discs", base_particles=40, shape="disc"))
+    assert run.shape == "disc" and not run.shapes
+    assert np.all(np.isnan(run.particles["a"])) and np.all(run.particles["radius"] > 0)
+    outline = run.world_outlines(n_disc=16)[0]
+    r = np.hypot(outline[:, 0] - run.particles["x"][0], outline[:, 1] - run.particles["y"][0])
+    assert np.allclose(r, run.particles["radius"][0])
+
+
+def test_write_refuses_to_overwrite(small_heap):
+    run = read_run(small_heap)
+    before = (small_heap / "particles.csv").read_bytes()
+    with pytest.raises(ContractError, match="refusing to overwrite"):
+        write_run(small_heap, run.meta, run.particles, run.base_contacts, shapes=run.shapes)
+    assert (small_heap / "particles.csv").read_bytes() == before
+    assert sorted(p.name for p in small_heap.parent.iterdir()) == ["small"]  # no temp left
+
+
+def _edit_json(path, **changes):
+    meta = json.loads((path / "run.json").read_text())
+    meta.update(changes)
+    (path / "run.json").write_text(json.dumps(meta))
+
+
+def _truncate(path, name, keep):
+    data = (path / name).read_bytes()
+    (path / name).write_bytes(data[:keep(len(data))])
+
+
+def _replace(path, name, old, new):
+    text = (path / name).read_text()
+    assert old in text
+    (path / name).write_text(text.replace(old, new, 1))
+
+
+def _drop_rows(path, name, n):
+    lines = (path / name).read_text().splitlines(keepends=True)
+    (path / name).write_text("".join(lines[:-n]))
+
+
+CASES = {
+    "no run.json": (lambda p: (p / "run.json").unlink(), "run.json: missing"),
+    "run.json cut": (lambda p: _truncate(p, "run.json", lambda n: n // 2), "not valid JSON"),
+    "unknown version": (lambda p: _edit_json(p, contract_version="9.9"), "unknown contract_version '9.9'"),
+    "no version": (lambda p: _edit_json(p, contract_version=None), "unknown contract_version None"),
+    "bad status": (lambda p: _edit_json(p, status="done"), "status 'done'"),
+    "bad protocol": (lambda p: _edit_json(p, protocol="pile"), "protocol 'pile'"),
+    "mm units": (lambda p: _edit_json(p, units={"length": "mm"}), "are not the contract's SI units"),
+    "negative g": (lambda p: _edit_json(p, g=-9.81), "g = -9.81 is not a positive number"),
+    "no particles.csv": (lambda p: (p / "particles.csv").unlink(), "particles.csv: missing"),
+    "base cut mid-line": (lambda p: _truncate(p, "base_contacts.csv", lambda n: n - 7),
+                          "base_contacts.csv: last line is incomplete"),
+    "base cut at a row": (lambda p: _drop_rows(p, "base_contacts.csv", 3),
+                          "base_contacts.csv: holds"),
+    "missing column": (lambda p: _replace(p, "base_contacts.csv", "particle_id,x,fn", "particle_id,x,fz"),
+                       "missing column(s) fn"),
+    "NaN force": (lambda p: _replace_field(p, "base_contacts.csv", "fn", "nan"), "column fn: nan (NaN"),
+    "infinite force": (lambda p: _replace_field(p, "base_contacts.csv", "fn", "inf"), "(NaN or infinite)"),
+    "non-integer id": (lambda p: _replace_field(p, "base_contacts.csv", "particle_id", "1.5"),
+                       "'1.5' is not an integer"),
+    "NaN mass": (lambda p: _replace_field(p, "particles.csv", "mass", "nan"), "(NaN or infinite)"),
+    "empty x": (lambda p: _replace_field(p, "particles.csv", "x", ""), "column x: empty value"),
+    "text in y": (lambda p: _replace_field(p, "particles.csv", "y", "abc"), "'abc' is not a number"),
+    "shapes in mm": (lambda p: _scale_shapes(p, 1000.0), "differs from particles.csv area"),
+    "unknown base particle": (lambda p: _replace_field(p, "base_contacts.csv", "particle_id", "999999"),
+                              "particle_id 999999 is not in particles.csv"),
+    "pulling base": (lambda p: _replace_field(p, "base_contacts.csv", "fn", "-1.0"), "negative normal force"),
+}
+
+
+def _replace_field(path, name, column, value):
+    lines = (path / name).read_text().splitlines()
+    header = lines[0].split(",")
+    row = lines[1].split(",")
+    row[header.index(column)] = value
+    lines[1] = ",".join(row)
+    (path / name).write_text("\n".join(lines) + "\n")
+
+
+def _scale_shapes(path, factor):
+    lines = (path / "shapes.csv").read_text().splitlines()
+    out = [lines[0]]
+    for line in lines[1:]:
+        i, k, x, y = line.split(",")
+        out.append(f"{i},{k},{float(x) * factor!r},{float(y) * factor!r}")
+    (path / "shapes.csv").write_text("\n".join(out) + "\n")
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_malformed_run_is_rejected_with_a_clear_message(small_heap, case):
+    damage, message = CASES[case]
+    damage(small_heap)
+    with pytest.raises(ContractError) as err:
+        read_run(small_heap)
+    text = str(err.value)
+    assert message in text
+    assert "\n" not in text and str(small_heap) in text
+
+
+def test_not_a_directory(tmp_path):
+    with pytest.raises(ContractError, match="no such run directory"):
+        read_run(tmp_path / "nothing")
+
+
+def test_damaged_copy_leaves_the_original_intact(small_heap, tmp_path):
+    copy = tmp_path / "copy"
+    shutil.copytree(small_heap, copy)
+    _truncate(copy, "base_contacts.csv", lambda n: n - 3)
+    with pytest.raises(ContractError):
+        read_run(copy)
+    assert read_run(small_heap).meta["status"] == "complete"

@@ -1,0 +1,98 @@
+"""Measurements on synthetic heaps whose dip, flank angle and mass balance are prescribed."""
+import numpy as np
+import pytest
+
+from postprocess.contract import read_run
+from postprocess.errors import AnalysisError
+from postprocess.pressure import BasePressureProfile, fit_even_quartic, fold_and_bin
+from postprocess.summary import measure
+from postprocess.synthetic import dip_law, dip_law_coefficients, synthetic_heap
+
+
+@pytest.fixture(scope="module")
+def dip_measured(dip_heap):
+    return measure(read_run(dip_heap))
+
+
+def test_dip_25_percent_is_recovered_within_2_points(dip_measured):
+    pr = dip_measured.profile
+    assert abs(pr.dip_ratio_bins - 0.75) < 0.02
+    assert abs(pr.dip_ratio_fit - 0.75) < 0.02
+
+
+def test_30_degree_flanks_are_recovered_within_half_a_degree(dip_measured):
+    r = dip_measured.repose
+    for angle in (r.left_deg, r.right_deg, r.mean_deg):
+        assert abs(angle - 30.0) < 0.5
+
+
+def test_mass_balance_equals_the_prescribed_one(dip_measured):
+    assert abs(dip_measured.balance.ratio - 0.97) < 1e-9
+
+
+def test_bins_hold_at_least_twelve_per_half_on_average_and_integrate_to_the_total(dip_measured):
+    pr, run = dip_measured.profile, dip_measured.run
+    counts = pr.n_left + pr.n_right
+    assert np.all(counts >= 24)
+    assert 12 <= pr.particles_per_bin < 13
+    assert counts.sum() == len(run.base_contacts["x"])
+    # both halves' force per length integrated over the folded axis = the sum of base forces
+    total = np.sum((pr.p_left + pr.p_right) * np.diff(pr.edges))
+    assert total == pytest.approx(run.base_contacts["fn"].sum(), rel=1e-12)
+
+
+def test_height_radius_and_centre_of_the_triangle(dip_measured):
+    syn = dip_measured.run.meta["synthetic"]
+    assert dip_measured.surface.height == pytest.approx(syn["height_m"], rel=0.02)
+    assert dip_measured.repose.radius == pytest.approx(syn["half_width_m"], rel=0.03)
+    assert abs(dip_measured.surface.centre) < 1e-3
+
+
+def test_no_dip_and_another_angle(tmp_path):
+    m = measure(read_run(synthetic_heap(tmp_path / "flat", dip=0.0, angle_deg=22.5, spec="2-5.5x2-5.5",
+                                         base_particles=140, seed=4)))
+    assert m.profile.dip_ratio_bins > 0.98 and m.profile.dip_ratio_fit > 0.98
+    assert abs(m.repose.mean_deg - 22.5) < 0.5
+
+
+def test_paper_scale_bins_smear_the_dip_but_the_bin_averaged_fit_does_not(tmp_path):
+    # 140 particles along the base, about 5 bins a half: the paper's resolution
+    m = measure(read_run(synthetic_heap(tmp_path / "paper", base_particles=140, seed=6)))
+    assert m.profile.dip_ratio_bins - 0.75 > 0.02   # a bin of 0.2 R averages the dip away
+    assert abs(m.profile.dip_ratio_fit - 0.75) < 0.01
+
+
+def test_centre_follows_a_shifted_heap(dip_heap, dip_measured):
+    run = read_run(dip_heap)
+    for table in (run.particles, run.base_contacts):
+        table["x"] = table["x"] + 0.37
+    m = measure(run)
+    assert m.surface.centre == pytest.approx(dip_measured.surface.centre + 0.37, abs=1e-9)
+    assert m.profile.dip_ratio_bins == pytest.approx(dip_measured.profile.dip_ratio_bins, abs=1e-9)
+    assert m.repose.mean_deg == pytest.approx(dip_measured.repose.mean_deg, abs=1e-6)
+
+
+def test_fold_and_bin_by_hand():
+    x = np.array([-3.0, -1.0, 1.0, 2.0, 4.0, 6.0])
+    fn = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    edges, f_left, f_right, n_left, n_right = fold_and_bin(x, fn, 0.0, 2)
+    # folded r: 1 (L), 1 (R), 2 (R), 3 (L), 4 (R), 6 (R); bins {1, 1}, {2, 3}, {4, 6}
+    assert np.allclose(edges, [0.0, 1.5, 3.5, 7.0])
+    assert np.allclose(f_left, [2.0, 1.0, 0.0]) and np.allclose(f_right, [3.0, 4.0, 11.0])
+    assert list(n_left) == [1, 1, 0] and list(n_right) == [1, 1, 2]
+
+
+def test_bin_averaged_fit_is_exact_for_a_quartic():
+    coef = np.array(dip_law_coefficients(0.3))
+    edges = np.linspace(0.0, 1.0, 6)
+    fine = np.linspace(0.0, 1.0, 200001)
+    p = [dip_law(fine[(fine >= a) & (fine <= b)], 0.3).mean() for a, b in zip(edges[:-1], edges[1:])]
+    assert np.allclose(fit_even_quartic(edges[:-1], edges[1:], np.array(p)), coef, atol=1e-4)
+
+
+def test_too_few_base_contacts_is_an_analysis_error(small_heap):
+    run = read_run(small_heap)
+    with pytest.raises(AnalysisError, match="too few for two bins"):
+        BasePressureProfile(min_per_bin=40).compute(run)
+    with pytest.raises(AnalysisError, match="positive integer"):
+        BasePressureProfile(min_per_bin=0)
