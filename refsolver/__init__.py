@@ -1,7 +1,10 @@
 """heapdip's reference polygon solver: the model of Matuttis (1998), Appendix A, as MODEL.md states it.
 
-Only the numpy-only particle generator (:mod:`refsolver.particles`) exists so far; the solver
-itself (contact geometry, forces, Gear integration, protocols) is the next step of the project.
+Modules, one physical concept each: ``particles`` (the heptagon generator, numpy only),
+``geometry`` (overlap of convex polygons), ``forces`` (the contact law), ``gear`` (the
+integrator), ``neighbours`` (Verlet list on a cell grid), ``dynamics`` (the step), ``simulation``
+(state and loop), ``protocols`` (wedge and layered), ``config``, ``run``, ``cli``.
 Nothing here imports numba at package import time, so the YADE scripts can use
 ``refsolver.particles`` under Debian's Python.
 """
+__version__ = "0.1.0"

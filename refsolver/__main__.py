@@ -1,0 +1,5 @@
+import sys
+
+from refsolver.cli import main
+
+sys.exit(main())

@@ -1,0 +1,80 @@
+"""``python -m refsolver run ...``: build a heap with the reference solver.
+
+Every field of RunConfig is a flag (``--release-rate 200``) and a TOML key (``release_rate =
+200``, via ``--config FILE``); flags win over the file, the file over the defaults (the paper's).
+Bad values end in one line and exit status 2, before anything is written.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import fields
+
+from refsolver.config import ConfigError, RunConfig
+
+PROG = "refsolver"
+HELP = {
+    "protocol": "wedge or layered", "particles": "full ellipse axes in mm: 4x5, 4x4-5.5, 2-5.5x2-5.5",
+    "n": "number of particles", "seed": "random seed of the particle generator",
+    "rho2d": "2D density, kg/m^2", "Y": "2D modulus, N/m", "mu": "friction coefficient",
+    "gamma_n": "normal damping constant", "g": "gravity, m/s^2",
+    "dt": "time step, s (default 0.1 pi sqrt(m_min / Y))", "force_dt": "accept a dt above the rule",
+    "force_point": "chord (paper) or centroid", "drop_height": "release height above the base, m",
+    "release_speed": "initial downward speed, m/s", "release_rate": "wedge: particles per second",
+    "source_x": "x of the source, m", "ballistic": "create falling particles low (free-fall state)",
+    "layer_angle_deg": "layered: angle of the stack of layer widths, degrees",
+    "layer_gap": "layered: release height above the surface, mean diameters",
+    "layer_settle_time": "layered: settling time per layer, s",
+    "settle_speed": "settled when the largest speed is below this, m/s",
+    "settle_ke": "... and the mean kinetic energy per particle below this, J",
+    "settle_max_time": "give up settling after this, s", "average_time": "force-averaging window, s",
+    "skin": "neighbour skin, mean diameters", "threads": "numba threads (0 = all cores)",
+    "out": "output run directory", "overwrite": "replace an existing run directory",
+}
+
+
+def _bool(text: str) -> bool:
+    if text.lower() in ("1", "true", "yes", "on"):
+        return True
+    if text.lower() in ("0", "false", "no", "off"):
+        return False
+    raise argparse.ArgumentTypeError(f"{text!r} is not a boolean")
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog=PROG, description="heapdip's reference polygon solver")
+    sub = ap.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("run", help="build one heap and write its run directory")
+    p.add_argument("--config", help="TOML file with any of the keys below")
+    for f in fields(RunConfig):
+        flag = "--" + f.name.replace("_", "-")
+        kind = {"int": int, "float": float, "str": str, "bool": _bool}.get(
+            str(f.type).split(" |")[0].strip("'"), float)
+        if f.type in (bool, "bool"):
+            p.add_argument(flag, nargs="?", const=True, type=_bool, default=None, help=HELP.get(f.name))
+        else:
+            p.add_argument(flag, type=kind, default=None, help=f"{HELP.get(f.name, '')} (default {f.default})")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+    return ap
+
+
+def config_from_args(args) -> RunConfig:
+    cfg = RunConfig.from_toml(args.config) if args.config else RunConfig()
+    for f in fields(RunConfig):
+        v = getattr(args, f.name)
+        if v is not None:
+            setattr(cfg, f.name, v)
+    return cfg
+
+
+def main(argv=None) -> int:
+    args = parser().parse_args(argv)
+    from refsolver.run import run
+    try:
+        cfg = config_from_args(args)
+        path = run(cfg, progress_stream=None if args.quiet else sys.stderr)
+    except ConfigError as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {path}")
+    return 0

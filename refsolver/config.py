@@ -1,0 +1,99 @@
+"""Run configuration: every MODEL.md parameter, its default (the paper's), its check.
+
+A configuration comes from defaults, then a TOML file, then command-line flags. ``validate``
+checks every value before any work starts and raises ConfigError with one line naming it.
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+from refsolver.particles import ParticleSpec
+
+
+class ConfigError(ValueError):
+    """A configuration value out of range or malformed."""
+
+
+@dataclass
+class RunConfig:
+    protocol: str = "wedge"  # wedge | layered
+    particles: str = "4x5"  # full ellipse axes in mm (MODEL.md)
+    n: int = 2600
+    seed: int = 1
+    rho2d: float = 5000.0  # kg/m^2
+    Y: float = 1e7  # N/m
+    mu: float = 0.6
+    gamma_n: float = 0.5
+    g: float = 9.81  # m/s^2
+    dt: float | None = None  # s; None: 0.1 pi sqrt(m_min / Y)
+    force_dt: bool = False  # accept a dt above the paper's rule
+    force_point: str = "chord"  # chord (paper) | centroid (the later book code)
+    drop_height: float = 0.40  # m above the base
+    release_speed: float = 0.2  # m/s downwards
+    release_rate: float = 200.0  # particles per second (wedge); not in the paper
+    source_x: float = 0.0  # m
+    ballistic: bool = True  # create falling particles low with the free-fall velocity
+    layer_angle_deg: float = 45.0  # layered: flanks of the stack of layer widths
+    layer_gap: float = 0.25  # layered: release height above the surface, in mean diameters
+    layer_settle_time: float = 0.05  # layered: s of settling allowed per layer before the next
+    settle_speed: float = 0.01  # m/s: largest speed below which the heap counts as settled
+    settle_ke: float = 1e-8  # J: mean kinetic energy per particle below which it is settled
+    settle_max_time: float = 5.0  # s after the last release
+    average_time: float = 0.05  # s over which base forces are averaged
+    skin: float = 0.3  # neighbour skin in mean diameters
+    threads: int = 0  # numba threads; 0 = all cores
+    out: str = ""
+    overwrite: bool = False
+
+    @classmethod
+    def from_toml(cls, path, base: "RunConfig | None" = None) -> "RunConfig":
+        try:
+            data = tomllib.loads(Path(path).read_text())
+        except (OSError, tomllib.TOMLDecodeError) as e:
+            raise ConfigError(f"{path}: cannot read TOML: {e}") from None
+        cfg = base or cls()
+        names = {f.name for f in fields(cls)}
+        for key, value in data.items():
+            name = key.replace("-", "_")
+            if name not in names:
+                raise ConfigError(f"{path}: unknown key {key!r}")
+            setattr(cfg, name, value)
+        return cfg
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def validate(cfg: RunConfig, m_min: float | None = None):
+    """Check every value; raise ConfigError naming the first bad one."""
+    def need(ok, what):
+        if not ok:
+            raise ConfigError(what)
+
+    need(cfg.protocol in ("wedge", "layered"), f"protocol {cfg.protocol!r} is not wedge or layered")
+    try:
+        ParticleSpec.parse(cfg.particles)
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+    need(isinstance(cfg.n, int) and cfg.n >= 1, f"n = {cfg.n!r} must be a positive integer")
+    need(isinstance(cfg.seed, int) and cfg.seed >= 0, f"seed = {cfg.seed!r} must be a non-negative integer")
+    for name in ("rho2d", "Y", "g", "drop_height", "release_rate", "settle_speed", "settle_ke",
+                 "settle_max_time", "average_time", "skin", "layer_settle_time", "layer_gap"):
+        v = getattr(cfg, name)
+        need(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, f"{name} = {v!r} must be a positive number")
+    need(0 <= cfg.mu <= 10, f"mu = {cfg.mu!r} must lie in [0, 10]")
+    need(0 <= cfg.gamma_n <= 10, f"gamma_n = {cfg.gamma_n!r} must lie in [0, 10]")
+    need(cfg.release_speed >= 0, f"release_speed = {cfg.release_speed!r} must be >= 0 (downwards)")
+    need(0 < cfg.layer_angle_deg < 90, f"layer_angle_deg = {cfg.layer_angle_deg!r} must lie in (0, 90)")
+    need(cfg.force_point in ("chord", "centroid"), f"force_point {cfg.force_point!r} is not chord or centroid")
+    need(isinstance(cfg.threads, int) and cfg.threads >= 0, f"threads = {cfg.threads!r} must be >= 0")
+    if cfg.dt is not None:
+        need(isinstance(cfg.dt, (int, float)) and cfg.dt > 0, f"dt = {cfg.dt!r} must be a positive number")
+        if m_min is not None and not cfg.force_dt:
+            from refsolver.simulation import stable_dt
+            limit = stable_dt(m_min, cfg.Y)
+            need(cfg.dt <= limit * (1 + 1e-12), f"dt = {cfg.dt:g} s exceeds the stability rule 0.1 pi "
+                 f"sqrt(m_min / Y) = {limit:.4g} s (use --force-dt to run anyway)")

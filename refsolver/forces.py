@@ -1,0 +1,203 @@
+"""Contact forces of the paper's model (MODEL.md "Contact between two polygons" and "Walls";
+paper A.3-A.5), evaluated for all contacts at one state.
+
+Normal: F_el = Y A / l with 1/l = (l1 + l2) / (l1 l2); damping
+F_d = gamma_n sqrt(m_red Y) (dA/dt) / l with dA/dt = (A - A_prev) / dt from the last accepted
+step, cut so that F_d >= -F_el (a contact never pulls).
+Tangential, at the force point S: the elastic part F_t,el = F_t,el,prev + Y_t v_t dt with
+Y_t = 2/7 Y, the damping sqrt(m_t Y_t) v_t, their sum truncated at mu F_n (then the elastic
+part is put on the Coulomb limit). A contact that opens loses its history.
+
+Sign conventions: the normal n points from body i to body j (from the base into the particle);
+the tangent t is n turned by +90 degrees; v_t is the velocity of j relative to i at S along t.
+The force on j is F_n n - F_t t, the force on i its opposite.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from refsolver.geometry import base_overlap, new_scratch, polygon_overlap, world_vertices
+
+# counters in the stats array
+STAT_MULTI_CROSS = 0  # overlaps whose boundaries cross more than twice
+STAT_NESTED = 1  # overlaps without a crossing (one polygon inside the other)
+STAT_CONTACTS = 2  # particle-particle contacts with A > 0
+STAT_BASE = 3  # base contacts
+N_STATS = 4
+
+FORCE_POINT_CHORD = 0  # S = middle of the chord (the paper)
+FORCE_POINT_CENTROID = 1  # S = centroid of the overlap polygon (the later book code)
+
+
+@njit(cache=True)
+def contact_law(A, A_prev, ft_prev, l1, l2, m_red, m_t, vt, Y, Yt, gamma_n, mu, dt):
+    """Normal and tangential force magnitudes of one contact.
+
+    A, A_prev: overlap area now and at the last accepted step (m^2); ft_prev: the elastic
+    tangential force of the last accepted step (N); l1, l2: distances of S from the centres of
+    mass (m; l2 = inf for a wall); m_red, m_t: reduced and tangential mass (kg); vt: relative
+    tangential velocity at S (m/s). Returns (F_n, F_t, new elastic F_t), in N.
+    """
+    inv_l = 1.0 / l1 + (0.0 if np.isinf(l2) else 1.0 / l2)
+    f_el = Y * A * inv_l
+    f_d = gamma_n * np.sqrt(m_red * Y) * (A - A_prev) / dt * inv_l
+    if f_d < -f_el:
+        f_d = -f_el
+    fn = f_el + f_d
+    ft_el = ft_prev + Yt * vt * dt
+    ft = ft_el + np.sqrt(m_t * Yt) * vt
+    limit = mu * fn
+    if abs(ft) > limit:
+        ft = limit if ft > 0.0 else -limit
+        ft_el = ft
+    return fn, ft, ft_el
+
+
+@njit(cache=True, parallel=True)
+def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
+             hist_area, hist_ft, base_area_prev, base_ft_prev, Y, mu, gamma_n, g, dt, force_point,
+             verts, aabb, pair_out, base_out, acc, stats):
+    """All contact forces at one state; the particles' accelerations.
+
+    pos, vel: (N, 3) x, y, theta and their rates (m, m/s, rad/s); body (N, K, 2), n_vert (N,),
+    radius (N,) circumradius (m), mass (N,) kg, inertia (N,) kg m^2; n: active particles;
+    pi, pj (M,): candidate pairs i < j, the first m_pairs used; hist_area, hist_ft (M,): their
+    committed history; base_area_prev, base_ft_prev (N,): the base contacts' history.
+    Written: verts (N, K, 2), aabb (N, 4) scratch; pair_out (M, 8): per pair A, F_t,el, F_n,
+    F_t, Sx, Sy, nx, ny; base_out (N, 6): A, F_t,el, F_n, F_t, Sx; acc (N, 3) m/s^2, rad/s^2
+    including gravity -g in y; stats (N_STATS,) counters.
+    """
+    Yt = 2.0 / 7.0 * Y
+    world_vertices(pos[:n], body, n_vert, verts)
+    for i in prange(n):
+        xmin = xmax = verts[i, 0, 0]
+        ymin = ymax = verts[i, 0, 1]
+        for k in range(1, n_vert[i]):
+            xmin = min(xmin, verts[i, k, 0]); xmax = max(xmax, verts[i, k, 0])
+            ymin = min(ymin, verts[i, k, 1]); ymax = max(ymax, verts[i, k, 1])
+        aabb[i, 0], aabb[i, 1], aabb[i, 2], aabb[i, 3] = xmin, xmax, ymin, ymax
+
+    n_chunks = 64
+    chunk_stats = np.zeros((n_chunks, N_STATS), np.int64)
+    for c in prange(n_chunks):
+        sc = new_scratch()
+        lo = c * m_pairs // n_chunks
+        hi = (c + 1) * m_pairs // n_chunks
+        for p in range(lo, hi):
+            i, j = pi[p], pj[p]
+            pair_out[p, 0] = 0.0
+            pair_out[p, 1] = 0.0
+            pair_out[p, 2] = 0.0
+            pair_out[p, 3] = 0.0
+            if (aabb[i, 1] < aabb[j, 0] or aabb[j, 1] < aabb[i, 0]
+                    or aabb[i, 3] < aabb[j, 2] or aabb[j, 3] < aabb[i, 2]):
+                continue
+            A, ox, oy, x1, y1, x2, y2, n_cross = polygon_overlap(verts[i], n_vert[i], verts[j], n_vert[j], sc)
+            if A <= 0.0:
+                continue
+            dxc, dyc = pos[j, 0] - pos[i, 0], pos[j, 1] - pos[i, 1]
+            if n_cross >= 2:
+                nx, ny = -(y2 - y1), x2 - x1
+                sx, sy = 0.5 * (x1 + x2), 0.5 * (y1 + y2)
+                if n_cross > 2:
+                    chunk_stats[c, STAT_MULTI_CROSS] += 1
+            else:
+                nx, ny = dxc, dyc
+                sx, sy = ox, oy
+                chunk_stats[c, STAT_NESTED] += 1
+            norm = np.sqrt(nx * nx + ny * ny)
+            if norm == 0.0:
+                continue
+            nx /= norm
+            ny /= norm
+            if nx * dxc + ny * dyc < 0.0:
+                nx, ny = -nx, -ny
+            if force_point == FORCE_POINT_CENTROID:
+                sx, sy = ox, oy
+            chunk_stats[c, STAT_CONTACTS] += 1
+            rix, riy = sx - pos[i, 0], sy - pos[i, 1]
+            rjx, rjy = sx - pos[j, 0], sy - pos[j, 1]
+            l1 = np.sqrt(rix * rix + riy * riy)
+            l2 = np.sqrt(rjx * rjx + rjy * rjy)
+            tx, ty = -ny, nx
+            vrx = (vel[j, 0] - vel[j, 2] * rjy) - (vel[i, 0] - vel[i, 2] * riy)
+            vry = (vel[j, 1] + vel[j, 2] * rjx) - (vel[i, 1] + vel[i, 2] * rix)
+            vt = vrx * tx + vry * ty
+            mi, mj = mass[i], mass[j]
+            m_red = mi * mj / (mi + mj)
+            m_t = 1.0 / (1.0 / mi + 1.0 / mj + l1 * l1 / inertia[i] + l2 * l2 / inertia[j])
+            fn, ft, ft_el = contact_law(A, hist_area[p], hist_ft[p], l1, l2, m_red, m_t, vt,
+                                        Y, Yt, gamma_n, mu, dt)
+            pair_out[p, 0] = A
+            pair_out[p, 1] = ft_el
+            pair_out[p, 2] = fn
+            pair_out[p, 3] = ft
+            pair_out[p, 4] = sx
+            pair_out[p, 5] = sy
+            pair_out[p, 6] = nx
+            pair_out[p, 7] = ny
+
+    for i in prange(n):  # base contacts and gravity: each particle writes only its own row
+        sc = new_scratch()
+        acc[i, 0] = 0.0
+        acc[i, 1] = 0.0
+        acc[i, 2] = 0.0
+        for k in range(6):
+            base_out[i, k] = 0.0
+        if aabb[i, 2] >= 0.0:
+            continue
+        A, ox, oy, x1, y1, x2, y2, n_cross = base_overlap(verts[i], n_vert[i], sc)
+        if A <= 0.0:
+            continue
+        sx = 0.5 * (x1 + x2) if n_cross == 2 else ox
+        if force_point == FORCE_POINT_CENTROID:
+            sx = ox
+        sy = 0.0 if force_point == FORCE_POINT_CHORD else oy
+        rx, ry = sx - pos[i, 0], sy - pos[i, 1]
+        l1 = np.sqrt(rx * rx + ry * ry)
+        vt = -(vel[i, 0] - vel[i, 2] * ry)  # t = (-1, 0): n = (0, 1) turned by +90 degrees
+        m_t = 1.0 / (1.0 / mass[i] + l1 * l1 / inertia[i])
+        fn, ft, ft_el = contact_law(A, base_area_prev[i], base_ft_prev[i], l1, np.inf, mass[i], m_t,
+                                    vt, Y, Yt, gamma_n, mu, dt)
+        base_out[i, 0] = A
+        base_out[i, 1] = ft_el
+        base_out[i, 2] = fn
+        base_out[i, 3] = ft
+        base_out[i, 4] = sx
+        base_out[i, 5] = sy
+        fx, fy = ft, fn  # F_n n - F_t t with n = (0, 1), t = (-1, 0)
+        acc[i, 0] = fx
+        acc[i, 1] = fy
+        acc[i, 2] = rx * fy - ry * fx
+
+    # accumulate the pair forces in a fixed order, so that any thread count gives the same sums
+    for p in range(m_pairs):
+        fn = pair_out[p, 2]
+        if pair_out[p, 0] <= 0.0:
+            continue
+        i, j = pi[p], pj[p]
+        ft, sx, sy, nx, ny = pair_out[p, 3], pair_out[p, 4], pair_out[p, 5], pair_out[p, 6], pair_out[p, 7]
+        fx = fn * nx + ft * ny  # F_n n - F_t t with t = (-ny, nx)
+        fy = fn * ny - ft * nx
+        acc[j, 0] += fx
+        acc[j, 1] += fy
+        acc[j, 2] += (sx - pos[j, 0]) * fy - (sy - pos[j, 1]) * fx
+        acc[i, 0] -= fx
+        acc[i, 1] -= fy
+        acc[i, 2] -= (sx - pos[i, 0]) * fy - (sy - pos[i, 1]) * fx
+    for i in prange(n):
+        acc[i, 0] /= mass[i]
+        acc[i, 1] = acc[i, 1] / mass[i] - g
+        acc[i, 2] /= inertia[i]
+    for c in range(n_chunks):
+        for k in range(N_STATS):
+            stats[k] += chunk_stats[c, k]
+    for i in range(n):
+        if base_out[i, 0] > 0.0:
+            stats[STAT_BASE] += 1
+
+
+def empty_outputs(n_max_pairs: int, n: int):
+    """Arrays that :func:`evaluate` writes."""
+    return np.zeros((n_max_pairs, 8)), np.zeros((n, 6)), np.zeros((n, 3))

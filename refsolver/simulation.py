@@ -1,0 +1,193 @@
+"""The simulation state (one dataclass of plain arrays) and the loop that advances it.
+
+Particles are activated in the generator's order, so the active ones are always the first
+``n_active`` rows. Everything else is orchestration: the numba kernels do the work.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from refsolver.dynamics import advance
+from refsolver.forces import N_STATS
+from refsolver.neighbours import build_pairs, carry_history
+from refsolver.particles import Particles
+
+
+def stable_dt(m_min: float, Y: float) -> float:
+    """The paper's time step for two corrector iterations and gamma_n = 0.5 (A.6):
+    dt = 0.1 pi sqrt(m_min / Y), s."""
+    return 0.1 * math.pi * math.sqrt(m_min / Y)
+
+
+@dataclass
+class Material:
+    rho2d: float = 5000.0  # kg/m^2
+    Y: float = 1e7  # N/m
+    mu: float = 0.6
+    gamma_n: float = 0.5
+    g: float = 9.81  # m/s^2
+    force_point: int = 0  # 0: middle of the chord (paper), 1: centroid of the overlap
+
+
+@dataclass
+class State:
+    """Everything that evolves, as arrays over all N particles (rows >= n_active unused).
+
+    gear (6, N, 3): scaled derivatives of x, y, theta; body (N, K, 2) m; n_vert (N,);
+    radius (N,) circumradius m; mass (N,) kg; inertia (N,) kg m^2; t_release (N,) s;
+    pi, pj, hist_area, hist_ft (M,): candidate pairs and their committed history (m^2, N);
+    base_area, base_ft (N,): base contacts' history; ref_x, ref_y (N,): positions at the last
+    neighbour build; avg_fn, avg_ft, avg_fnx (N,): sums over the averaging window.
+    """
+
+    gear: np.ndarray
+    body: np.ndarray
+    n_vert: np.ndarray
+    radius: np.ndarray
+    mass: np.ndarray
+    inertia: np.ndarray
+    t_release: np.ndarray
+    n_active: int = 0
+    time: float = 0.0
+    step: int = 0
+    pi: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
+    pj: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
+    hist_area: np.ndarray = field(default_factory=lambda: np.empty(0))
+    hist_ft: np.ndarray = field(default_factory=lambda: np.empty(0))
+    base_area: np.ndarray = None
+    base_ft: np.ndarray = None
+    ref_x: np.ndarray = None
+    ref_y: np.ndarray = None
+    avg_fn: np.ndarray = None
+    avg_ft: np.ndarray = None
+    avg_fnx: np.ndarray = None
+    avg_samples: int = 0
+    stats: np.ndarray = field(default_factory=lambda: np.zeros(N_STATS, np.int64))
+    rebuilds: int = 0
+
+    @classmethod
+    def empty(cls, particles: Particles, rho2d: float) -> "State":
+        n = len(particles)
+        s = cls(gear=np.zeros((6, n, 3)), body=np.ascontiguousarray(particles.vertices),
+                n_vert=np.full(n, particles.vertices.shape[1], np.int64),
+                radius=particles.circumradius, mass=particles.mass(rho2d),
+                inertia=particles.inertia(rho2d), t_release=np.full(n, np.nan))
+        for name in ("base_area", "base_ft", "ref_x", "ref_y", "avg_fn", "avg_ft", "avg_fnx"):
+            setattr(s, name, np.zeros(n))
+        return s
+
+    @property
+    def pos(self) -> np.ndarray:
+        """(n_active, 3) x, y, theta (m, m, rad)."""
+        return self.gear[0, :self.n_active]
+
+
+class Simulation:
+    """Advance a State under the model's forces with time step dt (s)."""
+
+    def __init__(self, particles: Particles, material: Material, dt: float, skin: float):
+        self.particles = particles
+        self.material = material
+        self.dt = dt
+        self.skin = skin
+        self.state = State.empty(particles, material.rho2d)
+        n, k = len(particles), particles.vertices.shape[1]
+        self._pred = np.zeros_like(self.state.gear)
+        self._corr = np.zeros_like(self.state.gear)
+        self._vel = np.zeros((n, 3))
+        self._verts = np.zeros((n, k, 2))
+        self._aabb = np.zeros((n, 4))
+        self._base_out = np.zeros((n, 6))
+        self._acc = np.zeros((n, 3))
+        self._pair_out = np.zeros((0, 8))
+        self.averaging = False
+
+    # --- particles -------------------------------------------------------------------------
+    def activate(self, x: float, y: float, theta: float, vx: float, vy: float, omega: float,
+                 t_release: float) -> int:
+        """Bring the next particle in at (x, y, theta) with velocity (vx, vy, omega)."""
+        s = self.state
+        i = s.n_active
+        s.gear[:, i, :] = 0.0
+        s.gear[0, i] = (x, y, theta)
+        s.gear[1, i] = (vx * self.dt, vy * self.dt, omega * self.dt)
+        s.gear[2, i, 1] = -0.5 * self.dt ** 2 * self.material.g
+        s.base_area[i] = s.base_ft[i] = 0.0
+        s.t_release[i] = t_release
+        s.n_active += 1
+        self.rebuild()
+        return i
+
+    # --- neighbours ------------------------------------------------------------------------
+    def rebuild(self):
+        s = self.state
+        n = s.n_active
+        x, y = s.gear[0, :, 0].copy(), s.gear[0, :, 1].copy()
+        pi, pj = build_pairs(x, y, s.radius, n, self.skin)
+        area, ft = np.zeros(len(pi)), np.zeros(len(pi))
+        carry_history(s.pi, s.pj, len(s.pi), s.hist_area, s.hist_ft, pi, pj, area, ft)
+        s.pi, s.pj, s.hist_area, s.hist_ft = pi, pj, area, ft
+        s.ref_x[:n], s.ref_y[:n] = x[:n], y[:n]
+        if len(self._pair_out) < len(pi):
+            self._pair_out = np.zeros((int(1.5 * len(pi)) + 16, 8))
+        else:  # the last evaluation's per-pair results belong to the old list
+            self._pair_out[:] = 0.0
+        s.rebuilds += 1
+
+    # --- time ------------------------------------------------------------------------------
+    def run(self, n_steps: int):
+        """Advance by n_steps steps."""
+        s, m = self.state, self.material
+        done = 0
+        while done < n_steps:
+            k = advance(n_steps - done, s.gear, self._pred, self._corr, self._vel, s.body, s.n_vert,
+                        s.radius, s.mass, s.inertia, s.n_active, s.pi, s.pj, len(s.pi), s.hist_area,
+                        s.hist_ft, s.base_area, s.base_ft, s.ref_x, s.ref_y, (0.5 * self.skin) ** 2,
+                        m.Y, m.mu, m.gamma_n, m.g, self.dt, m.force_point, self._verts, self._aabb,
+                        self._pair_out, self._base_out, self._acc, s.stats, self.averaging,
+                        s.avg_fn, s.avg_ft, s.avg_fnx)
+            done += k
+            s.step += k
+            if self.averaging:
+                s.avg_samples += k
+            if done < n_steps:
+                self.rebuild()
+        s.time = s.step * self.dt
+
+    def start_averaging(self):
+        s = self.state
+        s.avg_fn[:] = s.avg_ft[:] = s.avg_fnx[:] = 0.0
+        s.avg_samples = 0
+        self.averaging = True
+
+    # --- measures of the current state ----------------------------------------------------
+    def velocities(self) -> np.ndarray:
+        """(n_active, 3) vx, vy, omega (m/s, m/s, rad/s)."""
+        return self.state.gear[1, :self.state.n_active] / self.dt
+
+    def kinetic_energy(self) -> np.ndarray:
+        """(n_active,) translational + rotational kinetic energy, J."""
+        s, v = self.state, self.velocities()
+        n = s.n_active
+        return 0.5 * s.mass[:n] * (v[:, 0] ** 2 + v[:, 1] ** 2) + 0.5 * s.inertia[:n] * v[:, 2] ** 2
+
+    def top(self) -> float:
+        """Highest point any active particle can reach (centre y + circumradius), m."""
+        n = self.state.n_active
+        return float(np.max(self.state.gear[0, :n, 1] + self.state.radius[:n])) if n else 0.0
+
+    def contacts(self):
+        """The particle-particle contacts of the last evaluation: (i, j, out (k, 8))."""
+        s = self.state
+        out = self._pair_out[:len(s.pi)]
+        on = out[:, 0] > 0.0
+        return s.pi[on], s.pj[on], out[on]
+
+    def base_contacts(self):
+        """The base contacts of the last evaluation: (ids, out (k, 6))."""
+        n = self.state.n_active
+        on = self._base_out[:n, 0] > 0.0
+        return np.flatnonzero(on), self._base_out[:n][on]
