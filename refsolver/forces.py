@@ -56,7 +56,7 @@ def contact_law(A, A_prev, ft_prev, l1, l2, m_red, m_t, vt, Y, Yt, gamma_n, mu, 
 
 @njit(cache=True, parallel=True)
 def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
-             hist_area, hist_ft, base_area_prev, base_ft_prev, Y, mu, gamma_n, g, dt, force_point,
+             hist_area, hist_ft, base_area_prev, base_ft_prev, Y, mu, gamma_n, g, g_x, dt, force_point,
              verts, aabb, pair_out, base_out, acc, stats):
     """All contact forces at one state; the particles' accelerations.
 
@@ -65,8 +65,8 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
     pi, pj (M,): candidate pairs i < j, the first m_pairs used; hist_area, hist_ft (M,): their
     committed history; base_area_prev, base_ft_prev (N,): the base contacts' history.
     Written: verts (N, K, 2), aabb (N, 4) scratch; pair_out (M, 8): per pair A, F_t,el, F_n,
-    F_t, Sx, Sy, nx, ny; base_out (N, 6): A, F_t,el, F_n, F_t, Sx; acc (N, 3) m/s^2, rad/s^2
-    including gravity -g in y; stats (N_STATS,) counters.
+    F_t, Sx, Sy, nx, ny; base_out (N, 6): A, F_t,el, F_n, F_t, Sx, Sy; acc (N, 3) m/s^2,
+    rad/s^2 including gravity (g_x, -g); stats (N_STATS,) counters.
     """
     Yt = 2.0 / 7.0 * Y
     world_vertices(pos[:n], body, n_vert, verts)
@@ -187,7 +187,7 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
         acc[i, 1] -= fy
         acc[i, 2] -= (sx - pos[i, 0]) * fy - (sy - pos[i, 1]) * fx
     for i in prange(n):
-        acc[i, 0] /= mass[i]
+        acc[i, 0] = acc[i, 0] / mass[i] + g_x
         acc[i, 1] = acc[i, 1] / mass[i] - g
         acc[i, 2] /= inertia[i]
     for c in range(n_chunks):

@@ -28,8 +28,9 @@ class Material:
     Y: float = 1e7  # N/m
     mu: float = 0.6
     gamma_n: float = 0.5
-    g: float = 9.81  # m/s^2
+    g: float = 9.81  # m/s^2, acting in -y
     force_point: int = 0  # 0: middle of the chord (paper), 1: centroid of the overlap
+    g_x: float = 0.0  # m/s^2: a horizontal component of gravity (a tilted base, for tests)
 
 
 @dataclass
@@ -146,7 +147,7 @@ class Simulation:
             k = advance(n_steps - done, s.gear, self._pred, self._corr, self._vel, s.body, s.n_vert,
                         s.radius, s.mass, s.inertia, s.n_active, s.pi, s.pj, len(s.pi), s.hist_area,
                         s.hist_ft, s.base_area, s.base_ft, s.ref_x, s.ref_y, (0.5 * self.skin) ** 2,
-                        m.Y, m.mu, m.gamma_n, m.g, self.dt, m.force_point, self._verts, self._aabb,
+                        m.Y, m.mu, m.gamma_n, m.g, m.g_x, self.dt, m.force_point, self._verts, self._aabb,
                         self._pair_out, self._base_out, self._acc, s.stats, self.averaging,
                         s.avg_fn, s.avg_ft, s.avg_fnx)
             done += k

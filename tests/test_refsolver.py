@@ -1,0 +1,193 @@
+"""The reference solver's kernels against independent answers (issue 3's test list)."""
+import math
+
+import numpy as np
+import pytest
+from shapely.geometry import Polygon, box
+
+from refsolver.gear import correct, predict
+from refsolver.geometry import base_overlap, new_scratch, polygon_overlap
+from refsolver.particles import ParticleSpec, Particles, ellipse_polygon, generate, polygon_properties
+from refsolver.simulation import Material, Simulation, stable_dt
+from refsolver.forces import FORCE_POINT_CENTROID
+
+
+def _world(v, c, th):
+    cs, sn = math.cos(th), math.sin(th)
+    return np.stack([cs * v[:, 0] - sn * v[:, 1] + c[0], sn * v[:, 0] + cs * v[:, 1] + c[1]], axis=1)
+
+
+def test_overlap_against_shapely_on_random_pairs():
+    rng = np.random.default_rng(0)
+    p = generate("2-5.5x2-5.5", 6000, 1)
+    sc = new_scratch()
+    touching = 0
+    for t in range(3000):
+        P = _world(p.vertices[2 * t], (0.0, 0.0), rng.uniform(0, 2 * np.pi))
+        Q = _world(p.vertices[2 * t + 1], rng.uniform(-0.004, 0.004, 2), rng.uniform(0, 2 * np.pi))
+        A, cx, cy, x1, y1, x2, y2, n_cross = polygon_overlap(P, 7, Q, 7, sc)
+        sp, sq = Polygon(P), Polygon(Q)
+        inter = sp.intersection(sq)
+        assert A == pytest.approx(inter.area, rel=1e-9, abs=1e-18)
+        if inter.area > 0:
+            touching += 1
+            c = inter.centroid
+            assert (cx, cy) == pytest.approx((c.x, c.y), abs=1e-12)
+        if n_cross == 2:
+            crossing = sp.boundary.intersection(sq.boundary)
+            pts = np.array([g.coords[0] for g in getattr(crossing, "geoms", [crossing])])
+            for x, y in ((x1, y1), (x2, y2)):
+                assert np.min(np.hypot(pts[:, 0] - x, pts[:, 1] - y)) < 1e-12
+    assert touching > 1000
+
+
+def test_vertex_on_edge_and_nested_overlaps():
+    sc = new_scratch()
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]) * 1e-3
+    # a vertex of a diamond exactly on the square's top edge: touching, no area
+    diamond = np.array([[0.5, 1.0], [1.0, 1.5], [0.5, 2.0], [0.0, 1.5]]) * 1e-3
+    assert polygon_overlap(diamond, 4, square, 4, sc)[0] == pytest.approx(0.0, abs=1e-18)
+    # pushed in by a tenth: a triangle of area 0.01 mm^2, crossing twice
+    A, *_, n_cross = polygon_overlap(diamond - (0.0, 1e-4), 4, square, 4, sc)
+    assert A == pytest.approx(Polygon(diamond - (0.0, 1e-4)).intersection(Polygon(square)).area, rel=1e-12)
+    assert n_cross == 2
+    # nested: the small one inside, no crossing at all
+    small = square * 0.2 + 3e-4
+    A, cx, cy, *_, n_cross = polygon_overlap(small, 4, square, 4, sc)
+    assert A == pytest.approx(Polygon(small).area, rel=1e-12) and n_cross == 0
+
+
+def test_base_overlap_against_shapely():
+    rng = np.random.default_rng(1)
+    p = generate("4x4-5.5", 500, 2)
+    sc = new_scratch()
+    for k in range(500):
+        P = _world(p.vertices[k], (0.0, rng.uniform(-0.002, 0.003)), rng.uniform(0, 2 * np.pi))
+        A, cx, cy, x1, y1, x2, y2, n_cross = base_overlap(P, 7, sc)
+        inter = Polygon(P).intersection(box(-1, -1, 1, 0))
+        assert A == pytest.approx(inter.area, rel=1e-9, abs=1e-18)
+        if 1e-15 < inter.area < Polygon(P).area - 1e-15:
+            assert n_cross == 2 and abs(y1) < 1e-15 and abs(y2) < 1e-15
+
+
+def _pair(gamma_n=0.0, mu=0.0, speed=1.0, force_point=0):
+    p = generate("4x5", 2, 3)
+    m = Material(g=0.0, gamma_n=gamma_n, mu=mu, force_point=force_point)
+    sim = Simulation(p, m, stable_dt(p.mass(m.rho2d).min(), m.Y), skin=0.0014)
+    sim.activate(-0.0045, 0.05, 0.3, speed, 0.0, 0.0, 0.0)  # well above the base
+    sim.activate(0.0045, 0.0505, 1.1, -speed, 0.0, 0.0, 0.0)
+    return sim
+
+
+def _collide(sim, steps=600):
+    ke0 = sim.kinetic_energy().sum()
+    forces = []
+    touched = False
+    for _ in range(steps):
+        sim.run(1)
+        _, _, out = sim.contacts()
+        touched |= len(out) > 0
+        forces.append(out[:, 2:4].copy())
+    assert touched
+    return sim.kinetic_energy().sum() / ke0, forces
+
+
+def _regular_pair(gamma_n, mu=0.0, speed=1.0):
+    """Two regular heptagons of 4.5 mm, vertex against vertex on the x axis: a central collision."""
+    v = ellipse_polygon(0.0045, 0.0045, 0.0)
+    area, c, j = polygon_properties(v)
+    verts = np.stack([v - c, v - c])
+    parts = Particles(ParticleSpec((0.0045, 0.0045), (0.0045, 0.0045)), 0, verts, np.full(2, 0.0045),
+                      np.full(2, 0.0045), np.zeros(2), np.zeros(2), np.full(2, area), np.full(2, j), 0)
+    m = Material(g=0.0, gamma_n=gamma_n, mu=mu)
+    sim = Simulation(parts, m, stable_dt(parts.mass(m.rho2d).min(), m.Y), skin=0.0014)
+    sim.activate(-0.0046, 0.05, 0.0, speed, 0.0, 0.0, 0.0)
+    sim.activate(0.0046, 0.05, np.pi, -speed, 0.0, 0.0, 0.0)
+    return sim
+
+
+def test_elastic_central_collision_conserves_energy():
+    ratio, forces = _collide(_regular_pair(gamma_n=0.0))
+    assert ratio == pytest.approx(1.0, abs=1e-3)
+
+
+def test_oblique_elastic_collision_is_not_conservative():
+    """The area-overlap law has no potential: an oblique collision without any damping still
+    changes the kinetic energy (here it loses 12 %, the same at dt / 10: not a time-step error)."""
+    ratio, _ = _collide(_pair(gamma_n=0.0, mu=0.0))
+    assert 0.8 < ratio < 0.95
+
+
+def test_restitution_falls_as_damping_rises_and_forces_stay_physical():
+    ratios = []
+    for gamma in (0.1, 0.3, 0.5, 1.0):
+        ratio, forces = _collide(_regular_pair(gamma_n=gamma, mu=0.6))
+        ratios.append(ratio)
+        for f in forces:
+            if len(f):
+                assert np.all(f[:, 0] >= 0.0)  # the normal force never pulls
+                assert np.all(np.abs(f[:, 1]) <= 0.6 * f[:, 0] * (1 + 1e-12))  # Coulomb
+    assert all(a > b for a, b in zip(ratios, ratios[1:]))
+
+
+def _flat_block(mu=0.6, tilt_deg=0.0):
+    """A wide, flat heptagon (10 x 2.6 mm) resting on its long edge on a base tilted by tilt_deg.
+
+    Its time step is half the paper's rule: at the rule itself the rocking mode of this long
+    flat contact keeps a limit cycle of about 1e-8 J (measured; at dt/2 the block comes to rest
+    to 1e-30 J), see docs/refsolver.md.
+    """
+    v = np.array([[-5.0, -1.0], [5.0, -1.0], [5.5, 0.0], [5.0, 1.0], [0.0, 1.6], [-5.0, 1.0], [-5.5, 0.0]]) * 1e-3
+    area, c, j = polygon_properties(v)
+    parts = Particles(ParticleSpec((0.011, 0.011), (0.0026, 0.0026)), 0, (v - c)[None], np.array([0.011]),
+                      np.array([0.0026]), np.zeros(1), np.zeros(1), np.array([area]), np.array([j]), 0)
+    a = math.radians(tilt_deg)
+    m = Material(mu=mu, force_point=FORCE_POINT_CENTROID, g=9.81 * math.cos(a), g_x=9.81 * math.sin(a))
+    sim = Simulation(parts, m, 0.5 * stable_dt(parts.mass(m.rho2d)[0], m.Y), skin=0.001)
+    sim.activate(0.0, -(v - c)[:, 1].min() + 1e-7, 0.0, 0.0, 0.0, 0.0, 0.0)
+    return sim
+
+
+def test_block_on_a_tilted_base_sticks_below_and_slides_above_the_friction_angle():
+    stay = _flat_block(tilt_deg=math.degrees(math.atan(0.5)))
+    stay.run(8000)
+    x_before = stay.state.pos[0, 0]
+    stay.run(8000)
+    assert abs(stay.state.pos[0, 0] - x_before) < 1e-6
+    slide = _flat_block(tilt_deg=math.degrees(math.atan(0.7)))
+    slide.run(16000)
+    t = slide.state.time
+    # sliding: acceleration g (sin a - mu cos a) along the base
+    a = math.atan(0.7)
+    expected = 0.5 * 9.81 * (math.sin(a) - 0.6 * math.cos(a)) * t * t
+    assert slide.state.pos[0, 0] == pytest.approx(expected, rel=0.05)
+
+
+def test_particle_at_rest_on_the_base_carries_its_weight():
+    sim = _flat_block(tilt_deg=0.0)
+    sim.run(40000)
+    ids, out = sim.base_contacts()
+    weight = sim.state.mass[0] * 9.81
+    assert out[:, 2].sum() / weight == pytest.approx(1.0, abs=1e-6)
+
+
+def test_gear_error_on_a_harmonic_oscillator_falls_at_high_order():
+    omega = 2 * np.pi
+
+    def error(dt):
+        r = np.zeros((6, 1, 3))
+        r[0, 0, 0] = 1.0
+        r[2, 0, 0] = 0.5 * dt * dt * -omega ** 2
+        pred, corr, acc = np.zeros_like(r), np.zeros_like(r), np.zeros((1, 3))
+        for _ in range(round(1.0 / dt)):
+            predict(r, 1, pred)
+            acc[0, 0] = -omega ** 2 * pred[0, 0, 0]
+            correct(pred, acc, dt, 1, corr)
+            acc[0, 0] = -omega ** 2 * corr[0, 0, 0]
+            correct(pred, acc, dt, 1, r)
+        return abs(r[0, 0, 0] - math.cos(omega * 1.0))
+
+    e1, e2 = error(1e-3), error(5e-4)
+    order = math.log2(e1 / e2)
+    assert e1 < 1e-6
+    assert order > 2.5
