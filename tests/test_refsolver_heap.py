@@ -1,0 +1,80 @@
+"""A small wedge heap built by the reference solver, end to end (integration tier: ~1 minute)."""
+import filecmp
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from postprocess.contract import read_run
+from postprocess.summary import measure
+
+# a heap, not a carpet: 150 particles from 10 cm at 1 m/s (from the paper's 40 cm they scatter)
+HEAP = ["--protocol", "wedge", "--particles", "4x4-5.5", "--n", "150", "--seed", "3",
+        "--drop-height", "0.1", "--release-speed", "1.0", "--release-rate", "100",
+        "--force-point", "centroid", "--settle-max-time", "2", "--quiet"]
+
+
+def refsolver(*args):
+    return subprocess.run([sys.executable, "-m", "refsolver", "run", *map(str, args)],
+                          capture_output=True, text=True, timeout=900)
+
+
+@pytest.fixture(scope="module")
+def heaps(tmp_path_factory):
+    d = tmp_path_factory.mktemp("heap")
+    out = {}
+    for threads in (1, 2):
+        r = refsolver(*HEAP, "--threads", threads, "--out", d / f"t{threads}")
+        assert r.returncode == 0, r.stderr[-3000:]
+        out[threads] = d / f"t{threads}"
+    return out
+
+
+def test_heap_settles_and_its_base_carries_its_weight(heaps):
+    run = read_run(heaps[1])
+    assert run.status == "complete"
+    assert run.meta["settle"]["reached"]
+    assert len(run.particles["id"]) == 150
+    m = measure(run, min_per_bin=3)
+    assert abs(m.balance.ratio - 1.0) < 0.005
+    assert 10.0 < m.repose.mean_deg < 40.0  # a heap with flanks, not a carpet
+
+
+def test_two_threads_give_the_same_files_as_one(heaps):
+    for name in ("particles.csv", "shapes.csv", "base_contacts.csv", "contacts.csv"):
+        assert filecmp.cmp(heaps[1] / name, heaps[2] / name, shallow=False), name
+    a, b = (json.loads((heaps[k] / "run.json").read_text()) for k in (1, 2))
+    assert a["steps"] == b["steps"] and a["events"] == b["events"]
+
+
+def test_contacts_obey_coulomb_and_never_pull(heaps):
+    c = read_run(heaps[1]).contacts
+    assert len(c["fn"]) > 100
+    assert np.all(c["fn"] >= 0.0)
+    assert np.all(np.abs(c["ft"]) <= 0.6 * c["fn"] * (1 + 1e-9))
+    assert np.allclose(np.hypot(c["nx"], c["ny"]), 1.0)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--dt", "1e-3"], "exceeds the stability rule"),
+    (["--particles", "4by5"], "particle spec"),
+    (["--protocol", "pile"], "protocol 'pile'"),
+    (["--mu", "-1"], "mu = -1.0"),
+    (["--n", "0"], "n = 0"),
+])
+def test_bad_input_is_refused_before_anything_is_written(tmp_path, args, message):
+    out = tmp_path / "run"
+    r = refsolver("--n", "10", "--out", out, *args)
+    assert r.returncode == 2
+    assert message in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_an_existing_run_is_not_overwritten(heaps):
+    before = (heaps[1] / "particles.csv").read_bytes()
+    r = refsolver("--n", "10", "--out", heaps[1])
+    assert r.returncode == 2 and "refusing to overwrite" in r.stderr
+    assert (heaps[1] / "particles.csv").read_bytes() == before
