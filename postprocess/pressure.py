@@ -121,5 +121,7 @@ class BasePressureProfile:
         return self
 
     def fit(self, s: np.ndarray) -> np.ndarray:
-        """The fitted p / (g rho_bulk h) at s = r / R."""
-        return even_quartic(self.fit_coef, np.abs(s))
+        """The fitted p / (g rho_bulk h) at s = r / R; NaN beyond the heap (|s| > 1), where the
+        quartic was not fitted."""
+        s = np.abs(np.asarray(s, dtype=float))
+        return np.where(s <= 1.0, even_quartic(self.fit_coef, s), np.nan)

@@ -109,6 +109,6 @@ def format_summary(m: Measurement) -> str:
         "",
         f"{'x/R':>7} {'n_L':>4} {'n_R':>4} {'p [N/m]':>11} {'p/(g rho h)':>12} {'fit':>7}",
     ]
-    rows = [f"{x:7.3f} {nl:4d} {nr:4d} {p:11.4g} {pn:12.4f} {f:7.4f}"
+    rows = [f"{x:7.3f} {nl:4d} {nr:4d} {p:11.4g} {pn:12.4f} " + ("" if np.isnan(f) else f"{f:7.4f}")
             for x, nl, nr, p, pn, f in zip(pr.s, pr.n_left, pr.n_right, pr.p, pr.p_norm, pr.fit(pr.s))]
     return "\n".join(head + rows)

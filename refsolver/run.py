@@ -26,7 +26,8 @@ from refsolver.simulation import Material, Simulation, stable_dt
 
 class Progress:
     """One status line on stderr, refreshed at most once a second: what is done, what is
-    left, the speed and an ETA in wall time."""
+    left, the speed and an ETA in wall time. The ETA is an upper bound: it counts the whole
+    settle_max_time, and settling usually ends sooner."""
 
     def __init__(self, sim: Simulation, total_particles: int, planned_time: float, stream=sys.stderr):
         self.sim, self.total, self.planned = sim, total_particles, planned_time
@@ -43,7 +44,7 @@ class Progress:
         eta = (self.planned - s.time) / rate if rate > 0 else math.inf
         eta_txt = time.strftime("%H:%M:%S", time.gmtime(max(eta, 0))) if math.isfinite(eta) else "?"
         self.stream.write(f"\r{phase:<9} released {s.n_active}/{self.total}  t = {s.time:7.3f} s  "
-                          f"{s.step / wall if wall else 0:8.0f} steps/s  ETA {eta_txt}   ")
+                          f"{s.step / wall if wall else 0:8.0f} steps/s  ETA <= {eta_txt}   ")
         self.stream.flush()
 
     def close(self):
@@ -82,12 +83,12 @@ def run(cfg: RunConfig, progress_stream=sys.stderr) -> Path:
     if cfg.protocol == "wedge":
         events = wedge(sim, cfg)
         fall = math.sqrt(2 * cfg.drop_height / cfg.g)
-        planned = cfg.n / cfg.release_rate + fall + 0.5 + cfg.average_time
+        planned = cfg.n / cfg.release_rate + fall + cfg.settle_max_time + cfg.average_time
         layers = None
     else:
         widths, layers = layer_widths(cfg, d_mean, float(parts.area.mean()))
         events = layered(sim, cfg, widths)
-        planned = len(widths) * cfg.layer_settle_time + 0.5 + cfg.average_time
+        planned = len(widths) * cfg.layer_settle_time + cfg.settle_max_time + cfg.average_time
     bar = Progress(sim, cfg.n, planned, progress_stream)
     status, reason = "complete", ""
     settle = {"speed_below_m_s": cfg.settle_speed, "mean_ke_below_J": cfg.settle_ke,

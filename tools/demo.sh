@@ -1,7 +1,6 @@
 #!/usr/bin/env bash
-# heapdip demo: checks both engines, then measures a heap and shows its pressure profile.
-# Until the reference solver lands (issue 3) the heap is a synthetic, known-answer one:
-# a 30-degree triangle of heptagons whose base forces carry a prescribed 25 % dip.
+# heapdip demo: checks both engines, builds a small wedge heap with the reference solver,
+# and measures it beside a synthetic, known-answer heap.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-runs/demo}
@@ -12,13 +11,25 @@ yade -n -x yade_scripts/env_check.py 2>/dev/null | grep HEAPDIP-ENV || echo "yad
 (command -v liggghts >/dev/null && liggghts -in liggghts_inputs/env_check.in -log none | grep HEAPDIP-ENV) \
     || echo "liggghts: check failed"
 
+echo "== refsolver: a wedge heap of 150 heptagons 4 x 4-5.5 mm (about half a minute)"
+# from 10 cm at 1 m/s: from the paper's 40 cm so few particles scatter over the base
+if [ -f "$OUT/wedge-150/run.json" ]; then
+    echo "keeping the existing $OUT/wedge-150 (make clean to rebuild)"
+else
+    $PY -m refsolver run --protocol wedge --particles 4x4-5.5 --n 150 --seed 3 \
+        --drop-height 0.1 --release-speed 1.0 --release-rate 100 --force-point centroid \
+        --settle-max-time 2 --out "$OUT/wedge-150"
+fi
+$PY -m postprocess profile "$OUT/wedge-150" --min-per-bin 3
+$PY -m postprocess plot "$OUT/wedge-150" --min-per-bin 3
+
 echo "== synthetic heap (prescribed: dip 25 %, flanks 30 deg, mass balance 1)"
 if [ -f "$OUT/synthetic/run.json" ]; then
     echo "keeping the existing $OUT/synthetic (make clean to rebuild)"
 else
     $PY -m postprocess synthetic "$OUT/synthetic" --dip 0.25 --angle 30 --base-particles 300
 fi
-$PY -m postprocess profile "$OUT/synthetic"
+$PY -m postprocess profile "$OUT/synthetic" | head -6
 $PY -m postprocess plot "$OUT/synthetic"
 echo
-echo "pictures: $OUT/synthetic/profile.png (paper Figs. 6-7) and $OUT/synthetic/heap.png (Fig. 8)"
+echo "pictures: $OUT/wedge-150/heap.png, $OUT/wedge-150/profile.png, $OUT/synthetic/*.png"
