@@ -21,7 +21,7 @@ if [ -z "${HEAPDIP_NO_ENGINES:-}" ]; then
 fi
 "$PYTHON" -c 'import ensurepip, venv' >/dev/null 2>&1 || missing+=(python3-venv)
 # numba's OpenMP threading layer (refsolver/numba_setup.py) needs GNU OpenMP
-ldconfig -p 2>/dev/null | grep -q 'libgomp.so.1' || missing+=(libgomp1)
+[ -n "$(find /usr/lib /lib -name 'libgomp.so.1' -print -quit 2>/dev/null)" ] || missing+=(libgomp1)
 
 if [ ${#missing[@]} -gt 0 ]; then
     if [ "$(id -u)" -eq 0 ]; then SUDO=""; elif command -v sudo >/dev/null 2>&1; then SUDO=sudo; else
