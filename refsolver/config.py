@@ -10,11 +10,8 @@ import tomllib
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
+from postprocess.errors import ConfigError  # noqa: F401  (one error type for every bad value)
 from refsolver.particles import ParticleSpec
-
-
-class ConfigError(ValueError):
-    """A configuration value out of range or malformed."""
 
 
 @dataclass

@@ -22,9 +22,7 @@ from refsolver.geometry import base_overlap, new_scratch, polygon_overlap, world
 # counters in the stats array
 STAT_MULTI_CROSS = 0  # overlaps whose boundaries cross more than twice
 STAT_NESTED = 1  # overlaps without a crossing (one polygon inside the other)
-STAT_CONTACTS = 2  # particle-particle contacts with A > 0
-STAT_BASE = 3  # base contacts
-N_STATS = 4
+N_STATS = 2
 
 FORCE_POINT_CHORD = 0  # S = middle of the chord (the paper)
 FORCE_POINT_CENTROID = 1  # S = centroid of the overlap polygon (the later book code)
@@ -115,7 +113,6 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
                 nx, ny = -nx, -ny
             if force_point == FORCE_POINT_CENTROID:
                 sx, sy = ox, oy
-            chunk_stats[c, STAT_CONTACTS] += 1
             rix, riy = sx - pos[i, 0], sy - pos[i, 1]
             rjx, rjy = sx - pos[j, 0], sy - pos[j, 1]
             l1 = np.sqrt(rix * rix + riy * riy)
@@ -193,11 +190,4 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
     for c in range(n_chunks):
         for k in range(N_STATS):
             stats[k] += chunk_stats[c, k]
-    for i in range(n):
-        if base_out[i, 0] > 0.0:
-            stats[STAT_BASE] += 1
 
-
-def empty_outputs(n_max_pairs: int, n: int):
-    """Arrays that :func:`evaluate` writes."""
-    return np.zeros((n_max_pairs, 8)), np.zeros((n, 6)), np.zeros((n, 3))

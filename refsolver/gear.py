@@ -44,10 +44,3 @@ def correct(pred, acc, dt, n, out):
             for k in range(6):
                 out[k, i, d] = pred[k, i, d] + GEAR_C[k] * delta
 
-
-def initial_derivatives(pos, vel, acc, dt):
-    """The (6, N, 3) Gear state of particles starting at pos with velocity vel and
-    acceleration acc (each (N, 3)); higher derivatives zero."""
-    r = np.zeros((6,) + pos.shape)
-    r[0], r[1], r[2] = pos, vel * dt, 0.5 * dt * dt * acc
-    return r

@@ -175,11 +175,6 @@ class Simulation:
         n = s.n_active
         return 0.5 * s.mass[:n] * (v[:, 0] ** 2 + v[:, 1] ** 2) + 0.5 * s.inertia[:n] * v[:, 2] ** 2
 
-    def top(self) -> float:
-        """Highest point any active particle can reach (centre y + circumradius), m."""
-        n = self.state.n_active
-        return float(np.max(self.state.gear[0, :n, 1] + self.state.radius[:n])) if n else 0.0
-
     def contacts(self):
         """The particle-particle contacts of the last evaluation: (i, j, out (k, 8))."""
         s = self.state
