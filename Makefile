@@ -2,14 +2,18 @@
 PY      := .venv/bin/python
 PYTEST  := $(PY) -m pytest
 OUT     ?= runs/demo
+N       ?= 30
+# yade-heap writes to OUT when it is given, else to runs/yade-N
+YADE_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/yade-$(N))
 
-.PHONY: setup test test-slow demo clean help
+.PHONY: setup test test-slow demo yade-heap clean help
 
 help:
 	@echo "make setup      install Debian's yade + liggghts and create .venv/"
 	@echo "make test       set up, then run the tests (engine tests included, slow ones not)"
 	@echo "make test-slow  set up, then run the slow tests too"
 	@echo "make demo       set up, then build a small heap and show its pressure profile"
+	@echo "make yade-heap N=30 OUT=runs/yade-30 [ARGS='--seed 2']   a YADE heap of N prisms"
 
 setup:
 	@bash tools/setup.sh
@@ -22,6 +26,9 @@ test-slow: setup
 
 demo: setup
 	@bash tools/demo.sh "$(OUT)"
+
+yade-heap: setup
+	yade -n -x yade_scripts/heap.py --n $(N) --out $(YADE_OUT) $(ARGS)
 
 clean:
 	rm -rf runs/demo .pytest_cache

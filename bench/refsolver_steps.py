@@ -10,8 +10,7 @@ import argparse
 import math
 import time
 
-import numpy as np
-
+from lattice import triangle_sites
 from refsolver.numba_setup import set_threads
 from refsolver.particles import generate
 from refsolver.simulation import Material, Simulation, stable_dt
@@ -21,21 +20,8 @@ def triangle_heap(n, seed=1, spec="4x4-5.5", angle_deg=30.0):
     parts = generate(spec, n, seed)
     m = Material(force_point=1)
     sim = Simulation(parts, m, stable_dt(parts.mass(m.rho2d).min(), m.Y), skin=0.0014)
-    s = 2.05 * float(parts.circumradius.max())
-    dy = s * math.sqrt(3) / 2
-    tan_a = math.tan(math.radians(angle_deg))
-    half = math.sqrt(n * s * dy / tan_a)  # half-width of a triangle holding about n sites
-    while True:
-        sites = []
-        for j in range(int(half * tan_a / dy) + 1):
-            y = 0.5 * s + j * dy + 1e-5
-            width = half - y / tan_a
-            sites += [(x, y) for x in np.arange(-width, width, s) + (0.5 * s if j % 2 else 0.0)]
-        if len(sites) >= n:
-            break
-        half *= 1.05
-    for k, (x, y) in enumerate(sites[:n]):
-        sim.activate(float(x), y, parts.theta0[k], 0.0, 0.0, 0.0, 0.0)
+    for k, (x, y) in enumerate(triangle_sites(n, 2.05 * float(parts.circumradius.max()), angle_deg)):
+        sim.activate(float(x), float(y), parts.theta0[k], 0.0, 0.0, 0.0, 0.0)
     return sim
 
 

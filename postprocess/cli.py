@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from postprocess.contract import read_run
-from postprocess.errors import USER_ERRORS, ConfigError
+from postprocess.errors import USER_ERRORS, AnalysisError, ConfigError
 
 PROG = "heapdip-post"
 
@@ -47,12 +47,17 @@ def cmd_profile(args):
 def cmd_plot(args):
     from postprocess.plot import plot_heap, plot_profile
     for path in args.runs:
-        m = _measure(path, args)
-        out = Path(args.out) if args.out else m.run.path
+        run = read_run(path)
+        out = Path(args.out) if args.out else run.path
         out.mkdir(parents=True, exist_ok=True)
-        stem = "" if not args.out else f"{m.run.path.name}-"
+        stem = "" if not args.out else f"{run.path.name}-"
+        try:
+            m = _measure(path, args)
+        except AnalysisError:  # still draw the particles: the picture shows what went wrong
+            print(f"wrote {plot_heap(run, out / f'{stem}heap.png')}")
+            raise
         a = plot_profile(m, out / f"{stem}profile.png")
-        b = plot_heap(m, out / f"{stem}heap.png")
+        b = plot_heap(run, out / f"{stem}heap.png", m)
         print(f"wrote {a} and {b}")
 
 

@@ -40,26 +40,29 @@ def plot_profile(m: Measurement, path: Path) -> Path:
     return path
 
 
-def plot_heap(m: Measurement, path: Path) -> Path:
-    """Every particle as its polygon (or disc), shaded by release time."""
-    run = m.run
+def plot_heap(run, path: Path, m: Measurement | None = None) -> Path:
+    """Every particle as its polygon (or disc), shaded by release time; with a measurement, the
+    flank fits too (without one, e.g. a run that is not a heap, the particles alone)."""
     t = run.particles["t_release"]
     fig, ax = plt.subplots(figsize=(8.0, 3.6))
     coll = PolyCollection(run.world_outlines(), array=np.nan_to_num(t), cmap="viridis",
                           edgecolors="k", linewidths=0.1)
     ax.add_collection(coll)
     fig.colorbar(coll, ax=ax, label="release time [s]", shrink=0.8)
-    xs = np.r_[m.repose.foot_left, m.surface.centre, m.repose.foot_right]
-    ax.plot(xs[:2], np.polyval(m.repose.fits["left"], xs[:2]), "r--", lw=0.8)
-    ax.plot(xs[1:], np.polyval(m.repose.fits["right"], xs[1:]), "r--", lw=0.8,
-            label=f"flank fits: {m.repose.left_deg:.1f} / {m.repose.right_deg:.1f} deg")
+    if m is not None:
+        xs = np.r_[m.repose.foot_left, m.surface.centre, m.repose.foot_right]
+        ax.plot(xs[:2], np.polyval(m.repose.fits["left"], xs[:2]), "r--", lw=0.8)
+        ax.plot(xs[1:], np.polyval(m.repose.fits["right"], xs[1:]), "r--", lw=0.8,
+                label=f"flank fits: {m.repose.left_deg:.1f} / {m.repose.right_deg:.1f} deg")
+        ax.legend(fontsize=8, loc="upper right")
     ax.axhline(0, color="k", lw=1.0)
     ax.set_aspect("equal")
     ax.autoscale_view()
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_title(f"{_label(m)}: {len(t)} particles", fontsize=10)
-    ax.legend(fontsize=8, loc="upper right")
+    meta = run.meta
+    ax.set_title(f"{meta['engine']} {meta['protocol']} {meta['particles'].get('spec', '')}: "
+                 f"{len(t)} particles", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)

@@ -91,9 +91,13 @@ class BasePressureProfile:
         repose = repose or AngleOfRepose().compute(run, surface)
         bc = run.base_contacts
         per_bin = 2 * self.min_per_bin
+        n_inside = int(np.sum(np.abs(bc["x"] - surface.centre) <= repose.radius))
+        largest = n_inside // (2 * len(FIT_POWERS))  # min_per_bin that still gives 3 bins inside R
+        hint = (f"min_per_bin {largest} or less would do" if largest >= 1 else
+                "too few base contacts inside the heap radius for any binning")
         if len(bc["x"]) < 2 * per_bin:
             raise AnalysisError(f"{run.path}: {len(bc['x'])} base contacts are too few for two bins "
-                                f"of {self.min_per_bin} per half (lower min_per_bin)")
+                                f"of {self.min_per_bin} per half ({hint})")
         self.centre, self.radius, self.height = surface.centre, repose.radius, surface.height
         self.rho_bulk = surface.bulk_density
         edges, f_left, f_right, n_left, n_right = fold_and_bin(bc["x"], bc["fn"], self.centre, per_bin)
@@ -113,7 +117,7 @@ class BasePressureProfile:
         inside = self.s <= 1.0
         if inside.sum() < len(FIT_POWERS):
             raise AnalysisError(f"{run.path}: only {inside.sum()} bins lie inside the heap radius; "
-                                f"the quartic fit needs {len(FIT_POWERS)} (lower min_per_bin)")
+                                f"the quartic fit needs {len(FIT_POWERS)} ({hint})")
         self.fit_coef = fit_even_quartic(s_edges[:-1][inside], s_edges[1:][inside], self.p_norm[inside])
         grid = np.linspace(0.0, min(1.0, s_edges[1:][inside][-1]), 1001)
         fit = even_quartic(self.fit_coef, grid)

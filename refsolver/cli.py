@@ -1,4 +1,5 @@
-"""``python -m refsolver run ...``: build a heap with the reference solver.
+"""``python -m refsolver run ...``: build a heap with the reference solver. No numba at import
+(the run is imported when it starts): YADE's scripts use the flag builder too.
 
 Every field of RunConfig is a flag (``--release-rate 200``) and a TOML key (``release_rate =
 200``, via ``--config FILE``); flags win over the file, the file over the defaults (the paper's).
@@ -41,30 +42,40 @@ def _bool(text: str) -> bool:
     raise argparse.ArgumentTypeError(f"{text!r} is not a boolean")
 
 
-def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog=PROG, description="heapdip's reference polygon solver")
-    sub = ap.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("run", help="build one heap and write its run directory")
+def add_config_flags(p: argparse.ArgumentParser, config_class=RunConfig, help_text=HELP):
+    """One flag per field of the config dataclass, plus --config for a TOML file."""
     p.add_argument("--config", help="TOML file with any of the keys below")
-    for f in fields(RunConfig):
+    for f in fields(config_class):
         flag = "--" + f.name.replace("_", "-")
-        kind = {"int": int, "float": float, "str": str, "bool": _bool}.get(
-            str(f.type).split(" |")[0].strip("'"), float)
-        if f.type in (bool, "bool"):
-            p.add_argument(flag, nargs="?", const=True, type=_bool, default=None, help=HELP.get(f.name))
+        type_name = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", str(f.type))
+        type_name = type_name.split("|")[0].strip()  # "float | None" -> "float"
+        kind = {"int": int, "float": float, "str": str}.get(type_name, float)
+        if type_name == "bool":
+            p.add_argument(flag, nargs="?", const=True, type=_bool, default=None, help=help_text.get(f.name))
         else:
-            p.add_argument(flag, type=kind, default=None, help=f"{HELP.get(f.name, '')} (default {f.default})")
-    p.add_argument("--quiet", action="store_true", help="no progress line")
-    return ap
+            p.add_argument(flag, type=kind, default=None,
+                           help=f"{help_text.get(f.name, '')} (default {f.default})")
 
 
-def config_from_args(args) -> RunConfig:
-    cfg = RunConfig.from_toml(args.config) if args.config else RunConfig()
-    for f in fields(RunConfig):
+def config_from_args(args, config_class=RunConfig, base=None):
+    """Defaults (or ``base``), then the TOML file of --config, then the flags given."""
+    cfg = base if base is not None else config_class()
+    if args.config:
+        cfg = config_class.from_toml(args.config, base=cfg)
+    for f in fields(config_class):
         v = getattr(args, f.name)
         if v is not None:
             setattr(cfg, f.name, v)
     return cfg
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog=PROG, description="heapdip's reference polygon solver")
+    sub = ap.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("run", help="build one heap and write its run directory")
+    add_config_flags(p)
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+    return ap
 
 
 def main(argv=None) -> int:

@@ -1,4 +1,5 @@
-"""Run configuration: every MODEL.md parameter, its default (the paper's), its check.
+"""Run configuration: every MODEL.md parameter, its default (the paper's), its check; the
+time-step rule. No numba here (YADE's scripts use it too).
 
 A configuration comes from defaults, then a TOML file, then command-line flags. ``validate``
 checks every value before any work starts and raises ConfigError with one line naming it.
@@ -12,6 +13,12 @@ from pathlib import Path
 
 from postprocess.errors import ConfigError  # noqa: F401  (one error type for every bad value)
 from refsolver.particles import ParticleSpec
+
+
+def stable_dt(m_min: float, Y: float) -> float:
+    """The paper's time step for two corrector iterations and gamma_n = 0.5 (A.6):
+    dt = 0.1 pi sqrt(m_min / Y), s (m_min in kg, Y in N/m)."""
+    return 0.1 * math.pi * math.sqrt(m_min / Y)
 
 
 @dataclass
@@ -90,7 +97,6 @@ def validate(cfg: RunConfig, m_min: float | None = None):
     if cfg.dt is not None:
         need(isinstance(cfg.dt, (int, float)) and cfg.dt > 0, f"dt = {cfg.dt!r} must be a positive number")
         if m_min is not None and not cfg.force_dt:
-            from refsolver.simulation import stable_dt
             limit = stable_dt(m_min, cfg.Y)
             need(cfg.dt <= limit * (1 + 1e-12), f"dt = {cfg.dt:g} s exceeds the stability rule 0.1 pi "
                  f"sqrt(m_min / Y) = {limit:.4g} s (use --force-dt to run anyway)")

@@ -14,14 +14,14 @@ from refsolver.gear import correct, predict
 from refsolver.neighbours import max_displacement_sq
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _velocities(r, dt, n, out):
     for i in range(n):
         for d in range(3):
             out[i, d] = r[1, i, d] / dt
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance(n_steps, gear, pred, corr, vel, body, n_vert, radius, mass, inertia, n,
             pi, pj, m_pairs, hist_area, hist_ft, base_area, base_ft, ref_x, ref_y, half_skin_sq,
             Y, mu, gamma_n, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats,

@@ -1,12 +1,6 @@
-"""Contact forces of the paper's model (MODEL.md "Contact between two polygons" and "Walls";
-paper A.3-A.5), evaluated for all contacts at one state.
-
-Normal: F_el = Y A / l with 1/l = (l1 + l2) / (l1 l2); damping
-F_d = gamma_n sqrt(m_red Y) (dA/dt) / l with dA/dt = (A - A_prev) / dt from the last accepted
-step, cut so that F_d >= -F_el (a contact never pulls).
-Tangential, at the force point S: the elastic part F_t,el = F_t,el,prev + Y_t v_t dt with
-Y_t = 2/7 Y, the damping sqrt(m_t Y_t) v_t, their sum truncated at mu F_n (then the elastic
-part is put on the Coulomb limit). A contact that opens loses its history.
+"""All contact forces at one state (MODEL.md "Contact between two polygons" and "Walls";
+paper A.3-A.5): the geometry of every contact, the law of ``refsolver.contact_law`` on it, and
+the particles' accelerations.
 
 Sign conventions: the normal n points from body i to body j (from the base into the particle);
 the tangent t is n turned by +90 degrees; v_t is the velocity of j relative to i at S along t.
@@ -17,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from refsolver.contact_law import contact_law as contact_law_py
 from refsolver.geometry import base_overlap, new_scratch, polygon_overlap, world_vertices
 
 # counters in the stats array
@@ -28,31 +23,11 @@ FORCE_POINT_CHORD = 0  # S = middle of the chord (the paper)
 FORCE_POINT_CENTROID = 1  # S = centroid of the overlap polygon (the later book code)
 
 
-@njit(cache=True)
-def contact_law(A, A_prev, ft_prev, l1, l2, m_red, m_t, vt, Y, Yt, gamma_n, mu, dt):
-    """Normal and tangential force magnitudes of one contact.
-
-    A, A_prev: overlap area now and at the last accepted step (m^2); ft_prev: the elastic
-    tangential force of the last accepted step (N); l1, l2: distances of S from the centres of
-    mass (m; l2 = inf for a wall); m_red, m_t: reduced and tangential mass (kg); vt: relative
-    tangential velocity at S (m/s). Returns (F_n, F_t, new elastic F_t), in N.
-    """
-    inv_l = 1.0 / l1 + (0.0 if np.isinf(l2) else 1.0 / l2)
-    f_el = Y * A * inv_l
-    f_d = gamma_n * np.sqrt(m_red * Y) * (A - A_prev) / dt * inv_l
-    if f_d < -f_el:
-        f_d = -f_el
-    fn = f_el + f_d
-    ft_el = ft_prev + Yt * vt * dt
-    ft = ft_el + np.sqrt(m_t * Yt) * vt
-    limit = mu * fn
-    if abs(ft) > limit:
-        ft = limit if ft > 0.0 else -limit
-        ft_el = ft
-    return fn, ft, ft_el
+# the law itself is plain Python (YADE's scripts use it as it is); here it is compiled
+contact_law = njit(cache=True, error_model="numpy")(contact_law_py)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
              hist_area, hist_ft, base_area_prev, base_ft_prev, Y, mu, gamma_n, g, g_x, dt, force_point,
              verts, aabb, pair_out, base_out, acc, stats):
@@ -136,7 +111,6 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
             pair_out[p, 7] = ny
 
     for i in prange(n):  # base contacts and gravity: each particle writes only its own row
-        sc = new_scratch()
         acc[i, 0] = 0.0
         acc[i, 1] = 0.0
         acc[i, 2] = 0.0
@@ -144,7 +118,7 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
             base_out[i, k] = 0.0
         if aabb[i, 2] >= 0.0:
             continue
-        A, ox, oy, x1, y1, x2, y2, n_cross = base_overlap(verts[i], n_vert[i], sc)
+        A, ox, oy, x1, y1, x2, y2, n_cross = base_overlap(verts[i], n_vert[i])
         if A <= 0.0:
             continue
         sx = 0.5 * (x1 + x2) if n_cross == 2 else ox

@@ -14,7 +14,7 @@ from numba import njit, prange
 GEAR_C = np.array([3.0 / 16.0, 251.0 / 360.0, 1.0, 11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def predict(r, n, out):
     """Taylor (Pascal-triangle) predictor: out[k] = sum_{m >= k} C(m, k) r[m], for particles :n.
 
@@ -31,7 +31,7 @@ def predict(r, n, out):
             out[5, i, d] = r5
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def correct(pred, acc, dt, n, out):
     """out = pred + c_k * (dt^2 / 2 * acc - pred[2]), for particles :n.
 

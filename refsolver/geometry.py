@@ -1,15 +1,24 @@
 """Contact geometry of convex polygons (MODEL.md "Contact between two polygons"; paper A.1-A.2).
 
 Kernels on plain arrays, lengths in m. A polygon is given by its world vertices, an (n, 2)
-array, counter-clockwise. The overlap of two convex polygons is found by clipping P with each
-edge of Q (Sutherland-Hodgman). Every edge of the clipped polygon is labelled by the body whose
-boundary it runs along (0 = P, 1 = Q); the vertices where the label changes are the points where
-the two boundaries cross: the ends of the chord. Normally there are two; where a deep or
-degenerate overlap gives more, the pair spanning the longest chord is taken and the event is
+array, counter-clockwise.
+
+The overlap of two convex polygons P and Q is bounded by the pieces of P's edges that lie
+inside Q and the pieces of Q's edges that lie inside P, all still counter-clockwise. Its area
+and centroid are boundary integrals (Green's theorem), so the pieces can be summed in any order
+and the overlap polygon itself is never assembled. Each piece is found by clipping one edge
+against the other polygon's half-planes (Cyrus-Beck), starting with the half-plane that faces
+the other body, so that most edges are rejected after one or two tests: the paper's "cheap
+rejection first" (A.2) at the level of single edges.
+
+The points where the two boundaries cross, the ends of the chord, are the ends of P's pieces
+that do not continue into the next or previous edge of P. Normally there are two; where a deep
+or degenerate overlap gives more, the pair spanning the longest chord is taken and the event is
 flagged (``n_cross != 2``); where there are none (one polygon inside the other) the chord is
 undefined and the caller falls back to the line of centres.
 
-The flat base is the half-plane y <= 0, clipped the same way with its one edge.
+The flat base is the half-plane y <= 0: P's edges clipped at y = 0 plus the piece of the line
+y = 0 between the two crossings.
 """
 from __future__ import annotations
 
@@ -17,10 +26,10 @@ import numpy as np
 import refsolver.numba_setup  # noqa: F401  (threading layer, before any kernel)
 from numba import njit
 
-MAX_CLIP = 32  # vertices a clipped polygon may have: n_P + n_Q <= 2 * 7 here
+MAX_VERT = 16  # corners a polygon may have (heptagons here); crossings are at most 2 per edge
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def world_vertices(pos, body, n_vert, out):
     """Rotate and shift body-frame vertices into the lab frame.
 
@@ -35,145 +44,168 @@ def world_vertices(pos, body, n_vert, out):
             out[i, k, 1] = s * bx + c * by + pos[i, 1]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def new_scratch():
-    """Scratch buffers for one thread: two (x, y, label) vertex lists and the edge distances."""
-    return (np.empty(MAX_CLIP), np.empty(MAX_CLIP), np.empty(MAX_CLIP, np.int64),
-            np.empty(MAX_CLIP), np.empty(MAX_CLIP), np.empty(MAX_CLIP, np.int64), np.empty(MAX_CLIP))
+    """Scratch buffers for one thread: the crossing points of one overlap (x, y) and the
+    parameters of P's pieces (t_lo, t_hi)."""
+    return np.empty(2 * MAX_VERT), np.empty(2 * MAX_VERT), np.empty(MAX_VERT), np.empty(MAX_VERT)
 
 
-@njit(cache=True)
-def _clip(ax, ay, ex, ey, n, xs, ys, lab, xo, yo, lo, d, clip_label):
-    """Clip the polygon (xs, ys, lab)[:n] by the half-plane left of the line a + t e.
-
-    lab[k] labels the edge arriving at vertex k. Writes the result to (xo, yo, lo); returns its
-    vertex count, or -1 when every vertex is inside (nothing written, the input stands).
-    """
-    all_in = True
+@njit(cache=True, error_model="numpy", inline="always")
+def _vertex_mean(P, n):
+    x = y = 0.0
     for k in range(n):
-        d[k] = ex * (ys[k] - ay) - ey * (xs[k] - ax)
-        if d[k] < 0.0:
-            all_in = False
-    if all_in:
-        return -1
-    m = 0
-    for k in range(n):
-        u = k - 1 if k > 0 else n - 1
-        du, dv = d[u], d[k]
-        if dv >= 0.0:
-            if du < 0.0:  # entering: crossing point reached along the clip line
-                t = du / (du - dv)
-                xo[m] = xs[u] + t * (xs[k] - xs[u])
-                yo[m] = ys[u] + t * (ys[k] - ys[u])
-                lo[m] = clip_label
-                m += 1
-            xo[m], yo[m], lo[m] = xs[k], ys[k], lab[k]
-            m += 1
-        elif du >= 0.0:  # leaving: crossing point reached along the edge u -> k
-            t = du / (du - dv)
-            xo[m] = xs[u] + t * (xs[k] - xs[u])
-            yo[m] = ys[u] + t * (ys[k] - ys[u])
-            lo[m] = lab[k]
-            m += 1
-    return m
+        x += P[k, 0]
+        y += P[k, 1]
+    return x / n, y / n
 
 
-@njit(cache=True)
-def _finish(n, xs, ys, lab):
-    """Area, centroid and chord of a clipped polygon.
+@njit(cache=True, error_model="numpy")
+def _facing_edge(Q, n_q, x, y):
+    """The edge of Q beyond which the point (x, y) lies farthest (most negative side)."""
+    best, e0 = np.inf, 0
+    for e in range(n_q):
+        f = e + 1 if e + 1 < n_q else 0
+        d = (Q[f, 0] - Q[e, 0]) * (y - Q[e, 1]) - (Q[f, 1] - Q[e, 1]) * (x - Q[e, 0])
+        if d < best:
+            best, e0 = d, e
+    return e0
 
-    Returns (area m^2, cx, cy, x1, y1, x2, y2, n_cross): the chord ends are the vertices where the
-    edge label changes; with more than two such vertices the farthest pair is taken.
-    """
-    if n < 3:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
-    a2 = 0.0
-    cx = 0.0
-    cy = 0.0
-    for k in range(n):
-        j = k + 1 if k + 1 < n else 0
-        cr = xs[k] * ys[j] - xs[j] * ys[k]
+
+@njit(cache=True, error_model="numpy")
+def _piece_inside(ax, ay, bx, by, Q, n_q, e0):
+    """Parameters (t_lo, t_hi) of the piece of the segment a + t (b - a), 0 <= t <= 1, that lies
+    inside the convex polygon Q (t_lo >= t_hi: none). Q's half-planes are tried from edge e0 on."""
+    t_lo, t_hi = 0.0, 1.0
+    for r in range(n_q):
+        e = e0 + r
+        if e >= n_q:
+            e -= n_q
+        f = e + 1 if e + 1 < n_q else 0
+        ex, ey = Q[f, 0] - Q[e, 0], Q[f, 1] - Q[e, 1]
+        da = ex * (ay - Q[e, 1]) - ey * (ax - Q[e, 0])
+        db = ex * (by - Q[e, 1]) - ey * (bx - Q[e, 0])
+        if da < 0.0:
+            if db < 0.0:
+                return 1.0, 0.0
+            t_lo = max(t_lo, da / (da - db))
+        elif db < 0.0:
+            t_hi = min(t_hi, da / (da - db))
+        if t_lo >= t_hi:
+            return 1.0, 0.0
+    return t_lo, t_hi
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _pieces_inside(P, n_p, Q, n_q, e0, ox, oy, lo, hi):  # inlined: 315 -> 240 ns per overlap
+    """Clip every edge of P to Q (half-planes from Q's edge e0 on); writes each edge's piece
+    (lo[k], hi[k]) and returns its boundary sums (2 A, 6 A c_x, 6 A c_y) about (ox, oy)."""
+    a2 = cx = cy = 0.0
+    for k in range(n_p):
+        f = k + 1 if k + 1 < n_p else 0
+        ax, ay, bx, by = P[k, 0], P[k, 1], P[f, 0], P[f, 1]
+        t_lo, t_hi = _piece_inside(ax, ay, bx, by, Q, n_q, e0)
+        lo[k], hi[k] = t_lo, t_hi
+        if t_lo >= t_hi:
+            continue
+        ux, uy = bx - ax, by - ay
+        x0, y0 = ax + t_lo * ux - ox, ay + t_lo * uy - oy
+        x1, y1 = ax + t_hi * ux - ox, ay + t_hi * uy - oy
+        cr = x0 * y1 - x1 * y0
         a2 += cr
-        cx += (xs[k] + xs[j]) * cr
-        cy += (ys[k] + ys[j]) * cr
-    if a2 <= 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
-    cx /= 3.0 * a2
-    cy /= 3.0 * a2
-    n_cross = 0
-    x1 = y1 = x2 = y2 = 0.0
-    best = -1.0
-    for k in range(n):
-        j = k + 1 if k + 1 < n else 0
-        if lab[k] != lab[j]:
-            n_cross += 1
-            if n_cross == 1:
-                x1, y1 = xs[k], ys[k]
-            elif n_cross == 2:
-                x2, y2 = xs[k], ys[k]
-                best = (x2 - x1) ** 2 + (y2 - y1) ** 2
+        cx += (x0 + x1) * cr
+        cy += (y0 + y1) * cr
+    return a2, cx, cy
+
+
+@njit(cache=True, error_model="numpy")
+def _chord(n_cross, xs, ys):
+    """The chord ends among n_cross crossing points: the two, or the farthest pair of more."""
+    if n_cross < 2:
+        return 0.0, 0.0, 0.0, 0.0
+    x1, y1, x2, y2 = xs[0], ys[0], xs[1], ys[1]
     if n_cross > 2:  # rare: take the pair that spans the longest chord
         best = -1.0
-        for k in range(n):
-            kn = k + 1 if k + 1 < n else 0
-            if lab[k] == lab[kn]:
-                continue
-            for m in range(k + 1, n):
-                mn = m + 1 if m + 1 < n else 0
-                if lab[m] == lab[mn]:
-                    continue
+        for k in range(n_cross):
+            for m in range(k + 1, n_cross):
                 dd = (xs[k] - xs[m]) ** 2 + (ys[k] - ys[m]) ** 2
                 if dd > best:
                     best = dd
                     x1, y1, x2, y2 = xs[k], ys[k], xs[m], ys[m]
-    return 0.5 * a2, cx, cy, x1, y1, x2, y2, n_cross
+    return x1, y1, x2, y2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def polygon_overlap(P, n_p, Q, n_q, scratch):
     """Overlap of convex counter-clockwise polygons P (n_p, 2) and Q (n_q, 2), m.
 
-    Returns (area m^2, centroid x, y, chord end 1 x, y, chord end 2 x, y, n_cross).
+    Returns (area m^2, centroid x, y, chord end 1 x, y, chord end 2 x, y, n_cross); all zero
+    when they do not overlap.
     """
-    xa, ya, la, xb, yb, lb, d = scratch
+    xs, ys, lo, hi = scratch
+    ox, oy = _vertex_mean(P, n_p)  # the local origin: keeps the sums free of cancellation
+    qx, qy = _vertex_mean(Q, n_q)
+    # P's pieces inside Q, then their ends that are crossings: an end is one unless P's
+    # boundary runs on inside Q through the vertex there
+    a2, cx, cy = _pieces_inside(P, n_p, Q, n_q, _facing_edge(Q, n_q, ox, oy), ox, oy, lo, hi)
+    n_cross = 0
     for k in range(n_p):
-        xa[k], ya[k], la[k] = P[k, 0], P[k, 1], 0
-    n = n_p
-    cur_is_a = True
-    for e in range(n_q):
-        f = e + 1 if e + 1 < n_q else 0
-        ax, ay = Q[e, 0], Q[e, 1]
-        ex, ey = Q[f, 0] - ax, Q[f, 1] - ay
-        if cur_is_a:
-            m = _clip(ax, ay, ex, ey, n, xa, ya, la, xb, yb, lb, d, 1)
-        else:
-            m = _clip(ax, ay, ex, ey, n, xb, yb, lb, xa, ya, la, d, 1)
-        if m == -1:
+        if lo[k] >= hi[k]:
             continue
-        n = m
-        cur_is_a = not cur_is_a
-        if n == 0:
-            return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
-    if cur_is_a:
-        return _finish(n, xa, ya, la)
-    return _finish(n, xb, yb, lb)
+        b = k - 1 if k > 0 else n_p - 1
+        f = k + 1 if k + 1 < n_p else 0
+        ux, uy = P[f, 0] - P[k, 0], P[f, 1] - P[k, 1]
+        if lo[k] > 0.0 or not (lo[b] < hi[b] and hi[b] == 1.0):
+            xs[n_cross], ys[n_cross] = P[k, 0] + lo[k] * ux, P[k, 1] + lo[k] * uy
+            n_cross += 1
+        if hi[k] < 1.0 or not (lo[f] < hi[f] and lo[f] == 0.0):
+            xs[n_cross], ys[n_cross] = P[k, 0] + hi[k] * ux, P[k, 1] + hi[k] * uy
+            n_cross += 1
+    # Q's pieces inside P (lo, hi are free again)
+    b2, bx, by = _pieces_inside(Q, n_q, P, n_p, _facing_edge(P, n_p, qx, qy), ox, oy, lo, hi)
+    a2 += b2
+    cx += bx
+    cy += by
+    if a2 <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
+    x1, y1, x2, y2 = _chord(n_cross, xs, ys)
+    return 0.5 * a2, cx / (3.0 * a2) + ox, cy / (3.0 * a2) + oy, x1, y1, x2, y2, n_cross
 
 
-@njit(cache=True)
-def base_overlap(P, n_p, scratch):
+@njit(cache=True, error_model="numpy")
+def base_overlap(P, n_p):
     """Overlap of a convex polygon P (n_p, 2) with the base, the half-plane y <= 0.
 
     Returns the same tuple as :func:`polygon_overlap`; the chord lies on y = 0.
     """
-    xa, ya, la, xb, yb, lb, d = scratch
-    lowest = P[0, 1]
+    ox = 0.0
     for k in range(n_p):
-        xa[k], ya[k], la[k] = P[k, 0], P[k, 1], 0
-        lowest = min(lowest, P[k, 1])
-    if lowest >= 0.0:
+        ox += P[k, 0]
+    ox /= n_p  # a local origin on the base line
+    a2 = cx = cy = 0.0
+    n_cross = 0
+    x_in = x_out = 0.0  # where P's boundary goes below y = 0, and where it comes back up
+    for k in range(n_p):
+        f = k + 1 if k + 1 < n_p else 0
+        ax, ay, bx, by = P[k, 0] - ox, P[k, 1], P[f, 0] - ox, P[f, 1]
+        if ay > 0.0 and by > 0.0:
+            continue
+        if ay > 0.0:  # entering the base
+            ax, ay = ax + ay / (ay - by) * (bx - ax), 0.0
+            x_in = ax
+            n_cross += 1
+        elif by > 0.0:  # leaving it
+            bx, by = ax + ay / (ay - by) * (bx - ax), 0.0
+            x_out = bx
+            n_cross += 1
+        cr = ax * by - bx * ay
+        a2 += cr
+        cx += (ax + bx) * cr
+        cy += (ay + by) * cr
+    # the base line from x_out back to x_in contributes nothing: both ends have y = 0
+    if a2 <= 0.0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
-    # the base's boundary runs along -x so that its inside (y <= 0) lies to the left
-    m = _clip(0.0, 0.0, -1.0, 0.0, n_p, xa, ya, la, xb, yb, lb, d, 1)
-    if m == -1:  # wholly below the base
-        return _finish(n_p, xa, ya, la)
-    return _finish(m, xb, yb, lb)
+    if n_cross != 2:
+        x_in = x_out = 0.0
+    return (0.5 * a2, cx / (3.0 * a2) + ox, cy / (3.0 * a2), x_out + ox, 0.0, x_in + ox, 0.0,
+            n_cross)

@@ -13,7 +13,7 @@ import refsolver.numba_setup  # noqa: F401  (threading layer, before any kernel)
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def build_pairs(x, y, radius, n, skin):
     """Candidate pairs (i < j), sorted by i then j, of the first n particles.
 
@@ -80,7 +80,7 @@ def build_pairs(x, y, radius, n, skin):
     return pi, pj
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def carry_history(old_i, old_j, m_old, old_area, old_ft, new_i, new_j, new_area, new_ft):
     """Copy the history of pairs present in both sorted lists; zero for new pairs.
 
@@ -99,7 +99,7 @@ def carry_history(old_i, old_j, m_old, old_area, old_ft, new_i, new_j, new_area,
             new_ft[b] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def max_displacement_sq(x, y, x_ref, y_ref, n):
     """Largest squared distance (m^2) of a particle from its position at the last build."""
     d = 0.0

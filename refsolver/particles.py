@@ -93,6 +93,15 @@ class Particles:
         """Largest distance of a vertex from the centroid, m."""
         return np.max(np.hypot(self.vertices[..., 0], self.vertices[..., 1]), axis=1)
 
+    @property
+    def inradius(self) -> np.ndarray:
+        """Smallest distance of an edge's line from the centroid, m (the largest circle about
+        the centroid inside the polygon)."""
+        v = self.vertices
+        e = v[:, _next_index(v.shape[1])] - v
+        cross = v[..., 0] * e[..., 1] - v[..., 1] * e[..., 0]  # |v x e| = distance * |e|
+        return np.min(np.abs(cross) / np.hypot(e[..., 0], e[..., 1]), axis=1)
+
 
 def _next_index(n: int) -> np.ndarray:
     """Index of the following corner: (1, 2, ..., n-1, 0)."""

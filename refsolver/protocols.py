@@ -1,26 +1,39 @@
-"""The two ways of building a heap (MODEL.md "The two ways of building a heap"; paper Sec. 2.1, 3).
+"""The two ways of building a heap (MODEL.md "The two ways of building a heap"; paper Sec. 2.1, 3),
+and the settling that follows them.
 
-Each protocol is an iterator of release events over a running Simulation: it decides when and
-where the next particles enter and advances the simulation in between. ``run.py`` does the
-rest (settling, averaging, writing).
+Each protocol is an iterator of release events over a running engine: it decides when and
+where the next particles enter and advances the engine in between. The engine is anything with
+this interface (refsolver's ``Simulation``, the YADE adapter in ``yade_scripts/``):
+
+    particles            the Particles being released, in order
+    dt, time, n_active   time step (s), simulated time (s), particles released so far
+    radius               (N,) circumradius of every particle, m
+    positions()          (n_active, 3) x, y, theta (m, m, rad)
+    velocities()         (n_active, 3) vx, vy, omega (m/s, m/s, rad/s)
+    kinetic_energy()     (n_active,) J
+    activate(x, y, theta, vx, vy, omega, t_release)   bring the next particle in
+    run(n_steps)         advance
+    start_averaging()    from now on, sum the base forces every step
+    averaging_samples    steps summed so far
+
+numpy only: YADE's Python imports this module too.
 """
 from __future__ import annotations
 
 import math
+import signal
 
 import numpy as np
 
 from refsolver.config import RunConfig
-from refsolver.simulation import Simulation
 
 FALLING_SPEED = 1.0  # m/s: particles moving down faster than this are in the falling stream
 
 
-def heap_top(sim: Simulation, g: float) -> float:
+def heap_top(sim, g: float) -> float:
     """Highest point (m) that any particle not falling down the stream can reach: centre y +
     circumradius, plus the ballistic rise vy^2 / 2g of a particle bouncing upwards."""
-    s = sim.state
-    n = s.n_active
+    n = sim.n_active
     if n == 0:
         return 0.0
     vy = sim.velocities()[:, 1]
@@ -28,31 +41,36 @@ def heap_top(sim: Simulation, g: float) -> float:
     if not up.any():
         return 0.0
     rise = np.maximum(vy, 0.0) ** 2 / (2.0 * g)
-    return float(np.max((s.gear[0, :n, 1] + s.radius[:n] + rise)[up]))
+    return float(np.max((sim.positions()[:, 1] + sim.radius[:n] + rise)[up]))
 
 
-def clear_of_others(sim: Simulation, x: float, y: float, r: float) -> bool:
+def clear_of_others(sim, x: float, y: float, r: float) -> bool:
     """True when a particle of circumradius r at (x, y) cannot touch any active particle."""
-    s = sim.state
-    n = s.n_active
+    n = sim.n_active
     if n == 0:
         return True
-    d2 = (s.gear[0, :n, 0] - x) ** 2 + (s.gear[0, :n, 1] - y) ** 2
-    return bool(np.all(d2 > (s.radius[:n] + r) ** 2))
+    pos = sim.positions()
+    d2 = (pos[:, 0] - x) ** 2 + (pos[:, 1] - y) ** 2
+    return bool(np.all(d2 > (sim.radius[:n] + r) ** 2))
 
 
 class ReleaseError(RuntimeError):
     """A release that would put a particle into another one."""
 
 
-def advance_to(sim: Simulation, t: float):
+class EngineError(RuntimeError):
+    """The engine met a state it cannot go on from (a NaN, an impossible overlap, a failure
+    inside the engine); the message is one line naming it."""
+
+
+def advance_to(sim, t: float):
     """Advance by whole steps to the first step at or after time t (s)."""
-    n = math.ceil((t - sim.state.time) / sim.dt - 1e-9)
+    n = math.ceil((t - sim.time) / sim.dt - 1e-9)
     if n > 0:
         sim.run(n)
 
 
-def wedge(sim: Simulation, cfg: RunConfig, check_every: float = 1e-3):
+def wedge(sim, cfg: RunConfig, check_every: float = 1e-3):
     """Point source above x = source_x: particle k leaves the height H = drop_height at
     t_k = k / release_rate with v_0 = release_speed downwards.
 
@@ -66,7 +84,7 @@ def wedge(sim: Simulation, cfg: RunConfig, check_every: float = 1e-3):
     """
     n_total = len(sim.particles)
     theta0 = sim.particles.theta0
-    clearance = 4.0 * float(sim.state.radius.max())
+    clearance = 4.0 * float(sim.radius.max())
     v0, g, H = cfg.release_speed, cfg.g, cfg.drop_height
     k_next = 0  # next particle to leave the source
     falling = []  # released, not yet created
@@ -76,9 +94,9 @@ def wedge(sim: Simulation, cfg: RunConfig, check_every: float = 1e-3):
             advance_to(sim, t_release)
             _create(sim, cfg, k_next, H, v0, t_release, theta0)
             k_next += 1
-            yield sim.state.n_active
+            yield sim.n_active
             continue
-        t = sim.state.time
+        t = sim.time
         while k_next < n_total and k_next / cfg.release_rate <= t:
             falling.append(k_next)
             k_next += 1
@@ -92,7 +110,7 @@ def wedge(sim: Simulation, cfg: RunConfig, check_every: float = 1e-3):
                 break
             falling.pop(0)
             _create(sim, cfg, k, y, v, k / cfg.release_rate, theta0)
-            yield sim.state.n_active
+            yield sim.n_active
         if not falling and k_next >= n_total:
             break
         next_t = t + check_every
@@ -102,9 +120,9 @@ def wedge(sim: Simulation, cfg: RunConfig, check_every: float = 1e-3):
 
 
 def _create(sim, cfg, k, y, v, t_release, theta0):
-    if not clear_of_others(sim, cfg.source_x, y, float(sim.state.radius[k])):
+    if not clear_of_others(sim, cfg.source_x, y, float(sim.radius[k])):
         raise ReleaseError(f"particle {k} would be created at y = {y:.4f} m touching another "
-                           f"(t = {sim.state.time:.4f} s): release rate {cfg.release_rate:g}/s is "
+                           f"(t = {sim.time:.4f} s): release rate {cfg.release_rate:g}/s is "
                            f"too high for the stream not to collide in the air")
     sim.activate(cfg.source_x, y, theta0[k], 0.0, -v, 0.0, t_release)
 
@@ -125,25 +143,25 @@ def layer_widths(cfg: RunConfig, d_mean: float, mean_area: float, packing: float
                     "layer_angle_deg": cfg.layer_angle_deg, "packing_assumed": packing}
 
 
-def surface_height(sim: Simulation, x: float, r: float) -> float:
+def surface_height(sim, x: float, r: float) -> float:
     """Highest bounding-circle top of the active particles within reach of a particle of
     circumradius r at abscissa x (0 on the bare base), m."""
-    s = sim.state
-    n = s.n_active
+    n = sim.n_active
     if n == 0:
         return 0.0
-    px, py, pr = s.gear[0, :n, 0], s.gear[0, :n, 1], s.radius[:n]
+    pos = sim.positions()
+    px, py, pr = pos[:, 0], pos[:, 1], sim.radius[:n]
     near = np.abs(px - x) < pr + r
     return float(np.max(py[near] + pr[near])) if near.any() else 0.0
 
 
-def layered(sim: Simulation, cfg: RunConfig, widths: list[float]):
+def layered(sim, cfg: RunConfig, widths: list[float]):
     """Horizontal layers, narrower upwards; each particle released at rest less than one
     particle diameter (``layer_gap`` mean diameters) above the surface already there; each
     layer settles for ``layer_settle_time`` before the next. Yields after each layer."""
     n_total = len(sim.particles)
     theta0 = sim.particles.theta0
-    spacing = 2.3 * float(sim.state.radius.max())
+    spacing = 2.3 * float(sim.radius.max())
     d_mean = float(np.mean(2.0 * np.sqrt(sim.particles.area / np.pi)))
     k = 0
     for w in widths:
@@ -152,16 +170,83 @@ def layered(sim: Simulation, cfg: RunConfig, widths: list[float]):
         count = min(max(1, int(w / spacing)), n_total - k)
         xs = cfg.source_x + (np.arange(count) - 0.5 * (count - 1)) * spacing
         for x in xs:
-            r = float(sim.state.radius[k])
+            r = float(sim.radius[k])
             y = surface_height(sim, x, r) + r + cfg.layer_gap * d_mean
-            sim.activate(float(x), y, theta0[k], 0.0, 0.0, 0.0, sim.state.time)
+            sim.activate(float(x), y, theta0[k], 0.0, 0.0, 0.0, sim.time)
             k += 1
-        advance_to(sim, sim.state.time + cfg.layer_settle_time)
-        yield sim.state.n_active
+        advance_to(sim, sim.time + cfg.layer_settle_time)
+        yield sim.n_active
     while k < n_total:  # the rule ran out of layers: put the rest on the apex, one by one
-        r = float(sim.state.radius[k])
+        r = float(sim.radius[k])
         y = surface_height(sim, cfg.source_x, r) + r + cfg.layer_gap * d_mean
-        sim.activate(cfg.source_x, y, theta0[k], 0.0, 0.0, 0.0, sim.state.time)
+        sim.activate(cfg.source_x, y, theta0[k], 0.0, 0.0, 0.0, sim.time)
         k += 1
-        advance_to(sim, sim.state.time + cfg.layer_settle_time)
-        yield sim.state.n_active
+        advance_to(sim, sim.time + cfg.layer_settle_time)
+        yield sim.n_active
+
+
+def settle_heap(sim, cfg: RunConfig, check_every: float = 0.01) -> dict:
+    """Run until the heap is at rest (largest speed below settle_speed and mean kinetic energy
+    below settle_ke), at most settle_max_time; checked every ``check_every`` s of simulated
+    time. Yields after each interval (for a progress line) the record that run.json keeps
+    under ``settle``; the last one yielded is complete."""
+    t_last = sim.time
+    chunk = max(1, int(round(check_every / sim.dt)))
+    record = {"speed_below_m_s": cfg.settle_speed, "mean_ke_below_J": cfg.settle_ke,
+              "max_time_s": cfg.settle_max_time, "reached": False}
+    while True:
+        v = sim.velocities()
+        speed = float(np.max(np.hypot(v[:, 0], v[:, 1]))) if len(v) else 0.0
+        ke = float(np.mean(sim.kinetic_energy())) if len(v) else 0.0
+        if speed < cfg.settle_speed and ke < cfg.settle_ke:
+            record["reached"] = True
+            break
+        if sim.time - t_last >= cfg.settle_max_time:
+            break
+        sim.run(chunk)
+        yield record
+    record.update(time_after_last_release_s=sim.time - t_last, max_speed_m_s=speed, mean_ke_J=ke)
+    yield record
+
+
+class _Terminated(Exception):
+    pass
+
+
+def _sigterm(signum, frame):
+    raise _Terminated()
+
+
+def build_heap(sim, cfg: RunConfig, events, progress) -> dict:
+    """Release the particles (the protocol's ``events``), settle, average the base forces over
+    average_time. Ctrl-C or SIGTERM stops it as ``interrupted``, a ReleaseError or EngineError
+    as ``failed``; either way the engine keeps the state reached, to be written.
+
+    Returns the run.json entries status, status_reason, settle and averaging_window.
+    """
+    out = {"status": "complete", "status_reason": "", "settle": {"reached": False},
+           "averaging_window": None}
+    old_handler = signal.signal(signal.SIGTERM, _sigterm)
+    try:
+        for _ in events:
+            progress.update("release")
+        progress.release_done()
+        for out["settle"] in settle_heap(sim, cfg):
+            progress.update("settle")
+        sim.start_averaging()
+        t0 = sim.time
+        advance_to(sim, t0 + cfg.average_time)
+        progress.update("average")
+        out["averaging_window"] = {"t_start_s": t0, "t_end_s": sim.time,
+                                   "samples": sim.averaging_samples}
+    except (ReleaseError, EngineError) as e:
+        out.update(status="failed", status_reason=str(e))
+    except (KeyboardInterrupt, _Terminated) as e:
+        out.update(status="interrupted",
+                   status_reason=f"{'SIGTERM' if isinstance(e, _Terminated) else 'SIGINT'} at step "
+                                 f"{sim.step}, t = {sim.time:.4f} s, {sim.n_active}/{cfg.n} "
+                                 f"particles released")
+    finally:
+        signal.signal(signal.SIGTERM, old_handler)
+        progress.close()
+    return out

@@ -5,21 +5,15 @@ Particles are activated in the generator's order, so the active ones are always 
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from refsolver.config import stable_dt  # noqa: F401  (re-exported: the time-step rule)
 from refsolver.dynamics import advance
 from refsolver.forces import N_STATS
 from refsolver.neighbours import build_pairs, carry_history
 from refsolver.particles import Particles
-
-
-def stable_dt(m_min: float, Y: float) -> float:
-    """The paper's time step for two corrector iterations and gamma_n = 0.5 (A.6):
-    dt = 0.1 pi sqrt(m_min / Y), s."""
-    return 0.1 * math.pi * math.sqrt(m_min / Y)
 
 
 @dataclass
@@ -68,6 +62,7 @@ class State:
     avg_samples: int = 0
     stats: np.ndarray = field(default_factory=lambda: np.zeros(N_STATS, np.int64))
     rebuilds: int = 0
+    particle_steps: int = 0  # sum over steps of the active particles: the work done
 
     @classmethod
     def empty(cls, particles: Particles, rho2d: float) -> "State":
@@ -79,11 +74,6 @@ class State:
         for name in ("base_area", "base_ft", "ref_x", "ref_y", "avg_fn", "avg_ft", "avg_fnx"):
             setattr(s, name, np.zeros(n))
         return s
-
-    @property
-    def pos(self) -> np.ndarray:
-        """(n_active, 3) x, y, theta (m, m, rad)."""
-        return self.gear[0, :self.n_active]
 
 
 class Simulation:
@@ -105,6 +95,38 @@ class Simulation:
         self._acc = np.zeros((n, 3))
         self._pair_out = np.zeros((0, 8))
         self.averaging = False
+
+    # --- the engine interface of refsolver.protocols ------------------------------------
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+        return self.state.time
+
+    @property
+    def n_active(self) -> int:
+        return self.state.n_active
+
+    @property
+    def radius(self) -> np.ndarray:
+        """(N,) circumradius of every particle, m."""
+        return self.state.radius
+
+    @property
+    def step(self) -> int:
+        return self.state.step
+
+    @property
+    def particle_steps(self) -> int:
+        """Sum over the steps done of the particles active in them: the work done."""
+        return self.state.particle_steps
+
+    @property
+    def averaging_samples(self) -> int:
+        return self.state.avg_samples
+
+    def positions(self) -> np.ndarray:
+        """(n_active, 3) x, y, theta (m, m, rad)."""
+        return self.state.gear[0, :self.state.n_active]
 
     # --- particles -------------------------------------------------------------------------
     def activate(self, x: float, y: float, theta: float, vx: float, vy: float, omega: float,
@@ -152,6 +174,7 @@ class Simulation:
                         s.avg_fn, s.avg_ft, s.avg_fnx)
             done += k
             s.step += k
+            s.particle_steps += k * s.n_active
             if self.averaging:
                 s.avg_samples += k
             if done < n_steps:

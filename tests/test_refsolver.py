@@ -60,10 +60,9 @@ def test_vertex_on_edge_and_nested_overlaps():
 def test_base_overlap_against_shapely():
     rng = np.random.default_rng(1)
     p = generate("4x4-5.5", 500, 2)
-    sc = new_scratch()
     for k in range(500):
         P = _world(p.vertices[k], (0.0, rng.uniform(-0.002, 0.003)), rng.uniform(0, 2 * np.pi))
-        A, cx, cy, x1, y1, x2, y2, n_cross = base_overlap(P, 7, sc)
+        A, cx, cy, x1, y1, x2, y2, n_cross = base_overlap(P, 7)
         inter = Polygon(P).intersection(box(-1, -1, 1, 0))
         assert A == pytest.approx(inter.area, rel=1e-9, abs=1e-18)
         if 1e-15 < inter.area < Polygon(P).area - 1e-15:
@@ -151,16 +150,16 @@ def _flat_block(mu=0.6, tilt_deg=0.0):
 def test_block_on_a_tilted_base_sticks_below_and_slides_above_the_friction_angle():
     stay = _flat_block(tilt_deg=math.degrees(math.atan(0.5)))
     stay.run(8000)
-    x_before = stay.state.pos[0, 0]
+    x_before = stay.positions()[0, 0]
     stay.run(8000)
-    assert abs(stay.state.pos[0, 0] - x_before) < 1e-6
+    assert abs(stay.positions()[0, 0] - x_before) < 1e-6
     slide = _flat_block(tilt_deg=math.degrees(math.atan(0.7)))
     slide.run(16000)
     t = slide.state.time
     # sliding: acceleration g (sin a - mu cos a) along the base
     a = math.atan(0.7)
     expected = 0.5 * 9.81 * (math.sin(a) - 0.6 * math.cos(a)) * t * t
-    assert slide.state.pos[0, 0] == pytest.approx(expected, rel=0.05)
+    assert slide.positions()[0, 0] == pytest.approx(expected, rel=0.05)
 
 
 def test_particle_at_rest_on_the_base_carries_its_weight():

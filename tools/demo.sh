@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# heapdip demo: checks both engines, builds a small wedge heap with the reference solver,
-# and measures it beside a synthetic, known-answer heap.
+# heapdip demo: checks both engines, builds a small wedge heap with the reference solver, the
+# same small layered heap in refsolver and in YADE (compared), and a synthetic, known-answer heap.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-runs/demo}
@@ -23,6 +23,25 @@ fi
 $PY -m postprocess profile "$OUT/wedge-150" --min-per-bin 3
 $PY -m postprocess plot "$OUT/wedge-150" --min-per-bin 3
 
+echo "== the same 30 heptagons in both engines: a layered heap (YADE: a few minutes)"
+if [ -f "$OUT/layered-30-refsolver/run.json" ]; then
+    echo "keeping the existing $OUT/layered-30-refsolver (make clean to rebuild)"
+else
+    $PY -m refsolver run --protocol layered --particles 4x4-5.5 --n 30 --seed 1 --force-point centroid \
+        --settle-max-time 1 --average-time 0.02 --quiet --out "$OUT/layered-30-refsolver"
+fi
+if [ -f "$OUT/layered-30-yade/run.json" ]; then
+    echo "keeping the existing $OUT/layered-30-yade (make clean to rebuild)"
+else
+    yade -n -x yade_scripts/heap.py --protocol layered --particles 4x4-5.5 --n 30 --seed 1 \
+        --out "$OUT/layered-30-yade" 2>&1 | grep -E "^wrote|error" || true
+fi
+for r in "$OUT/layered-30-refsolver" "$OUT/layered-30-yade"; do
+    [ -f "$r/run.json" ] && $PY -m postprocess plot "$r" --min-per-bin 1 || true
+done
+$PY -m postprocess compare "$OUT/layered-30-refsolver" "$OUT/layered-30-yade" --min-per-bin 1 \
+    --out "$OUT/layered-30-compare" || true
+
 echo "== synthetic heap (prescribed: dip 25 %, flanks 30 deg, mass balance 1)"
 if [ -f "$OUT/synthetic/run.json" ]; then
     echo "keeping the existing $OUT/synthetic (make clean to rebuild)"
@@ -32,4 +51,5 @@ fi
 $PY -m postprocess profile "$OUT/synthetic" | head -6
 $PY -m postprocess plot "$OUT/synthetic"
 echo
-echo "pictures: $OUT/wedge-150/heap.png, $OUT/wedge-150/profile.png, $OUT/synthetic/*.png"
+echo "pictures: $OUT/wedge-150/heap.png, $OUT/wedge-150/profile.png, $OUT/layered-30-*/heap.png,"
+echo "          $OUT/layered-30-compare/compare.png, $OUT/synthetic/*.png"

@@ -1,0 +1,71 @@
+"""What a heap run records: the run.json entries every engine shares and the writing of the
+run directory (the data contract of ``postprocess.contract``). No numba: the YADE scripts use
+it too; each engine adds its own entries (engine, integrator, conversions, events).
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from postprocess.contract import ContractError, write_run
+from refsolver.config import ConfigError, RunConfig, stable_dt
+
+
+def refuse_existing(cfg: RunConfig) -> Path:
+    """The output directory, refused when missing or already holding files (unless overwrite)."""
+    if not cfg.out:
+        raise ConfigError("out: no output directory given")
+    out = Path(cfg.out)
+    if out.exists() and any(out.iterdir()) and not cfg.overwrite:
+        raise ConfigError(f"{out} already holds files; refusing to overwrite (use --overwrite)")
+    return out
+
+
+def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result: dict, sim) -> dict:
+    """run.json entries common to all engines: particles, material, time step, release,
+    settling, averaging window, status, the whole configuration."""
+    return {
+        "protocol": cfg.protocol,
+        "particles": {"shape": "polygon", "spec": parts.spec.label, "n_corners": parts.spec.n_corners,
+                      "a_range_m": list(parts.spec.a_range), "b_range_m": list(parts.spec.b_range),
+                      "polydisperse": not parts.spec.monodisperse, "seed": cfg.seed,
+                      "redrawn": parts.redrawn, "n_requested": cfg.n},
+        "material": {"rho2d": cfg.rho2d, "Y": cfg.Y, "mu": cfg.mu, "gamma_n": cfg.gamma_n,
+                     "Y_t": 2.0 / 7.0 * cfg.Y, "force_point": cfg.force_point},
+        "g": cfg.g, "dt": dt,
+        "dt_rule": {"formula": "0.1 pi sqrt(m_min / Y)", "value_s": stable_dt(m_min, cfg.Y),
+                    "forced": cfg.dt is not None and cfg.force_dt},
+        "release": {"protocol": cfg.protocol, "drop_height_m": cfg.drop_height,
+                    "release_speed_m_s": cfg.release_speed, "release_rate_per_s": cfg.release_rate,
+                    "source_x_m": cfg.source_x, "ballistic_shortcut": cfg.ballistic,
+                    "layers": layers, "layer_gap_d": cfg.layer_gap,
+                    "layer_settle_time_s": cfg.layer_settle_time},
+        "settle": result["settle"], "averaging_window": result["averaging_window"], "counts": {},
+        "steps": sim.step, "simulated_time_s": sim.time,
+        "config": cfg.to_dict(),
+        "status": result["status"], "status_reason": result["status_reason"],
+    }
+
+
+def write_heap(out: Path, cfg: RunConfig, sim, meta: dict, base: dict, contacts: dict,
+               t_release, t_wall: float) -> Path:
+    """Write the run directory of the particles released so far (positions from the engine)."""
+    n = sim.n_active
+    pos = sim.positions()
+    parts = sim.particles
+    particles = {"id": np.arange(n), "x": pos[:, 0], "y": pos[:, 1], "theta": pos[:, 2],
+                 "area": parts.area[:n], "mass": parts.mass(cfg.rho2d)[:n], "a": parts.a[:n],
+                 "b": parts.b[:n], "radius": np.full(n, np.nan), "t_release": np.asarray(t_release)[:n]}
+    shapes = {i: parts.vertices[i] for i in range(n)}
+    meta["wall_time_s"] = time.perf_counter() - t_wall
+    perf = meta.setdefault("performance", {})
+    perf["particle_steps"] = sim.particle_steps  # sum over steps of the particles in play
+    if sim.particle_steps:
+        perf["us_per_particle_step"] = 1e6 * meta["wall_time_s"] / sim.particle_steps
+    try:
+        return write_run(out, meta, particles, base, shapes=shapes, contacts=contacts,
+                         overwrite=cfg.overwrite)
+    except ContractError as e:
+        raise ConfigError(str(e)) from None

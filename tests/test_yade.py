@@ -1,0 +1,107 @@
+"""YADE with heapdip's area-overlap law (issue 4): forces against independent geometry, the
+shear history kept per contact, a small heap that balances its weight. Marker ``yade``; each
+test runs a YADE script in a subprocess and reads the line it prints."""
+import json
+import math
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from shapely.geometry import Polygon, box
+
+from postprocess.balance import MassBalance
+from postprocess.contract import read_run
+from tests.engines import YADE, requires_yade
+
+ROOT = Path(__file__).resolve().parents[1]
+pytestmark = [pytest.mark.yade, requires_yade]
+Y = 1e7
+
+
+def _yade(*args, timeout=600):
+    r = subprocess.run([YADE, "-n", "-x", *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+    return r
+
+
+def _check(*args):
+    r = _yade("yade_scripts/law_checks.py", *args)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    line = [ln for ln in r.stdout.splitlines() if ln.startswith("HEAPDIP-CHECK ")][-1]
+    return json.loads(line[len("HEAPDIP-CHECK "):])
+
+
+def _world(verts, x, y, th):
+    v = np.asarray(verts)
+    c, s = math.cos(th), math.sin(th)
+    return Polygon(np.stack([c * v[:, 0] - s * v[:, 1] + x, s * v[:, 0] + c * v[:, 1] + y], axis=1))
+
+
+def test_normal_force_between_two_prisms_is_Y_A_over_l():
+    pose = (0.0, 0.01, 0.3, 0.0038, 0.0105, 1.1)
+    rep = _check("normal-force", "--pose", *map(str, pose))
+    (pair,) = rep["pairs"]
+    p, q = (_world(rep["vertices"][k], *pose[3 * k:3 * k + 3]) for k in range(2))
+    inter = p.intersection(q)
+    s = inter.centroid
+    l1 = math.hypot(s.x - pose[0], s.y - pose[1])
+    l2 = math.hypot(s.x - pose[3], s.y - pose[4])
+    assert (pair["sx"], pair["sy"]) == pytest.approx((s.x, s.y), abs=1e-12)
+    assert pair["fn"] == pytest.approx(Y * inter.area * (1 / l1 + 1 / l2), rel=1e-6)
+
+
+def test_normal_force_on_the_base_is_Y_A_over_l():
+    pose = (0.0, 0.0015, 0.3, 0.02, 0.0015, 1.1)
+    rep = _check("normal-force", "--pose", *map(str, pose))
+    assert len(rep["base"]) == 2
+    for b in rep["base"]:
+        k = b["i"]
+        inter = _world(rep["vertices"][k], *pose[3 * k:3 * k + 3]).intersection(box(-1, -1, 1, 0))
+        s = inter.centroid
+        l1 = math.hypot(s.x - pose[3 * k], s.y - pose[3 * k + 1])
+        assert b["fn"] == pytest.approx(Y * inter.area / l1, rel=1e-6)
+
+
+def test_shear_history_is_kept_per_contact():
+    """Three prisms apart on the base, the middle one sliding: with heapdip's law it alone
+    carries a tangential force, at the Coulomb limit; the resting ones carry none. (YADE's own
+    law, printed alongside, gives every contact the same shear force in 2023.02a.)"""
+    rep = _check("shear-leak")
+    ours = rep["heapdip"]
+    fn, ft, vx = ours["fn"], ours["ft"], ours["vx"]
+    assert vx[1] > 0.01 and abs(vx[0]) < 1e-4 and abs(vx[2]) < 1e-4  # the middle one still slides
+    assert abs(ft[1]) == pytest.approx(0.6 * fn[1], rel=1e-9)
+    assert abs(ft[0]) < 1e-3 * fn[0] and abs(ft[2]) < 1e-3 * fn[2]
+    print("YADE's own law, |F_t| of the three base contacts:", rep["yade_law"]["ft"])
+
+
+def test_small_heap_balances_its_weight(tmp_path):
+    out = tmp_path / "yade-20"
+    r = _yade("yade_scripts/heap.py", "--n", "20", "--seed", "2", "--out", str(out), "--quiet",
+              timeout=1500)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    run = read_run(out)
+    assert run.meta["status"] == "complete" and run.meta["engine"] == "yade"
+    assert len(run.particles["id"]) == 20
+    balance = MassBalance().compute(run)
+    assert balance.ratio == pytest.approx(1.0, abs=0.01)
+
+
+@pytest.mark.parametrize("flags, message", [
+    (["--force-point", "chord"], "YADE's contact point is the overlap centroid"),
+    (["--thickness", "-1"], "thickness = -1.0 must be a positive number"),
+    (["--n", "0"], "n = 0 must be a positive integer"),
+])
+def test_bad_input_is_one_line_and_writes_nothing(tmp_path, flags, message):
+    out = tmp_path / "run"
+    r = _yade("yade_scripts/heap.py", "--out", str(out), *flags, timeout=120)
+    assert r.returncode == 2
+    errors = [ln for ln in r.stderr.splitlines() if ln.startswith("heap.py: error:")]
+    assert len(errors) == 1 and message in errors[0], r.stderr[-1000:]
+    assert not out.exists()
+
+
+def test_two_threads_are_refused_with_the_reason(tmp_path):
+    r = subprocess.run([YADE, "-j2", "-n", "-x", "yade_scripts/heap.py", "--out", str(tmp_path / "run")],
+                       cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "SIGFPE on OpenMP worker threads" in r.stderr

@@ -1,0 +1,183 @@
+"""The paper's area-overlap contact law on top of YADE's polyhedra geometry.
+
+YADE (2023.02a) computes, for every interaction of two prisms or of a prism and the base wall,
+the overlap volume V, its centroid and a normal (``PolyhedraGeom``). This module turns them into
+the forces of the paper's 2D model (MODEL.md "Contact between two polygons"; paper A.3-A.5),
+per interaction and from Python, and adds them to YADE's force container:
+
+- the overlap area A = V / t of prisms of thickness t; the force point S = the overlap's
+  centroid; l1, l2 = the in-plane distances of S from the centres of mass; n = YADE's normal
+  projected into the x-y plane (equal end faces tilt it out of the plane a little);
+- F_n, F_t by ``refsolver.contact_law`` (the very function the reference solver compiles):
+  F_el = Y A / l, the dA/dt damping with its cut-off, the incremental tangential spring
+  Y_t = 2/7 Y with its damping and the Coulomb limit mu F_n;
+- the history (A and the elastic F_t of the last step) is kept per interaction, keyed by the
+  two body ids, and dropped as soon as the interaction has no overlap.
+
+Why not YADE's own law: ``Law2_PolyhedraGeom_PolyhedraPhys_Volumetric`` keeps the shear force
+in a member of the functor, not of the interaction, so the friction history of one contact
+leaks into every other. It stays in the engine list because the interaction loop needs a law,
+with a material of negligible stiffness (young = 1e-30 Pa: forces below 1e-35 N) and no friction.
+
+Runs inside YADE (``yade -x``): uses YADE's builtins ``O`` and ``Vector3`` through the adapter.
+"""
+import math
+
+from refsolver.contact_law import contact_law
+from refsolver.protocols import EngineError
+
+YADE_LAW_YOUNG = 1e-30  # Pa: YADE's own volumetric law is left with nothing to do
+CENTROID_SLACK = 1.0 + 1e-9  # a centroid beyond the circumcircle (times this) is a failure
+
+
+class AreaOverlapLaw:
+    """The contact law, applied by a PyRunner between YADE's InteractionLoop and its integrator.
+
+    O, Vector3: YADE's Omega and vector type; base_id: the body id of the base wall;
+    index (dict body id -> particle index), mass, inertia, volume, r_in, r_out (per particle
+    index: kg, kg m^2, m^3, inscribed and circumscribed radius m); t: prism thickness (m);
+    Y (N/m), mu, gamma_n, dt (s): the model's parameters.
+    """
+
+    def __init__(self, O, Vector3, base_id, t, Y, mu, gamma_n, dt):
+        self.O, self.Vector3, self.base_id = O, Vector3, base_id
+        self.t, self.Y, self.Yt, self.mu, self.gamma_n, self.dt = t, Y, 2.0 / 7.0 * Y, mu, gamma_n, dt
+        self.index, self.states = {}, {}
+        self.mass, self.inertia, self.volume, self.r_in, self.r_out = [], [], [], [], []
+        self.history = {}  # (id1, id2) -> (A, elastic F_t) of the last step
+        self.averaging = False
+        self.avg_fn, self.avg_ft, self.avg_fnx = {}, {}, {}  # particle index -> sums
+        self.samples = 0
+        self.pairs = []  # the last step's particle contacts: (i, j, Sx, Sy, nx, ny, F_n, F_t)
+        self.base = []  # the last step's base contacts: (i, Sx, F_n, F_t)
+        self.error = None
+
+    def add_particle(self, body_id, mass, inertia, volume, r_in, r_out):
+        self.index[body_id] = len(self.mass)
+        self.states[body_id] = self.O.bodies[body_id].state
+        for lst, v in ((self.mass, mass), (self.inertia, inertia), (self.volume, volume),
+                       (self.r_in, r_in), (self.r_out, r_out)):
+            lst.append(v)
+
+    def start_averaging(self):
+        self.avg_fn, self.avg_ft, self.avg_fnx, self.samples = {}, {}, {}, 0
+        self.averaging = True
+
+    def apply(self):
+        """One step: the forces of every interaction, added to O.forces (called by a PyRunner)."""
+        try:
+            self._apply()
+        except EngineError as e:
+            self.error = str(e)
+            self.O.pause()
+
+    def _apply(self):
+        O, V3 = self.O, self.Vector3
+        history, new_history = self.history, {}
+        pairs, base = [], []
+        for I in O.interactions:
+            if not I.isReal:
+                continue
+            id1, id2 = I.id1, I.id2
+            g = I.geom
+            # YADE marks "no overlap this step" by equivalentPenetrationDepth = 0 and leaves the
+            # volume and centroid of the last overlap in place (Ig2_*_Polyhedra_PolyhedraGeom)
+            vol = g.penetrationVolume if g.equivalentPenetrationDepth > 0.0 else 0.0
+            wall = id1 == self.base_id or id2 == self.base_id
+            if not vol > 0.0:  # no overlap (or NaN), unless the bodies must overlap
+                self._check_no_overlap(id1, id2, wall)
+                continue
+            cp = g.contactPoint
+            sx, sy = cp[0], cp[1]
+            if wall:
+                pid = id2 if id1 == self.base_id else id1
+                k = self.index[pid]
+                st = self.states[pid]
+                self._check_overlap(vol, sx, sy, (k,), (st,), pid, None)
+                nx, ny = 0.0, 1.0  # from the base into the particle
+                rx, ry = sx - st.pos[0], sy - st.pos[1]
+                l1 = math.hypot(rx, ry)
+                vel, w = st.vel, st.angVel[2]
+                vt = -(vel[0] - w * ry)  # t = (-1, 0)
+                m = self.mass[k]
+                m_t = 1.0 / (1.0 / m + l1 * l1 / self.inertia[k])
+                A = vol / self.t
+                a_prev, ft_prev = history.get((id1, id2), (0.0, 0.0))
+                fn, ft, ft_el = contact_law(A, a_prev, ft_prev, l1, math.inf, m, m_t, vt,
+                                            self.Y, self.Yt, self.gamma_n, self.mu, self.dt)
+                new_history[(id1, id2)] = (A, ft_el)
+                fx, fy = ft, fn  # F_n n - F_t t
+                O.forces.addF(pid, V3(fx, fy, 0.0))
+                O.forces.addT(pid, V3(0.0, 0.0, rx * fy - ry * fx))
+                base.append((k, sx, fn, ft))
+                if self.averaging:
+                    self.avg_fn[k] = self.avg_fn.get(k, 0.0) + fn
+                    self.avg_ft[k] = self.avg_ft.get(k, 0.0) + ft
+                    self.avg_fnx[k] = self.avg_fnx.get(k, 0.0) + fn * sx
+                continue
+            i, j = self.index[id1], self.index[id2]
+            si, sj = self.states[id1], self.states[id2]
+            self._check_overlap(vol, sx, sy, (i, j), (si, sj), id1, id2)
+            n = g.normal
+            nx, ny = n[0], n[1]
+            norm = math.hypot(nx, ny)
+            if norm == 0.0:
+                raise EngineError(f"YADE gave interaction {id1}-{id2} a normal along z (t = {O.time:.5f} s)")
+            nx, ny = nx / norm, ny / norm
+            pi_, pj_ = si.pos, sj.pos
+            if nx * (pj_[0] - pi_[0]) + ny * (pj_[1] - pi_[1]) < 0.0:  # from i to j
+                nx, ny = -nx, -ny
+            rix, riy = sx - pi_[0], sy - pi_[1]
+            rjx, rjy = sx - pj_[0], sy - pj_[1]
+            l1, l2 = math.hypot(rix, riy), math.hypot(rjx, rjy)
+            vi, vj, wi, wj = si.vel, sj.vel, si.angVel[2], sj.angVel[2]
+            vrx = (vj[0] - wj * rjy) - (vi[0] - wi * riy)
+            vry = (vj[1] + wj * rjx) - (vi[1] + wi * rix)
+            vt = -ny * vrx + nx * vry
+            mi, mj = self.mass[i], self.mass[j]
+            m_red = mi * mj / (mi + mj)
+            m_t = 1.0 / (1.0 / mi + 1.0 / mj + l1 * l1 / self.inertia[i] + l2 * l2 / self.inertia[j])
+            A = vol / self.t
+            a_prev, ft_prev = history.get((id1, id2), (0.0, 0.0))
+            fn, ft, ft_el = contact_law(A, a_prev, ft_prev, l1, l2, m_red, m_t, vt,
+                                        self.Y, self.Yt, self.gamma_n, self.mu, self.dt)
+            new_history[(id1, id2)] = (A, ft_el)
+            fx, fy = fn * nx + ft * ny, fn * ny - ft * nx  # on j: F_n n - F_t t, t = (-ny, nx)
+            O.forces.addF(id2, V3(fx, fy, 0.0))
+            O.forces.addT(id2, V3(0.0, 0.0, rjx * fy - rjy * fx))
+            O.forces.addF(id1, V3(-fx, -fy, 0.0))
+            O.forces.addT(id1, V3(0.0, 0.0, -(rix * fy - riy * fx)))
+            pairs.append((i, j, sx, sy, nx, ny, fn, ft))
+        self.history = new_history
+        self.pairs, self.base = pairs, base
+        if self.averaging:
+            self.samples += 1
+
+    def _check_overlap(self, vol, sx, sy, ks, states, id1, id2):
+        """The failures YADE's law would pass over silently (zero force): an overlap larger than
+        the smaller body, or a centroid outside one of the bodies."""
+        what = f"{id1}-{id2}" if id2 is not None else f"{id1}-base"
+        if vol > min(self.volume[k] for k in ks):
+            raise EngineError(f"YADE overlap of interaction {what} is larger than the smaller body "
+                              f"(V = {vol:.3g} m^3, t = {self.O.time:.5f} s)")
+        for k, st in zip(ks, states):
+            d = math.hypot(sx - st.pos[0], sy - st.pos[1])
+            if d > CENTROID_SLACK * self.r_out[k]:
+                raise EngineError(f"YADE overlap centroid of interaction {what} lies {d * 1e3:.3f} mm "
+                                  f"from the centre of a body of circumradius {self.r_out[k] * 1e3:.3f} "
+                                  f"mm (V = {vol:.3g} m^3, t = {self.O.time:.5f} s)")
+
+    def _check_no_overlap(self, id1, id2, wall):
+        """YADE reports no overlap (NaN or 0): fail when the bodies' inscribed circles overlap."""
+        if wall:
+            pid = id2 if id1 == self.base_id else id1
+            k = self.index[pid]
+            if self.states[pid].pos[1] < self.r_in[k]:
+                raise EngineError(f"YADE found no overlap of body {pid} with the base, whose inscribed "
+                                  f"circle reaches below it (t = {self.O.time:.5f} s)")
+            return
+        si, sj = self.states[id1], self.states[id2]
+        i, j = self.index[id1], self.index[id2]
+        if math.hypot(sj.pos[0] - si.pos[0], sj.pos[1] - si.pos[1]) < self.r_in[i] + self.r_in[j]:
+            raise EngineError(f"YADE found no overlap of bodies {id1} and {id2}, whose inscribed "
+                              f"circles overlap (t = {self.O.time:.5f} s)")

@@ -1,0 +1,141 @@
+# -*- coding: utf-8 -*-
+"""heapdip: a 2D heap of extruded heptagon prisms in YADE, with the paper's area-overlap law.
+
+Purpose   Builds one heap by the wedge or the layered sequence (MODEL.md) out of the very
+          heptagons of refsolver's generator (same spec, same seed), extruded in z to prisms of
+          thickness t; YADE computes the overlap geometry (CGAL), yade_scripts/area_law.py the
+          paper's forces; settles, averages the base forces and writes a run directory of the
+          data contract (docs/data_contract.md), to be read by `python -m postprocess`.
+Reference Matuttis, Granular Matter 1998, Sec. 2-3 and App. A; ../shared/MODEL.md;
+          docs/yade.md for what differs from the reference solver.
+Run       yade -n -x yade_scripts/heap.py [--protocol wedge --n 30 --seed 2 --out runs/yade-30]
+          make yade-heap N=30 OUT=runs/yade-30
+          yade-batch table.txt yade_scripts/heap.py      (any parameter below as a column)
+Exit      0 complete, 1 failed (one line says why; the run directory is marked failed),
+          2 bad input (nothing written), 130 interrupted (Ctrl-C; the run so far is written).
+"""
+import os
+import sys
+
+# YADE runs scripts with __file__ set to its own binary: find the repository from argv[0].
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
+
+import argparse  # noqa: E402
+import math  # noqa: E402
+import time  # noqa: E402
+from dataclasses import dataclass, fields  # noqa: E402
+
+from refsolver.cli import HELP, add_config_flags, config_from_args  # noqa: E402
+from refsolver.config import ConfigError, RunConfig, stable_dt, validate  # noqa: E402
+
+
+# --- parameters (flags, a TOML file via --config, or yade-batch table columns) ---------------
+@dataclass
+class YadeHeapConfig(RunConfig):
+    """RunConfig with YADE's defaults for a small heap (minutes) and its own parameters.
+
+    With a few dozen prisms only the layered sequence makes a heap: poured from a point (the
+    wedge sequence), they spread into a carpet one particle thick, in YADE as in refsolver
+    (docs/yade.md). The wedge defaults below are for runs of a few hundred."""
+    protocol: str = "layered"
+    n: int = 30
+    particles: str = "4x4-5.5"
+    force_point: str = "centroid"  # YADE's contact point is the overlap's centroid
+    drop_height: float = 0.10  # m: low, so that a few dozen prisms make a heap, not a carpet
+    release_speed: float = 1.0  # m/s: 10 mm apart at the source at 100/s (no collisions in the air)
+    release_rate: float = 100.0  # particles per second
+    settle_max_time: float = 1.0  # s
+    average_time: float = 0.02  # s
+    thickness: float = 0.005  # m: prism thickness t (the 2D results do not depend on it)
+    out: str = "runs/yade-heap"
+
+
+YADE_HELP = dict(HELP, thickness="prism thickness t, m", threads="ignored (yade -j1 only, docs/yade.md)",
+                 force_point="centroid only (YADE's contact point)")
+
+
+def parse_config(argv):
+    ap = argparse.ArgumentParser(prog="heap.py", description=__doc__.splitlines()[1])
+    add_config_flags(ap, YadeHeapConfig, YADE_HELP)
+    ap.add_argument("--quiet", action="store_true", help="no progress line")
+    args = ap.parse_args(argv)
+    cfg = config_from_args(args, YadeHeapConfig)
+    from yade import utils
+    utils.readParamsFromTable(noTableOk=True, **{f.name: getattr(cfg, f.name) for f in fields(cfg)})
+    from yade.params import table
+    for f in fields(cfg):  # a yade-batch table overrides; without one these are cfg's own values
+        setattr(cfg, f.name, getattr(table, f.name))
+    return cfg, args.quiet
+
+
+def check(cfg, m_min):
+    validate(cfg, m_min)
+    if cfg.force_point != "centroid":
+        raise ConfigError(f"force_point {cfg.force_point!r}: YADE's contact point is the overlap "
+                          f"centroid; only 'centroid' can run here")
+    if not (isinstance(cfg.thickness, (int, float)) and cfg.thickness > 0):
+        raise ConfigError(f"thickness = {cfg.thickness!r} must be a positive number (m)")
+
+
+# --- setup and run -----------------------------------------------------------------------------
+def main(argv, yade_globals):
+    t_wall = time.perf_counter()
+    import numpy as np
+    from refsolver.particles import generate
+    from refsolver.progress import Progress
+    from refsolver.protocols import build_heap, layer_widths, layered, wedge
+    from refsolver.record import heap_metadata, refuse_existing, write_heap
+    from yade_scripts.yade_engine import YadeHeap
+
+    cfg, quiet = parse_config(argv)
+    validate(cfg)
+    if yade_globals["O"].numThreads > 1:
+        raise ConfigError(f"yade -j{yade_globals['O'].numThreads}: CGAL in Debian's YADE 2023.02a dies "
+                          f"with SIGFPE on OpenMP worker threads (docs/yade.md); run with -j1")
+    out = refuse_existing(cfg)
+    parts = generate(cfg.particles, cfg.n, cfg.seed)
+    m_min = float(parts.mass(cfg.rho2d).min())
+    check(cfg, m_min)
+    dt = cfg.dt or stable_dt(m_min, cfg.Y)
+    d_mean = float(np.mean(2.0 * np.sqrt(parts.area / np.pi)))
+    heap = YadeHeap(parts, cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, dt, cfg.thickness,
+                    cfg.skin * d_mean, yade_globals)
+    if cfg.protocol == "wedge":
+        events, layers = wedge(heap, cfg), None
+        rate = cfg.release_rate
+        after = math.sqrt(2 * cfg.drop_height / cfg.g) + cfg.settle_max_time + cfg.average_time
+    else:
+        widths, layers = layer_widths(cfg, d_mean, float(parts.area.mean()))
+        events = layered(heap, cfg, widths)
+        rate = cfg.n / (len(widths) * cfg.layer_settle_time)
+        after = cfg.settle_max_time + cfg.average_time
+    bar = Progress(heap, cfg.n, rate, after, None if quiet else sys.stderr)
+    result = build_heap(heap, cfg, events, bar)
+
+    O = yade_globals["O"]
+    meta = heap_metadata(cfg, parts, dt, m_min, layers, result, heap)
+    meta.update({
+        "engine": "yade", "engine_version": yade_globals["version"],
+        "integrator": "YADE NewtonIntegrator (leapfrog), damping 0",
+        "yade": {"prism_thickness_m": cfg.thickness, "rho3d_kg_m3": cfg.rho2d / cfg.thickness,
+                 "overlap_area": "A = V / t", "contact_point": "centroid of the overlap (YADE)",
+                 "normal": "YADE's normal projected into the x-y plane",
+                 "base": "Wall at y = 0 (Ig2_Wall_Polyhedra_PolyhedraGeom)",
+                 "law": "yade_scripts/area_law.py (refsolver.contact_law per interaction)",
+                 "yade_law_young_Pa": 1e-30, "threads": O.numThreads},
+        "performance": {"engine_share_percent": heap.engine_shares(), "threads": O.numThreads},
+    })
+    path = write_heap(out, cfg, heap, meta, heap.base_table(), heap.contact_table(),
+                      heap.t_release, t_wall)
+    print(f"wrote {path} ({result['status']}{': ' + result['status_reason'] if result['status_reason'] else ''})")
+    return {"complete": 0, "failed": 1, "interrupted": 130}[result["status"]]
+
+
+if __name__ == "__main__":
+    try:
+        code = main(sys.argv[1:], globals())
+    except ConfigError as e:
+        print(f"heap.py: error: {e}", file=sys.stderr)
+        code = 2
+    sys.stdout.flush()
+    os._exit(code)  # yade's -x would exit 0 whatever happened; the exit status must tell

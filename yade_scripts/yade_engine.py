@@ -1,0 +1,186 @@
+"""YADE as a heapdip engine: the 2D heap of MODEL.md built from extruded heptagon prisms.
+
+The adapter offers the engine interface of ``refsolver.protocols`` (positions, velocities,
+activate, run, ...), so YADE's heaps are released, settled and averaged by the very code that
+drives the reference solver. What is YADE's own: the prisms (``polyhedra_utils.polyhedra``), the
+overlap geometry (CGAL), the base (a ``Wall``), the leapfrog integrator. The forces are the
+paper's, from ``yade_scripts.area_law``.
+
+Conversion of the 2D model to prisms of thickness t (recorded in run.json under ``yade``):
+rho3D = rho2D / t, so that a prism's mass rho3D A t is the 2D mass rho2D A; the overlap area is
+A = V / t; forces are the 2D forces in N. Mass and moment of inertia about z are set to the 2D
+values exactly (YADE's own agree to about 1e-15, see env_check.py). With the x and y rotations
+blocked, YADE's integrator reads the moment of inertia from ``inertia[2]``.
+
+Runs inside YADE (``yade -x``); ``O``, ``Vector3`` and the engine classes are YADE's builtins,
+passed in as ``yade_globals``.
+"""
+import math
+
+import numpy as np
+
+from refsolver.protocols import EngineError
+from yade_scripts.area_law import YADE_LAW_YOUNG, AreaOverlapLaw
+
+
+class YadeHeap:
+    """A YADE scene holding the base and the particles released so far.
+
+    particles: refsolver.particles.Particles; t: prism thickness (m); dt: time step (s);
+    skin: Verlet distance of the collider (m); yade_globals: the builtins of the yade binary.
+    """
+
+    def __init__(self, particles, rho2d, Y, mu, gamma_n, g, dt, t, skin, yade_globals):
+        from yade import log, polyhedra_utils, utils
+        # do_intersect() warns "Unhandled switch case:0" for every new pair (its separating-plane
+        # code starts at 0): noise that floods stderr; its errors still show
+        log.setLevel("Polyhedra_support.cpp", log.ERROR)
+        self.polyhedra, self.utils = polyhedra_utils.polyhedra, utils
+        O = self.O = yade_globals["O"]
+        self.Vector3 = yade_globals["Vector3"]
+        self.particles, self.dt, self.t = particles, dt, t
+        self.rho2d = rho2d
+        self.radius = particles.circumradius
+        self.mass_all = particles.mass(rho2d)
+        self.inertia_all = particles.inertia(rho2d)
+        O.reset()
+        self.material = yade_globals["PolyhedraMat"](density=rho2d / t, young=YADE_LAW_YOUNG,
+                                                     poisson=0.0, frictionAngle=0.0)
+        O.materials.append(self.material)
+        self.base_id = O.bodies.append(utils.wall(0.0, axis=1, sense=0, material=self.material))
+        self.law = AreaOverlapLaw(O, self.Vector3, self.base_id, t, Y, mu, gamma_n, dt)
+        import __main__
+        __main__.heapdip_area_law = self.law  # the PyRunner's command runs in __main__
+        G = yade_globals
+        O.engines = [
+            G["ForceResetter"](),
+            G["InsertionSortCollider"]([G["Bo1_Polyhedra_Aabb"](), G["Bo1_Wall_Aabb"]()], verletDist=skin),
+            G["InteractionLoop"](
+                [G["Ig2_Polyhedra_Polyhedra_PolyhedraGeom"](), G["Ig2_Wall_Polyhedra_PolyhedraGeom"]()],
+                [G["Ip2_PolyhedraMat_PolyhedraMat_PolyhedraPhys"]()],
+                [G["Law2_PolyhedraGeom_PolyhedraPhys_Volumetric"]()]),
+            G["PyRunner"](command="heapdip_area_law.apply()", iterPeriod=1),
+            G["NewtonIntegrator"](damping=0.0, gravity=(0.0, -g, 0.0)),
+        ]
+        O.dt = dt
+        O.timingEnabled = True  # per-engine wall time, for run.json's performance entry
+        self.ids = []  # body id of particle k
+        self.ori0, self.theta_created, self.t_release = [], [], []
+        self.particle_steps = 0
+
+    # --- the engine interface of refsolver.protocols ------------------------------------
+    @property
+    def time(self) -> float:
+        return self.O.time
+
+    @property
+    def step(self) -> int:
+        return self.O.iter
+
+    @property
+    def n_active(self) -> int:
+        return len(self.ids)
+
+    @property
+    def averaging_samples(self) -> int:
+        return self.law.samples
+
+    def activate(self, x, y, theta, vx, vy, omega, t_release):
+        """Create prism k = n_active at (x, y) turned by theta, moving with (vx, vy, omega)."""
+        k = len(self.ids)
+        V3 = self.Vector3
+        c, s = math.cos(theta), math.sin(theta)
+        v2 = [(c * bx - s * by + x, s * bx + c * by + y) for bx, by in self.particles.vertices[k]]
+        h = 0.5 * self.t
+        b = self.polyhedra(self.material, v=[V3(px, py, z) for z in (-h, h) for px, py in v2], fixed=False)
+        b.state.blockedDOFs = "zXY"
+        b.state.mass = float(self.mass_all[k])
+        j = float(self.inertia_all[k])
+        b.state.inertia = V3(j, j, j)
+        b.state.vel = V3(vx, vy, 0.0)
+        b.state.angVel = V3(0.0, 0.0, omega)
+        bid = self.O.bodies.append(b)
+        self.ids.append(bid)
+        self.ori0.append(b.state.ori.conjugate())
+        self.theta_created.append(theta)
+        self.law.add_particle(bid, float(self.mass_all[k]), j, float(self.particles.area[k]) * self.t,
+                              float(self.particles.inradius[k]), float(self.radius[k]))
+        self.t_release.append(t_release)
+        return k
+
+    def run(self, n_steps):
+        n_steps = int(n_steps)
+        if n_steps <= 0:
+            return
+        it0 = self.O.iter
+        try:
+            self.O.run(n_steps, True)
+        except Exception as e:  # YADE reports errors in the loop (CGAL, a PyRunner) as one exception
+            raise EngineError("YADE: " + " ".join(str(e).split())[:300]) from None
+        done = self.O.iter - it0
+        self.particle_steps += done * self.n_active
+        if self.law.error:
+            raise EngineError(self.law.error)
+        if done < n_steps:
+            raise EngineError(f"YADE stopped after {done} of {n_steps} steps")
+
+    def positions(self):
+        out = np.empty((self.n_active, 3))
+        for k, bid in enumerate(self.ids):
+            st = self.O.bodies[bid].state
+            q = st.ori * self.ori0[k]  # the rotation since creation: about z only
+            rot = q.toRotationMatrix()
+            out[k] = (st.pos[0], st.pos[1], self.theta_created[k] + math.atan2(rot[1, 0], rot[0, 0]))
+        return out
+
+    def velocities(self):
+        out = np.empty((self.n_active, 3))
+        for k, bid in enumerate(self.ids):
+            st = self.O.bodies[bid].state
+            out[k] = (st.vel[0], st.vel[1], st.angVel[2])
+        return out
+
+    def kinetic_energy(self):
+        v = self.velocities()
+        n = self.n_active
+        return 0.5 * self.mass_all[:n] * (v[:, 0] ** 2 + v[:, 1] ** 2) + 0.5 * self.inertia_all[:n] * v[:, 2] ** 2
+
+    def start_averaging(self):
+        self.law.start_averaging()
+
+    # --- results -----------------------------------------------------------------------------
+    def engine_shares(self):
+        """Per cent of the engines' time spent in each (yade.timing): where the time goes."""
+        ns = {type(e).__name__: e.execTime for e in self.O.engines}
+        total = sum(ns.values()) or 1
+        return {name: round(100.0 * v / total, 2) for name, v in ns.items()}
+
+    def base_table(self):
+        """base_contacts.csv: averaged over the window if there was one, else the last step."""
+        law = self.law
+        if law.samples > 0:
+            ids = sorted(k for k, f in law.avg_fn.items() if f > 0.0)
+            fn = np.array([law.avg_fn[k] for k in ids]) / law.samples
+            x = np.array([law.avg_fnx[k] / law.avg_fn[k] for k in ids])
+            ft = np.array([law.avg_ft[k] for k in ids]) / law.samples
+            return {"particle_id": np.array(ids, dtype=np.int64), "x": x, "fn": fn, "ft": ft}
+        rows = sorted(b for b in law.base if b[2] > 0.0)
+        return {"particle_id": np.array([r[0] for r in rows], dtype=np.int64),
+                "x": np.array([r[1] for r in rows]), "fn": np.array([r[2] for r in rows]),
+                "ft": np.array([r[3] for r in rows])}
+
+    def contact_table(self):
+        """contacts.csv: the particle contacts of the last step, i < j."""
+        rows = []
+        for i, j, sx, sy, nx, ny, fn, ft in self.law.pairs:
+            if fn <= 0.0:
+                continue
+            if i > j:  # keep i < j: n and t flip with the order, F_n and F_t stay
+                i, j, nx, ny = j, i, -nx, -ny
+            rows.append((i, j, sx, sy, nx, ny, fn, ft))
+        rows.sort()
+        cols = ("i", "j", "x", "y", "nx", "ny", "fn", "ft")
+        out = {c: np.array([r[m] for r in rows]) for m, c in enumerate(cols)}
+        out["i"] = out["i"].astype(np.int64) if rows else np.zeros(0, np.int64)
+        out["j"] = out["j"].astype(np.int64) if rows else np.zeros(0, np.int64)
+        return out
