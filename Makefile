@@ -28,7 +28,7 @@ demo: setup
 	@bash tools/demo.sh "$(OUT)"
 
 yade-heap: setup
-	yade -n -x yade_scripts/heap.py --n $(N) --out $(YADE_OUT) $(ARGS)
+	setarch -R yade -n -x yade_scripts/heap.py --n $(N) --out $(YADE_OUT) $(ARGS)
 
 clean:
 	rm -rf runs/demo .pytest_cache

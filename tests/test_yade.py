@@ -3,6 +3,7 @@ shear history kept per contact, a small heap that balances its weight. Marker ``
 test runs a YADE script in a subprocess and reads the line it prints."""
 import json
 import math
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -19,9 +20,13 @@ pytestmark = [pytest.mark.yade, requires_yade]
 Y = 1e7
 
 
+# without address-space randomisation YADE repeats a run bit for bit (docs/yade.md)
+NO_ASLR = [shutil.which("setarch"), "-R"] if shutil.which("setarch") else []
+
+
 def _yade(*args, timeout=600):
-    r = subprocess.run([YADE, "-n", "-x", *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout)
-    return r
+    return subprocess.run([*NO_ASLR, YADE, "-n", "-x", *args], cwd=ROOT, capture_output=True,
+                          text=True, timeout=timeout)
 
 
 def _check(*args):
@@ -105,3 +110,17 @@ def test_two_threads_are_refused_with_the_reason(tmp_path):
     r = subprocess.run([YADE, "-j2", "-n", "-x", "yade_scripts/heap.py", "--out", str(tmp_path / "run")],
                        cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "SIGFPE on OpenMP worker threads" in r.stderr
+
+
+@pytest.mark.skipif(not NO_ASLR, reason="setarch (util-linux) not found")
+def test_same_input_gives_the_same_files_without_address_randomisation(tmp_path):
+    runs = []
+    for k in range(2):
+        out = tmp_path / f"run{k}"
+        r = _yade("yade_scripts/heap.py", "--n", "6", "--quiet", "--settle-max-time", "0.2",
+                  "--out", str(out), timeout=600)
+        assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+        runs.append(out)
+    for name in ("particles.csv", "base_contacts.csv", "contacts.csv"):
+        assert (runs[0] / name).read_bytes() == (runs[1] / name).read_bytes(), name
+    assert json.loads((runs[0] / "run.json").read_text())["yade"]["address_randomization"] is False

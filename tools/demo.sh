@@ -33,7 +33,7 @@ fi
 if [ -f "$OUT/layered-30-yade/run.json" ]; then
     echo "keeping the existing $OUT/layered-30-yade (make clean to rebuild)"
 else
-    yade -n -x yade_scripts/heap.py --protocol layered --particles 4x4-5.5 --n 30 --seed 1 \
+    setarch -R yade -n -x yade_scripts/heap.py --protocol layered --particles 4x4-5.5 --n 30 --seed 1 \
         --out "$OUT/layered-30-yade" 2>&1 | grep -E "^wrote|error" || true
 fi
 for r in "$OUT/layered-30-refsolver" "$OUT/layered-30-yade"; do

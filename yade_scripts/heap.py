@@ -9,6 +9,7 @@ Purpose   Builds one heap by the wedge or the layered sequence (MODEL.md) out of
 Reference Matuttis, Granular Matter 1998, Sec. 2-3 and App. A; ../shared/MODEL.md;
           docs/yade.md for what differs from the reference solver.
 Run       yade -n -x yade_scripts/heap.py [--protocol wedge --n 30 --seed 2 --out runs/yade-30]
+          setarch -R yade -n -x yade_scripts/heap.py ...  (repeatable bit for bit, docs/yade.md)
           make yade-heap N=30 OUT=runs/yade-30
           yade-batch table.txt yade_scripts/heap.py      (any parameter below as a column)
 Exit      0 complete, 1 failed (one line says why; the run directory is marked failed),
@@ -77,6 +78,15 @@ def check(cfg, m_min):
         raise ConfigError(f"thickness = {cfg.thickness!r} must be a positive number (m)")
 
 
+def address_randomization() -> bool:
+    """True unless the process runs with ADDR_NO_RANDOMIZE (``setarch -R``). Two YADE runs of the
+    same input give the same files only without randomisation (docs/yade.md)."""
+    try:
+        return not int(open("/proc/self/personality").read(), 16) & 0x0040000
+    except (OSError, ValueError):
+        return True
+
+
 # --- setup and run -----------------------------------------------------------------------------
 def main(argv, yade_globals):
     t_wall = time.perf_counter()
@@ -109,6 +119,11 @@ def main(argv, yade_globals):
         events = layered(heap, cfg, widths)
         rate = cfg.n / (len(widths) * cfg.layer_settle_time)
         after = cfg.settle_max_time + cfg.average_time
+    randomized = address_randomization()
+    if randomized and not quiet:
+        print("heap.py: note: address-space randomisation is on, so this run will not repeat bit for "
+              "bit (YADE's geometry depends on memory addresses); run under `setarch -R` to repeat it",
+              file=sys.stderr)
     bar = Progress(heap, cfg.n, rate, after, None if quiet else sys.stderr)
     result = build_heap(heap, cfg, events, bar)
 
@@ -122,7 +137,8 @@ def main(argv, yade_globals):
                  "normal": "YADE's normal projected into the x-y plane",
                  "base": "Wall at y = 0 (Ig2_Wall_Polyhedra_PolyhedraGeom)",
                  "law": "yade_scripts/area_law.py (refsolver.contact_law per interaction)",
-                 "yade_law_young_Pa": 1e-30, "threads": O.numThreads},
+                 "yade_law_young_Pa": 1e-30, "threads": O.numThreads,
+                 "address_randomization": randomized},
         "performance": {"engine_share_percent": heap.engine_shares(), "threads": O.numThreads},
     })
     path = write_heap(out, cfg, heap, meta, heap.base_table(), heap.contact_table(),
