@@ -23,24 +23,24 @@ fi
 $PY -m postprocess profile "$OUT/wedge-150" --min-per-bin 3
 $PY -m postprocess plot "$OUT/wedge-150" --min-per-bin 3
 
-echo "== the same 30 heptagons in both engines: a layered heap (YADE: a few minutes)"
-if [ -f "$OUT/layered-30-refsolver/run.json" ]; then
-    echo "keeping the existing $OUT/layered-30-refsolver (make clean to rebuild)"
+echo "== the same 20 heptagons in both engines: a layered heap (YADE: a few minutes)"
+if [ -f "$OUT/layered-20-refsolver/run.json" ]; then
+    echo "keeping the existing $OUT/layered-20-refsolver (make clean to rebuild)"
 else
-    $PY -m refsolver run --protocol layered --particles 4x4-5.5 --n 30 --seed 1 --force-point centroid \
-        --settle-max-time 1 --average-time 0.02 --quiet --out "$OUT/layered-30-refsolver"
+    $PY -m refsolver run --protocol layered --particles 4x4-5.5 --n 20 --seed 2 --force-point centroid \
+        --settle-max-time 1 --average-time 0.02 --quiet --out "$OUT/layered-20-refsolver"
 fi
-if [ -f "$OUT/layered-30-yade/run.json" ]; then
-    echo "keeping the existing $OUT/layered-30-yade (make clean to rebuild)"
+if [ -f "$OUT/layered-20-yade/run.json" ]; then
+    echo "keeping the existing $OUT/layered-20-yade (make clean to rebuild)"
 else
-    setarch -R yade -n -x yade_scripts/heap.py --protocol layered --particles 4x4-5.5 --n 30 --seed 1 \
-        --out "$OUT/layered-30-yade" 2>&1 | grep -E "^wrote|error" || true
+    setarch -R yade -n -x yade_scripts/heap.py --protocol layered --particles 4x4-5.5 --n 20 --seed 2 \
+        --out "$OUT/layered-20-yade" 2>&1 | grep -E "^wrote|error" || true
 fi
-for r in "$OUT/layered-30-refsolver" "$OUT/layered-30-yade"; do
+for r in "$OUT/layered-20-refsolver" "$OUT/layered-20-yade"; do
     [ -f "$r/run.json" ] && $PY -m postprocess plot "$r" --min-per-bin 1 || true
 done
-$PY -m postprocess compare "$OUT/layered-30-refsolver" "$OUT/layered-30-yade" --min-per-bin 1 \
-    --out "$OUT/layered-30-compare" || true
+$PY -m postprocess compare "$OUT/layered-20-refsolver" "$OUT/layered-20-yade" --min-per-bin 1 \
+    --out "$OUT/layered-20-compare" || true
 
 echo "== synthetic heap (prescribed: dip 25 %, flanks 30 deg, mass balance 1)"
 if [ -f "$OUT/synthetic/run.json" ]; then
@@ -51,5 +51,5 @@ fi
 $PY -m postprocess profile "$OUT/synthetic" | head -6
 $PY -m postprocess plot "$OUT/synthetic"
 echo
-echo "pictures: $OUT/wedge-150/heap.png, $OUT/wedge-150/profile.png, $OUT/layered-30-*/heap.png,"
-echo "          $OUT/layered-30-compare/compare.png, $OUT/synthetic/*.png"
+echo "pictures: $OUT/wedge-150/heap.png, $OUT/wedge-150/profile.png, $OUT/layered-20-*/heap.png,"
+echo "          $OUT/layered-20-compare/compare.png, $OUT/synthetic/*.png"
