@@ -3,10 +3,12 @@ PY      := .venv/bin/python
 PYTEST  := $(PY) -m pytest
 OUT     ?= runs/demo
 N       ?= 30
-# yade-heap writes to OUT when it is given, else to runs/yade-N
+NP      ?= 1
+# yade-heap and liggghts-heap write to OUT when it is given, else to runs/yade-N, runs/lig-N
 YADE_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/yade-$(N))
+LIG_OUT  = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/lig-$(N))
 
-.PHONY: setup test test-slow demo yade-heap clean help
+.PHONY: setup test test-slow demo yade-heap liggghts-heap clean help
 
 help:
 	@echo "make setup      install Debian's yade + liggghts and create .venv/"
@@ -14,6 +16,7 @@ help:
 	@echo "make test-slow  set up, then run the slow tests too"
 	@echo "make demo       set up, then build a small heap and show its pressure profile"
 	@echo "make yade-heap N=30 OUT=runs/yade-30 [ARGS='--seed 2']   a YADE heap of N prisms"
+	@echo "make liggghts-heap N=300 OUT=runs/lig-300 [NP=2] [VARS='-var mu_roll 0']   a LIGGGHTS sphere heap"
 
 setup:
 	@bash tools/setup.sh
@@ -29,6 +32,9 @@ demo: setup
 
 yade-heap: setup
 	setarch -R yade -n -x yade_scripts/heap.py --n $(N) --out $(YADE_OUT) $(ARGS)
+
+liggghts-heap: setup
+	@bash tools/liggghts_heap.sh $(N) $(LIG_OUT) $(NP) $(VARS)
 
 clean:
 	rm -rf runs/demo .pytest_cache

@@ -3,6 +3,7 @@
     profile RUN           base pressure profile, dip, angle of repose, mass balance
     plot RUN...           profile.png and heap.png of each run
     compare RUN...        one table and one plot across runs, beside the paper's values
+    liggghts RAW OUT      the LIGGGHTS deck's output -> a run directory
     check RUN...          check run directories against the data contract
     synthetic OUT         write a synthetic run with a prescribed dip, flank angle and balance
 
@@ -59,6 +60,12 @@ def cmd_plot(args):
         a = plot_profile(m, out / f"{stem}profile.png")
         b = plot_heap(run, out / f"{stem}heap.png", m)
         print(f"wrote {a} and {b}")
+
+
+def cmd_liggghts(args):
+    from postprocess.liggghts import convert
+    path = convert(args.raw, args.out, overwrite=args.overwrite)
+    print(f"wrote {path}")
 
 
 def cmd_compare(args):
@@ -127,6 +134,11 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("check", help="check run directories against the data contract")
     p.add_argument("runs", nargs="+")
     p.set_defaults(func=cmd_check)
+    p = sub.add_parser("liggghts", help="turn the output of liggghts_inputs/heap_slab.in into a run directory")
+    p.add_argument("raw", help="the deck's output directory (heap.dump, run.txt, log.lammps)")
+    p.add_argument("out", help="the run directory to write")
+    p.add_argument("--overwrite", action="store_true")
+    p.set_defaults(func=cmd_liggghts)
     p = sub.add_parser("synthetic", help="write a synthetic run with known answers")
     p.add_argument("out")
     p.add_argument("--dip", type=float, default=0.25, help="prescribed dip, 1 - p(0)/max (default 0.25)")

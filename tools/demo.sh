@@ -42,6 +42,17 @@ done
 $PY -m postprocess compare "$OUT/layered-20-refsolver" "$OUT/layered-20-yade" --min-per-bin 1 \
     --out "$OUT/layered-20-compare" || true
 
+echo "== LIGGGHTS: the round-particle baseline, 300 spheres poured into a slab (about 20 s)"
+if [ -f "$OUT/lig-300/run.json" ]; then
+    echo "keeping the existing $OUT/lig-300 (make clean to rebuild)"
+else
+    bash tools/liggghts_heap.sh 300 "$OUT/lig-300" 1 || true
+fi
+if [ -f "$OUT/lig-300/run.json" ]; then
+    $PY -m postprocess plot "$OUT/lig-300" --min-per-bin 3
+    $PY -m postprocess compare "$OUT/wedge-150" "$OUT/lig-300" --min-per-bin 3 --out "$OUT/wedge-compare" || true
+fi
+
 echo "== synthetic heap (prescribed: dip 25 %, flanks 30 deg, mass balance 1)"
 if [ -f "$OUT/synthetic/run.json" ]; then
     echo "keeping the existing $OUT/synthetic (make clean to rebuild)"
@@ -52,4 +63,5 @@ $PY -m postprocess profile "$OUT/synthetic" | head -6
 $PY -m postprocess plot "$OUT/synthetic"
 echo
 echo "pictures: $OUT/wedge-150/heap.png, $OUT/wedge-150/profile.png, $OUT/layered-20-*/heap.png,"
-echo "          $OUT/layered-20-compare/compare.png, $OUT/synthetic/*.png"
+echo "          $OUT/layered-20-compare/compare.png, $OUT/lig-300/heap.png, $OUT/wedge-compare/compare.png,"
+echo "          $OUT/synthetic/*.png"

@@ -1,0 +1,143 @@
+"""The LIGGGHTS adapter: the output of ``liggghts_inputs/heap_slab.in`` -> a run directory.
+
+The deck writes, into its output directory: ``heap.dump`` (one ``write_dump ... custom``
+snapshot: id type x y z radius mass vx vz and the base force averaged over the window,
+f_avg[1] = F_x, f_avg[2] = F_z on the sphere), ``run.txt`` (one line of key=value: the
+parameters and what happened) and ``log.lammps``. This module reads them (one reader per file)
+and writes the data contract.
+
+Conversion of the quasi-2D slab (recorded in run.json under ``liggghts``): the heap's plane is
+LIGGGHTS's x-z, so the contract's y is LIGGGHTS's z; each sphere is the disc of the same radius,
+area pi r^2, whose mass rho2D pi r^2 the deck gave the sphere (density 3 rho2D / 4 r): masses,
+weights and base forces are those of the 2D model particle by particle, in N, so nothing is
+rescaled per unit depth. Release times are (id - 1) / rate: the deck inserts one sphere per
+insertion period, in id order.
+"""
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+
+from postprocess.contract import ContractError, write_run
+
+DUMP_COLUMNS = ("id", "type", "x", "y", "z", "radius", "mass", "vx", "vz", "f_avg[1]", "f_avg[2]")
+
+
+def read_dump(path) -> dict:
+    """The one snapshot of a ``write_dump custom`` file: column name -> array."""
+    path = Path(path)
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as e:
+        raise ContractError(f"{path}: cannot read: {e.strerror}") from None
+    try:
+        n = int(lines[lines.index("ITEM: NUMBER OF ATOMS") + 1])
+        head = next(i for i, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS"))
+    except (ValueError, IndexError, StopIteration):
+        raise ContractError(f"{path}: not a LIGGGHTS custom dump (no NUMBER OF ATOMS / ATOMS header)") from None
+    columns = lines[head].split()[2:]
+    missing = [c for c in DUMP_COLUMNS if c not in columns]
+    if missing:
+        raise ContractError(f"{path}: dump lacks the columns {', '.join(missing)}")
+    rows = [ln.split() for ln in lines[head + 1:] if ln.strip()]
+    if len(rows) != n:
+        raise ContractError(f"{path}: truncated dump: {n} atoms announced, {len(rows)} rows found")
+    if any(len(r) != len(columns) for r in rows):
+        bad = next(i for i, r in enumerate(rows) if len(r) != len(columns))
+        raise ContractError(f"{path}: line {head + 2 + bad}: {len(rows[bad])} values for {len(columns)} columns")
+    try:
+        data = np.array(rows, dtype=float).reshape(n, len(columns))
+    except ValueError:
+        raise ContractError(f"{path}: a value that is not a number") from None
+    if not np.all(np.isfinite(data)):
+        raise ContractError(f"{path}: NaN or inf in the dump")
+    out = {c: data[:, k] for k, c in enumerate(columns)}
+    order = np.argsort(out["id"])
+    return {c: v[order] for c, v in out.items()}
+
+
+def read_summary(path) -> dict:
+    """run.txt: key=value pairs on one line; numbers where they parse."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise ContractError(f"{path}: cannot read: {e.strerror}") from None
+    out = {}
+    for key, value in re.findall(r"(\S+)=(\S*)", text):
+        try:
+            out[key] = float(value) if key not in ("settled",) else value
+        except ValueError:
+            out[key] = value
+    for key in ("N_requested", "atoms", "rate", "dt", "t_release_end", "t_settle", "t_end", "steps"):
+        if key not in out:
+            raise ContractError(f"{path}: no {key}= (the deck did not finish?)")
+    return out
+
+
+def engine_version(log_path) -> str:
+    try:
+        first = Path(log_path).read_text(errors="replace").splitlines()[0]
+    except (OSError, IndexError):
+        return "unknown"
+    m = re.search(r"LIGGGHTS[^)]*?(\d+\.\d+\.\d+)", first)
+    return m.group(1) if m else first.strip()
+
+
+def convert(raw, out, overwrite: bool = False) -> Path:
+    """Write the run directory ``out`` from the deck's output directory ``raw``."""
+    raw = Path(raw)
+    s = read_summary(raw / "run.txt")
+    d = read_dump(raw / "heap.dump")
+    n = len(d["id"])
+    r = d["radius"]
+    ids = np.arange(n)
+    particles = {"id": ids, "x": d["x"], "y": d["z"], "theta": np.zeros(n), "area": math.pi * r ** 2,
+                 "mass": d["mass"], "a": np.full(n, np.nan), "b": np.full(n, np.nan), "radius": r,
+                 "t_release": (d["id"] - 1) / s["rate"]}
+    on = d["f_avg[2]"] > 0.0
+    base = {"particle_id": ids[on], "x": d["x"][on], "fn": d["f_avg[2]"][on], "ft": d["f_avg[1]"][on]}
+    requested = int(s["N_requested"])
+    status, reason = "complete", ""
+    if n != requested:
+        status, reason = "failed", (f"LIGGGHTS inserted {n} of {requested} spheres (the inlet could not place "
+                                    f"the rest: lower the rate or raise v0)")
+    e = s.get("e", math.nan)
+    meta = {
+        "engine": "liggghts", "engine_version": engine_version(raw / "log.lammps"), "protocol": "wedge",
+        "particles": {"shape": "disc", "spec": f"d {s['dmin'] * 1e3:g}-{s['dmax'] * 1e3:g} mm, 5 sizes",
+                      "polydisperse": s["dmax"] > s["dmin"], "seed": int(s["seed"]), "n_requested": requested},
+        "material": {"rho2d": s["rho2d"], "Y": s["Y"], "mu": s["mu"], "gamma_n": 0.5,
+                     "restitution": e, "mu_side_walls": s["mu_side"], "mu_rolling": s["mu_roll"],
+                     "contact_model": "hertz, tangential history, rolling friction epsd2",
+                     "note": "Y is Young's modulus in Pa (3D Hertz); restitution matched to the "
+                             "paper's gamma_n = 0.5"},
+        "g": 9.81, "dt": s["dt"],
+        "release": {"protocol": "wedge", "drop_height_m": s["drop"], "release_speed_m_s": s["v0"],
+                    "release_rate_per_s": s["rate"], "source_x_m": 0.0, "ballistic_shortcut": False},
+        "settle": {"reached": s["settled"] == "yes", "time_after_last_release_s": s["t_settle"] - s["t_release_end"],
+                   "max_speed_m_s": s.get("vmax"), "mean_ke_J": s.get("ke_mean"),
+                   "note": "translational kinetic energy only (spin out of the plane never dies out in a slab)"},
+        "averaging_window": {"t_start_s": s["t_end"] - s["average"], "t_end_s": s["t_end"],
+                             "samples": int(round(s["average"] / s["dt"]))},
+        "counts": {}, "steps": int(s["steps"]), "simulated_time_s": s["t_end"],
+        "liggghts": {"deck": "liggghts_inputs/heap_slab.in", "slab_gap_m": s["gap"],
+                     "axes": "LIGGGHTS x-z plane; contract y = LIGGGHTS z",
+                     "mass_per_particle": "rho2D pi r^2 (sphere density 3 rho2D / 4 r)",
+                     "t_release": "(id - 1) / rate", "raw_output": str(raw)},
+        "wall_time_s": float("nan"), "status": status, "status_reason": reason,
+    }
+    meta["wall_time_s"] = wall_time(raw / "log.lammps")
+    return write_run(out, meta, particles, base, overwrite=overwrite)
+
+
+def wall_time(log_path) -> float:
+    """Sum of the 'Loop time of T' lines of the log, s (NaN without a log)."""
+    try:
+        text = Path(log_path).read_text(errors="replace")
+    except OSError:
+        return float("nan")
+    return float(sum(float(t) for t in re.findall(r"Loop time of ([0-9.eE+-]+)", text)))

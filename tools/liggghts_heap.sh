@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# make liggghts-heap: run liggghts_inputs/heap_slab.in and convert its output into a run directory.
+# usage: tools/liggghts_heap.sh N OUT NP [extra -var pairs...]
+# The deck's own output (dump, run.txt, log) goes to OUT.liggghts/; the run directory to OUT.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+N=$1; OUT=$2; NP=$3; shift 3
+RAW="$OUT.liggghts"
+if [ -e "$OUT" ] && [ -n "$(ls -A "$OUT" 2>/dev/null)" ]; then
+    echo "liggghts-heap: error: $OUT already holds files; refusing to overwrite" >&2; exit 2
+fi
+LIG=$(command -v liggghts || command -v lmp) || { echo "liggghts-heap: error: no liggghts or lmp binary" >&2; exit 2; }
+mkdir -p "$RAW"
+RUN=(stdbuf -o0 "$LIG")  # stdbuf: without it LIGGGHTS loses its error messages when redirected
+[ "$NP" -gt 1 ] && RUN=(mpirun --allow-run-as-root -np "$NP" "${RUN[@]}")
+"${RUN[@]}" -in liggghts_inputs/heap_slab.in -var out "$RAW" -var N "$N" "$@" -log "$RAW/log.lammps" \
+    > "$RAW/screen.txt" 2>&1
+rc=$?
+if [ $rc -ne 0 ] || ! grep -q "^HEAPDIP-LIGGGHTS" "$RAW/screen.txt"; then
+    msg=$(grep -a -m1 "ERROR" "$RAW/screen.txt" || tail -n 1 "$RAW/screen.txt")
+    echo "liggghts-heap: error: LIGGGHTS failed (exit $rc): $msg (full output: $RAW/screen.txt)" >&2
+    exit 1
+fi
+grep "^HEAPDIP-LIGGGHTS" "$RAW/screen.txt"
+exec .venv/bin/python -m postprocess liggghts "$RAW" "$OUT"
