@@ -10,8 +10,8 @@ Conversion of the quasi-2D slab (recorded in run.json under ``liggghts``): the h
 LIGGGHTS's x-z, so the contract's y is LIGGGHTS's z; each sphere is the disc of the same radius,
 area pi r^2, whose mass rho2D pi r^2 the deck gave the sphere (density 3 rho2D / 4 r): masses,
 weights and base forces are those of the 2D model particle by particle, in N, so nothing is
-rescaled per unit depth. Release times are (id - 1) / rate: the deck inserts one sphere per
-insertion period, in id order.
+rescaled per unit depth. Release times: (id - 1) / rate for the wedge (the deck inserts one
+sphere per insertion period, in id order), the deck's own record (f_trel) for the layers.
 """
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ import numpy as np
 
 from postprocess.contract import ContractError, write_run
 
-DUMP_COLUMNS = ("id", "type", "x", "y", "z", "radius", "mass", "vx", "vz", "f_avg[1]", "f_avg[2]")
+DUMP_COLUMNS = ("id", "type", "x", "y", "z", "radius", "mass", "vx", "vz", "f_avg[1]", "f_avg[2]", "f_trel")
 
 
 def read_dump(path) -> dict:
@@ -69,10 +69,10 @@ def read_summary(path) -> dict:
     out = {}
     for key, value in re.findall(r"(\S+)=(\S*)", text):
         try:
-            out[key] = float(value) if key not in ("settled",) else value
+            out[key] = float(value) if key not in ("settled", "protocol") else value
         except ValueError:
             out[key] = value
-    for key in ("N_requested", "atoms", "rate", "dt", "t_release_end", "t_settle", "t_end", "steps"):
+    for key in ("protocol", "N_requested", "atoms", "rate", "dt", "t_release_end", "t_settle", "t_end", "steps"):
         if key not in out:
             raise ContractError(f"{path}: no {key}= (the deck did not finish?)")
     return out
@@ -97,7 +97,7 @@ def convert(raw, out, overwrite: bool = False) -> Path:
     ids = np.arange(n)
     particles = {"id": ids, "x": d["x"], "y": d["z"], "theta": np.zeros(n), "area": math.pi * r ** 2,
                  "mass": d["mass"], "a": np.full(n, np.nan), "b": np.full(n, np.nan), "radius": r,
-                 "t_release": (d["id"] - 1) / s["rate"]}
+                 "t_release": d["f_trel"] if s["protocol"] == "layered" else (d["id"] - 1) / s["rate"]}
     on = d["f_avg[2]"] > 0.0
     base = {"particle_id": ids[on], "x": d["x"][on], "fn": d["f_avg[2]"][on], "ft": d["f_avg[1]"][on]}
     requested = int(s["N_requested"])
@@ -107,7 +107,7 @@ def convert(raw, out, overwrite: bool = False) -> Path:
                                     f"the rest: lower the rate or raise v0)")
     e = s.get("e", math.nan)
     meta = {
-        "engine": "liggghts", "engine_version": engine_version(raw / "log.lammps"), "protocol": "wedge",
+        "engine": "liggghts", "engine_version": engine_version(raw / "log.lammps"), "protocol": s["protocol"],
         "particles": {"shape": "disc", "spec": f"d {s['dmin'] * 1e3:g}-{s['dmax'] * 1e3:g} mm, 5 sizes",
                       "polydisperse": s["dmax"] > s["dmin"], "seed": int(s["seed"]), "n_requested": requested},
         "material": {"rho2d": s["rho2d"], "Y": s["Y"], "mu": s["mu"], "gamma_n": 0.5,
@@ -116,8 +116,11 @@ def convert(raw, out, overwrite: bool = False) -> Path:
                      "note": "Y is Young's modulus in Pa (3D Hertz); restitution matched to the "
                              "paper's gamma_n = 0.5"},
         "g": 9.81, "dt": s["dt"],
-        "release": {"protocol": "wedge", "drop_height_m": s["drop"], "release_speed_m_s": s["v0"],
-                    "release_rate_per_s": s["rate"], "source_x_m": 0.0, "ballistic_shortcut": False},
+        "release": ({"protocol": "wedge", "drop_height_m": s["drop"], "release_speed_m_s": s["v0"],
+                     "release_rate_per_s": s["rate"], "source_x_m": 0.0, "ballistic_shortcut": False}
+                    if s["protocol"] == "wedge" else
+                    {"protocol": "layered", "layers": "W_k = W_0 - 2 k h / tan(layer_angle), h = 0.85 d_mean",
+                     "layer_angle_deg": s.get("layer_angle"), "layer_settle_time_s": s.get("layer_time")}),
         "settle": {"reached": s["settled"] == "yes", "time_after_last_release_s": s["t_settle"] - s["t_release_end"],
                    "max_speed_m_s": s.get("vmax"), "mean_ke_J": s.get("ke_mean"),
                    "note": "translational kinetic energy only (spin out of the plane never dies out in a slab)"},
@@ -127,7 +130,8 @@ def convert(raw, out, overwrite: bool = False) -> Path:
         "liggghts": {"deck": "liggghts_inputs/heap_slab.in", "slab_gap_m": s["gap"],
                      "axes": "LIGGGHTS x-z plane; contract y = LIGGGHTS z",
                      "mass_per_particle": "rho2D pi r^2 (sphere density 3 rho2D / 4 r)",
-                     "t_release": "(id - 1) / rate", "raw_output": str(raw)},
+                     "t_release": "(id - 1) / rate (wedge: one sphere per insertion) or the time of the "
+                                  "sphere's layer (layered)", "raw_output": str(raw)},
         "wall_time_s": float("nan"), "status": status, "status_reason": reason,
     }
     meta["wall_time_s"] = wall_time(raw / "log.lammps")

@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from postprocess.balance import MassBalance
@@ -57,3 +58,18 @@ def test_truncated_dump_is_refused_in_one_line(slab_heap, tmp_path):
     assert r.returncode == 1
     assert r.stderr.strip().count("\n") == 0 and "truncated dump" in r.stderr
     assert not (tmp_path / "run2").exists()
+
+
+@pytest.mark.liggghts
+@requires_liggghts
+def test_layered_slab_heap(tmp_path):
+    out = tmp_path / "lig-layered"
+    r = subprocess.run(["bash", "tools/liggghts_heap.sh", "200", str(out), "1", "-var", "protocol", "layered"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    run = read_run(out)
+    assert run.meta["protocol"] == "layered" and run.meta["status"] == "complete"
+    assert MassBalance().compute(run).ratio == pytest.approx(1.0, abs=0.01)
+    t = run.particles["t_release"]
+    assert len(np.unique(t)) > 5 and np.all(np.diff(t) >= 0)  # layer by layer, in id order
+    assert AngleOfRepose().compute(run).left_deg > 15
