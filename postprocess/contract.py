@@ -47,6 +47,7 @@ TABLES = {
     "contacts.csv": (("i", "j", "x", "y", "nx", "ny", "fn", "ft"), (), "contacts"),
 }
 INTEGER_COLUMNS = {"id", "k", "particle_id", "i", "j"}
+BASE_ELEMENT = -1  # particle_id of a base contact measured on a fixed base element (rough base)
 
 Table = dict  # column name -> 1D numpy array
 
@@ -333,7 +334,8 @@ def read_run(path) -> Run:
     _check_particles(path / "particles.csv", particles, shape)
     base = _read_table(path, "base_contacts.csv", counts.get("base_contacts"))
     known = set(particles["id"].tolist())
-    unknown = [int(i) for i in base["particle_id"] if int(i) not in known]
+    # -1: a force on a fixed element of a rough base (a base sphere), not on one particle
+    unknown = [int(i) for i in base["particle_id"] if int(i) not in known and int(i) != BASE_ELEMENT]
     if unknown:
         _fail(path / "base_contacts.csv", f"particle_id {unknown[0]} is not in particles.csv")
     if np.any(base["fn"] < 0):

@@ -10,8 +10,10 @@ Conversion of the quasi-2D slab (recorded in run.json under ``liggghts``): the h
 LIGGGHTS's x-z, so the contract's y is LIGGGHTS's z; each sphere is the disc of the same radius,
 area pi r^2, whose mass rho2D pi r^2 the deck gave the sphere (density 3 rho2D / 4 r): masses,
 weights and base forces are those of the 2D model particle by particle, in N, so nothing is
-rescaled per unit depth. Release times: (id - 1) / rate for the wedge (the deck inserts one
-sphere per insertion period, in id order), the deck's own record (f_trel) for the layers.
+rescaled per unit depth. Release times: k / rate for the k-th sphere of the wedge (the deck
+inserts one per insertion period, in id order), the deck's own record (f_trel) for the layers.
+With the rough base (type-3 atoms, fixed), the base forces are those on the base spheres, written
+with particle_id -1 (``contract.BASE_ELEMENT``).
 """
 from __future__ import annotations
 
@@ -21,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from postprocess.contract import ContractError, write_run
+from postprocess.contract import BASE_ELEMENT, ContractError, write_run
 
 DUMP_COLUMNS = ("id", "type", "x", "y", "z", "radius", "mass", "vx", "vz", "f_avg[1]", "f_avg[2]", "f_trel")
 
@@ -69,7 +71,7 @@ def read_summary(path) -> dict:
     out = {}
     for key, value in re.findall(r"(\S+)=(\S*)", text):
         try:
-            out[key] = float(value) if key not in ("settled", "protocol") else value
+            out[key] = float(value) if key not in ("settled", "protocol", "base") else value
         except ValueError:
             out[key] = value
     for key in ("protocol", "N_requested", "atoms", "rate", "dt", "t_release_end", "t_settle", "t_end", "steps"):
@@ -91,15 +93,24 @@ def convert(raw, out, overwrite: bool = False) -> Path:
     """Write the run directory ``out`` from the deck's output directory ``raw``."""
     raw = Path(raw)
     s = read_summary(raw / "run.txt")
-    d = read_dump(raw / "heap.dump")
+    dump = read_dump(raw / "heap.dump")
+    mobile = dump["type"] == 1
+    d = {c: v[mobile] for c, v in dump.items()}
     n = len(d["id"])
     r = d["radius"]
     ids = np.arange(n)
+    t_release = d["f_trel"] if s["protocol"] == "layered" else ids / s["rate"]
     particles = {"id": ids, "x": d["x"], "y": d["z"], "theta": np.zeros(n), "area": math.pi * r ** 2,
                  "mass": d["mass"], "a": np.full(n, np.nan), "b": np.full(n, np.nan), "radius": r,
-                 "t_release": d["f_trel"] if s["protocol"] == "layered" else (d["id"] - 1) / s["rate"]}
-    on = d["f_avg[2]"] > 0.0
-    base = {"particle_id": ids[on], "x": d["x"][on], "fn": d["f_avg[2]"][on], "ft": d["f_avg[1]"][on]}
+                 "t_release": t_release}
+    if s.get("base", "flat") == "rough":  # the heap's force on each base sphere: -(force on the heap)
+        b = {c: v[dump["type"] == 3] for c, v in dump.items()}
+        on = -b["f_avg[2]"] > 0.0
+        base = {"particle_id": np.full(int(on.sum()), BASE_ELEMENT), "x": b["x"][on],
+                "fn": -b["f_avg[2]"][on], "ft": -b["f_avg[1]"][on]}
+    else:
+        on = d["f_avg[2]"] > 0.0
+        base = {"particle_id": ids[on], "x": d["x"][on], "fn": d["f_avg[2]"][on], "ft": d["f_avg[1]"][on]}
     requested = int(s["N_requested"])
     status, reason = "complete", ""
     if n != requested:
@@ -128,9 +139,13 @@ def convert(raw, out, overwrite: bool = False) -> Path:
                              "samples": int(round(s["average"] / s["dt"]))},
         "counts": {}, "steps": int(s["steps"]), "simulated_time_s": s["t_end"],
         "liggghts": {"deck": "liggghts_inputs/heap_slab.in", "slab_gap_m": s["gap"],
+                     "mpi_ranks": int(s.get("nprocs", 1)),
+                     "base": ("rough: a row of fixed spheres of the smallest diameter; base_contacts are "
+                              "the forces on them (particle_id -1)") if s.get("base") == "rough" else
+                             "flat: a plane (fix wall/gran), base_contacts the force on each sphere",
                      "axes": "LIGGGHTS x-z plane; contract y = LIGGGHTS z",
                      "mass_per_particle": "rho2D pi r^2 (sphere density 3 rho2D / 4 r)",
-                     "t_release": "(id - 1) / rate (wedge: one sphere per insertion) or the time of the "
+                     "t_release": "k / rate for the k-th sphere (wedge: one per insertion) or the time of the "
                                   "sphere's layer (layered)", "raw_output": str(raw)},
         "wall_time_s": float("nan"), "status": status, "status_reason": reason,
     }

@@ -134,3 +134,14 @@ def test_damaged_copy_leaves_the_original_intact(small_heap, tmp_path):
     with pytest.raises(ContractError):
         read_run(copy)
     assert read_run(small_heap).meta["status"] == "complete"
+
+
+def test_base_element_id_is_accepted(small_heap, tmp_path):
+    """particle_id -1: a force on a fixed element of a rough base (LIGGGHTS base spheres)."""
+    p = tmp_path / "run"
+    shutil.copytree(small_heap, p)
+    _replace_field(p, "base_contacts.csv", "particle_id", "-1")
+    assert int(read_run(p).base_contacts["particle_id"][0]) == -1
+    _replace_field(p, "base_contacts.csv", "particle_id", "-2")
+    with pytest.raises(ContractError, match="particle_id -2 is not in particles.csv"):
+        read_run(p)

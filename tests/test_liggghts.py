@@ -73,3 +73,18 @@ def test_layered_slab_heap(tmp_path):
     t = run.particles["t_release"]
     assert len(np.unique(t)) > 5 and np.all(np.diff(t) >= 0)  # layer by layer, in id order
     assert AngleOfRepose().compute(run).left_deg > 15
+
+
+@pytest.mark.liggghts
+@requires_liggghts
+def test_rough_base_carries_the_weight_on_its_spheres(tmp_path):
+    """With a row of fixed base spheres the base forces are measured on them (particle_id -1)
+    and still add up to the weight."""
+    out = tmp_path / "lig-rough"
+    r = subprocess.run(["bash", "tools/liggghts_heap.sh", "150", str(out), "1", "-var", "base", "rough"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    run = read_run(out)
+    assert len(run.particles["id"]) == 150
+    assert np.all(run.base_contacts["particle_id"] == -1)
+    assert MassBalance().compute(run).ratio == pytest.approx(1.0, abs=0.01)

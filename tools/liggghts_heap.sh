@@ -13,7 +13,7 @@ LIG=$(command -v liggghts || command -v lmp) || { echo "liggghts-heap: error: no
 mkdir -p "$RAW"
 RUN=(stdbuf -o0 "$LIG")  # stdbuf: without it LIGGGHTS loses its error messages when redirected
 [ "$NP" -gt 1 ] && RUN=(mpirun --allow-run-as-root -np "$NP" "${RUN[@]}")
-"${RUN[@]}" -in liggghts_inputs/heap_slab.in -var out "$RAW" -var N "$N" "$@" -log "$RAW/log.lammps" \
+"${RUN[@]}" -in liggghts_inputs/heap_slab.in -var out "$RAW" -var N "$N" -var nprocs "$NP" "$@" -log "$RAW/log.lammps" \
     > "$RAW/screen.txt" 2>&1
 rc=$?
 if [ $rc -ne 0 ] || ! grep -q "^HEAPDIP-LIGGGHTS" "$RAW/screen.txt"; then
