@@ -77,6 +77,19 @@ def validate(cfg: RunConfig, m_min: float | None = None):
         if not ok:
             raise ConfigError(what)
 
+    for f in fields(cfg):  # types first (a TOML file can hold anything), then the ranges below
+        v = getattr(cfg, f.name)
+        kind = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", str(f.type))
+        if kind.startswith("float"):
+            need((v is None and "None" in kind) or (isinstance(v, (int, float)) and not isinstance(v, bool)),
+                 f"{f.name} = {v!r} must be a number")
+            need(v is None or math.isfinite(v), f"{f.name} = {v!r} must be a finite number")
+        elif kind == "int":
+            need(isinstance(v, int) and not isinstance(v, bool), f"{f.name} = {v!r} must be an integer")
+        elif kind == "bool":
+            need(isinstance(v, bool), f"{f.name} = {v!r} must be true or false")
+        elif kind == "str":
+            need(isinstance(v, str), f"{f.name} = {v!r} must be a string")
     need(cfg.protocol in ("wedge", "layered"), f"protocol {cfg.protocol!r} is not wedge or layered")
     try:
         ParticleSpec.parse(cfg.particles)
