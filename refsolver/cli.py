@@ -29,7 +29,9 @@ HELP = {
     "settle_speed": "settled when the largest speed is below this, m/s",
     "settle_ke": "... and the mean kinetic energy per particle below this, J",
     "settle_max_time": "give up settling after this, s", "average_time": "force-averaging window, s",
-    "skin": "neighbour skin, mean diameters", "threads": "numba threads (0 = all cores)",
+    "skin": "neighbour skin, mean diameters",
+    "max_overlap": "blow-up: overlap deeper than this fraction of the smaller particle's area",
+    "domain_half_width": "blow-up: a particle farther than this from x = 0, m", "threads": "numba threads (0 = all cores)",
     "out": "output run directory", "overwrite": "replace an existing run directory",
 }
 

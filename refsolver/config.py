@@ -48,6 +48,8 @@ class RunConfig:
     settle_max_time: float = 5.0  # s after the last release
     average_time: float = 0.05  # s over which base forces are averaged
     skin: float = 0.3  # neighbour skin in mean diameters
+    max_overlap: float = 0.5  # blow-up: an overlap deeper than this fraction of the smaller area
+    domain_half_width: float = 10.0  # m: blow-up when a particle goes farther from x = 0
     threads: int = 0  # numba threads; 0 = all cores
     out: str = ""
     overwrite: bool = False
@@ -102,6 +104,8 @@ def validate(cfg: RunConfig, m_min: float | None = None):
         v = getattr(cfg, name)
         need(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, f"{name} = {v!r} must be a positive number")
     need(0 <= cfg.mu <= 10, f"mu = {cfg.mu!r} must lie in [0, 10]")
+    need(0 < cfg.max_overlap <= 1, f"max_overlap = {cfg.max_overlap!r} must lie in (0, 1]")
+    need(cfg.domain_half_width > 0, f"domain_half_width = {cfg.domain_half_width!r} must be a positive number")
     need(0 <= cfg.gamma_n <= 10, f"gamma_n = {cfg.gamma_n!r} must lie in [0, 10]")
     need(cfg.release_speed >= 0, f"release_speed = {cfg.release_speed!r} must be >= 0 (downwards)")
     need(0 < cfg.layer_angle_deg < 90, f"layer_angle_deg = {cfg.layer_angle_deg!r} must lie in (0, 90)")

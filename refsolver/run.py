@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from refsolver import __version__
+from refsolver.blowup import BlowUpGuard
 from refsolver.config import RunConfig, validate
 from refsolver.forces import FORCE_POINT_CENTROID, FORCE_POINT_CHORD, STAT_MULTI_CROSS, STAT_NESTED
 from refsolver.numba_setup import set_threads
@@ -38,6 +39,7 @@ def run(cfg: RunConfig, progress_stream=sys.stderr) -> Path:
                         FORCE_POINT_CHORD if cfg.force_point == "chord" else FORCE_POINT_CENTROID)
     d_mean = float(np.mean(2.0 * np.sqrt(parts.area / np.pi)))
     sim = Simulation(parts, material, dt, skin=cfg.skin * d_mean)
+    sim.guard = BlowUpGuard(cfg.domain_half_width, 2.0 * cfg.drop_height + 1.0, cfg.max_overlap)
 
     if cfg.protocol == "wedge":
         events = wedge(sim, cfg)

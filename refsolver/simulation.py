@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from refsolver.blowup import BlowUpGuard
 from refsolver.config import stable_dt  # noqa: F401  (re-exported: the time-step rule)
 from refsolver.dynamics import advance
 from refsolver.forces import N_STATS
@@ -95,6 +96,7 @@ class Simulation:
         self._acc = np.zeros((n, 3))
         self._pair_out = np.zeros((0, 8))
         self.averaging = False
+        self.guard = BlowUpGuard()  # refsolver.blowup: what stops a run as failed
 
     # --- the engine interface of refsolver.protocols ------------------------------------
     @property
@@ -142,6 +144,8 @@ class Simulation:
         s.t_release[i] = t_release
         s.n_active += 1
         self.rebuild()
+        if self.guard is not None:
+            self.guard.check_created(self, i)
         return i
 
     # --- neighbours ------------------------------------------------------------------------
@@ -177,6 +181,8 @@ class Simulation:
             s.particle_steps += k * s.n_active
             if self.averaging:
                 s.avg_samples += k
+            if self.guard is not None:
+                self.guard.check(self)
             if done < n_steps:
                 self.rebuild()
         s.time = s.step * self.dt

@@ -1,0 +1,45 @@
+"""Blow-up detection (issue 6, item 2): each detector triggered by a crafted case, the run
+ending as failed with one line naming the step, the time and the particle."""
+import json
+
+import pytest
+
+from refsolver.config import RunConfig, stable_dt
+from refsolver.forces import FORCE_POINT_CENTROID
+from refsolver.particles import generate
+from refsolver.protocols import EngineError
+from refsolver.run import run
+from refsolver.simulation import Material, Simulation
+
+
+def _sim(n=2):
+    parts = generate("4x5", n, 1)
+    m = Material(force_point=FORCE_POINT_CENTROID)
+    return Simulation(parts, m, stable_dt(parts.mass(m.rho2d).min(), m.Y), skin=0.0014)
+
+
+def test_particles_created_inside_each_other():
+    sim = _sim()
+    sim.activate(0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0)
+    with pytest.raises(EngineError, match=r"blow-up at step 0, .*particle 1 was created overlapping "
+                                          r"particle 0 by 89%"):
+        sim.activate(0.0003, 0.05, 0.2, 0.0, 0.0, 0.0, 0.0)
+
+
+def test_particle_thrown_out_of_the_domain():
+    sim = _sim(1)
+    sim.activate(0.0, 0.05, 0.0, 2000.0, 0.0, 0.0, 0.0)  # 2 km/s: 10 m in 5 ms
+    with pytest.raises(EngineError, match=r"particle 0 left the domain at x = 1\d\.?\d* m"):
+        sim.run(2000)
+
+
+def test_time_step_far_above_the_rule_fails_the_run(tmp_path):
+    parts = generate("4x4-5.5", 20, 1)
+    rule = stable_dt(float(parts.mass(5000.0).min()), 1e7)
+    cfg = RunConfig(protocol="layered", particles="4x4-5.5", n=20, seed=1, force_point="centroid",
+                    dt=30 * rule, force_dt=True, settle_max_time=0.5, out=str(tmp_path / "run"))
+    path = run(cfg, progress_stream=None)
+    meta = json.loads((path / "run.json").read_text())
+    assert meta["status"] == "failed"
+    assert meta["status_reason"].startswith("blow-up at step ") and "particle" in meta["status_reason"]
+    assert "\n" not in meta["status_reason"]
