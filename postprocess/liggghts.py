@@ -147,9 +147,8 @@ def convert(raw, out, overwrite: bool = False) -> Path:
                      "mass_per_particle": "rho2D pi r^2 (sphere density 3 rho2D / 4 r)",
                      "t_release": "k / rate for the k-th sphere (wedge: one per insertion) or the time of the "
                                   "sphere's layer (layered)", "raw_output": str(raw)},
-        "wall_time_s": float("nan"), "status": status, "status_reason": reason,
+        "wall_time_s": wall_time(raw / "log.lammps"), "status": status, "status_reason": reason,
     }
-    meta["wall_time_s"] = wall_time(raw / "log.lammps")
     return write_run(out, meta, particles, base, overwrite=overwrite)
 
 

@@ -80,7 +80,7 @@ class BlowUpGuard:
         near = np.hypot(pos[:n, 0] - pos[k, 0], pos[:n, 1] - pos[k, 1]) <= s.radius[:n] + s.radius[k]
         near[k] = False
         for j in np.flatnonzero(near):
-            a = polygon_overlap(mine, len(mine), _world(s.body[j], *pos[j]), len(mine), scratch)[0]
+            a = polygon_overlap(mine, s.n_vert[k], _world(s.body[j], *pos[j]), s.n_vert[j], scratch)[0]
             if a > self.max_overlap * min(area[j], area[k]):
                 raise EngineError(f"blow-up at step {s.step}, t = {s.step * sim.dt:.5f} s: particle {k} "
                                   f"was created overlapping particle {j} by {a / min(area[j], area[k]):.0%} "

@@ -94,6 +94,12 @@ class Particles:
         return np.max(np.hypot(self.vertices[..., 0], self.vertices[..., 1]), axis=1)
 
     @property
+    def mean_diameter(self) -> float:
+        """Mean diameter of the discs of the particles' areas, m (the length unit of the skin
+        and of the layered rule)."""
+        return float(np.mean(2.0 * np.sqrt(self.area / np.pi)))
+
+    @property
     def inradius(self) -> np.ndarray:
         """Smallest distance of an edge's line from the centroid, m (the largest circle about
         the centroid inside the polygon)."""

@@ -155,6 +155,19 @@ def surface_height(sim, x: float, r: float) -> float:
     return float(np.max(py[near] + pr[near])) if near.any() else 0.0
 
 
+def plan_release(sim, cfg: RunConfig):
+    """The protocol's release events (an iterator, see wedge and layered), its layers record
+    for run.json (None for the wedge), and what the progress line needs: the mean release rate
+    (particles per second) and the simulated time after the release (s)."""
+    if cfg.protocol == "wedge":
+        after = math.sqrt(2 * cfg.drop_height / cfg.g) + cfg.settle_max_time + cfg.average_time
+        return wedge(sim, cfg), None, cfg.release_rate, after
+    parts = sim.particles
+    widths, layers = layer_widths(cfg, parts.mean_diameter, float(parts.area.mean()))
+    rate = cfg.n / (len(widths) * cfg.layer_settle_time)  # particles per second, on average
+    return layered(sim, cfg, widths), layers, rate, cfg.settle_max_time + cfg.average_time
+
+
 def layered(sim, cfg: RunConfig, widths: list[float]):
     """Horizontal layers, narrower upwards; each particle released at rest less than one
     particle diameter (``layer_gap`` mean diameters) above the surface already there; each
@@ -162,7 +175,7 @@ def layered(sim, cfg: RunConfig, widths: list[float]):
     n_total = len(sim.particles)
     theta0 = sim.particles.theta0
     spacing = 2.3 * float(sim.radius.max())
-    d_mean = float(np.mean(2.0 * np.sqrt(sim.particles.area / np.pi)))
+    d_mean = sim.particles.mean_diameter
     k = 0
     for w in widths:
         if k >= n_total:

@@ -6,7 +6,6 @@ base forces, write the data contract. Ctrl-C or SIGTERM writes the run so far, m
 """
 from __future__ import annotations
 
-import math
 import sys
 import time
 from pathlib import Path
@@ -21,7 +20,7 @@ from refsolver.numba_setup import set_threads
 from refsolver.particles import generate
 from refsolver.progress import Progress
 from refsolver.record import heap_metadata, refuse_existing, write_heap
-from refsolver.protocols import build_heap, layer_widths, layered, wedge
+from refsolver.protocols import build_heap, plan_release
 from refsolver.simulation import Material, Simulation, stable_dt
 
 
@@ -37,20 +36,10 @@ def run(cfg: RunConfig, progress_stream=sys.stderr) -> Path:
     set_threads(cfg.threads or None)
     material = Material(cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g,
                         FORCE_POINT_CHORD if cfg.force_point == "chord" else FORCE_POINT_CENTROID)
-    d_mean = float(np.mean(2.0 * np.sqrt(parts.area / np.pi)))
-    sim = Simulation(parts, material, dt, skin=cfg.skin * d_mean)
+    sim = Simulation(parts, material, dt, skin=cfg.skin * parts.mean_diameter)
     sim.guard = BlowUpGuard(cfg.domain_half_width, 2.0 * cfg.drop_height + 1.0, cfg.max_overlap)
 
-    if cfg.protocol == "wedge":
-        events = wedge(sim, cfg)
-        rate = cfg.release_rate
-        after = math.sqrt(2 * cfg.drop_height / cfg.g) + cfg.settle_max_time + cfg.average_time
-        layers = None
-    else:
-        widths, layers = layer_widths(cfg, d_mean, float(parts.area.mean()))
-        events = layered(sim, cfg, widths)
-        rate = cfg.n / (len(widths) * cfg.layer_settle_time)  # particles per second, on average
-        after = cfg.settle_max_time + cfg.average_time
+    events, layers, rate, after = plan_release(sim, cfg)
     bar = Progress(sim, cfg.n, rate, after, progress_stream)
     result = build_heap(sim, cfg, events, bar)
 

@@ -22,7 +22,6 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
 
 import argparse  # noqa: E402
-import math  # noqa: E402
 import time  # noqa: E402
 from dataclasses import dataclass, fields  # noqa: E402
 
@@ -90,10 +89,9 @@ def address_randomization() -> bool:
 # --- setup and run -----------------------------------------------------------------------------
 def main(argv, yade_globals):
     t_wall = time.perf_counter()
-    import numpy as np
     from refsolver.particles import generate
     from refsolver.progress import Progress
-    from refsolver.protocols import build_heap, layer_widths, layered, wedge
+    from refsolver.protocols import build_heap, plan_release
     from refsolver.record import heap_metadata, refuse_existing, write_heap
     from yade_scripts.yade_engine import YadeHeap
 
@@ -107,18 +105,9 @@ def main(argv, yade_globals):
     m_min = float(parts.mass(cfg.rho2d).min())
     check(cfg, m_min)
     dt = cfg.dt or stable_dt(m_min, cfg.Y)
-    d_mean = float(np.mean(2.0 * np.sqrt(parts.area / np.pi)))
     heap = YadeHeap(parts, cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, dt, cfg.thickness,
-                    cfg.skin * d_mean, yade_globals)
-    if cfg.protocol == "wedge":
-        events, layers = wedge(heap, cfg), None
-        rate = cfg.release_rate
-        after = math.sqrt(2 * cfg.drop_height / cfg.g) + cfg.settle_max_time + cfg.average_time
-    else:
-        widths, layers = layer_widths(cfg, d_mean, float(parts.area.mean()))
-        events = layered(heap, cfg, widths)
-        rate = cfg.n / (len(widths) * cfg.layer_settle_time)
-        after = cfg.settle_max_time + cfg.average_time
+                    cfg.skin * parts.mean_diameter, yade_globals)
+    events, layers, rate, after = plan_release(heap, cfg)
     randomized = address_randomization()
     if randomized and not quiet:
         print("heap.py: note: address-space randomisation is on, so this run will not repeat bit for "
