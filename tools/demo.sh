@@ -37,9 +37,10 @@ else
         --out "$OUT/layered-20-yade" 2>&1 | grep -E "^wrote|error" || true
 fi
 for r in "$OUT/layered-20-refsolver" "$OUT/layered-20-yade"; do
-    [ -f "$r/run.json" ] && $PY -m postprocess plot "$r" --min-per-bin 1 || true
+    [ -f "$r/run.json" ] && $PY -m postprocess plot "$r" --min-per-bin 1 --flank-window 0.1 0.9 || true
 done
-$PY -m postprocess compare "$OUT/layered-20-refsolver" "$OUT/layered-20-yade" --min-per-bin 1 \
+# a heap a few particles high: flanks fitted between 0.1 and 0.9 of its height
+$PY -m postprocess compare "$OUT/layered-20-refsolver" "$OUT/layered-20-yade" --min-per-bin 1 --flank-window 0.1 0.9 \
     --out "$OUT/layered-20-compare" || true
 
 echo "== LIGGGHTS: the round-particle baseline, 300 spheres poured into a slab (about 20 s)"
