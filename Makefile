@@ -31,7 +31,7 @@ demo: setup
 	@bash tools/demo.sh "$(OUT)"
 
 yade-heap: setup
-	setarch -R yade -n -x yade_scripts/heap.py --n $(N) --out $(YADE_OUT) $(ARGS)
+	tools/yade-repeatable -n -x yade_scripts/heap.py --n $(N) --out $(YADE_OUT) $(ARGS)
 
 liggghts-heap: setup
 	@bash tools/liggghts_heap.sh $(N) $(LIG_OUT) $(NP) $(VARS)

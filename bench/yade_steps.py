@@ -31,7 +31,7 @@ def main():
         for j in a.threads:
             with tempfile.TemporaryDirectory() as tmp:
                 out = Path(tmp) / "run"
-                r = subprocess.run(["setarch", "-R", "yade", f"-j{j}", "-n", "-x", "yade_scripts/heap.py", "--n", str(n),
+                r = subprocess.run(["tools/yade-repeatable", f"-j{j}", "-n", "-x", "yade_scripts/heap.py", "--n", str(n),
                                     "--quiet", "--out", str(out), *extra], cwd=ROOT,
                                    capture_output=True, text=True)
                 if r.returncode != 0:

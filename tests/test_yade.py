@@ -20,13 +20,22 @@ pytestmark = [pytest.mark.yade, requires_yade]
 Y = 1e7
 
 
-# without address-space randomisation YADE repeats a run bit for bit (docs/yade.md)
-NO_ASLR = [shutil.which("setarch"), "-R"] if shutil.which("setarch") else []
+# without address-space randomisation and IPython's history thread YADE repeats a run bit for bit
+REPEATABLE = str(ROOT / "tools" / "yade-repeatable")
+HAS_SETARCH = shutil.which("setarch") is not None
 
 
 def _yade(*args, timeout=600):
-    return subprocess.run([*NO_ASLR, YADE, "-n", "-x", *args], cwd=ROOT, capture_output=True,
+    runner = [REPEATABLE] if HAS_SETARCH else [YADE]
+    return subprocess.run([*runner, "-n", "-x", *args], cwd=ROOT, capture_output=True,
                           text=True, timeout=timeout)
+
+
+def _addresses_are_fixed() -> bool:
+    """Whether this kernel honours ``setarch -R``: two processes see the same memory map."""
+    maps = [subprocess.run(["setarch", "-R", "cat", "/proc/self/maps"], capture_output=True,
+                           text=True).stdout for _ in range(2)]
+    return maps[0] == maps[1] != ""
 
 
 def _check(*args):
@@ -112,15 +121,17 @@ def test_two_threads_are_refused_with_the_reason(tmp_path):
     assert r.returncode == 2 and "SIGFPE on OpenMP worker threads" in r.stderr
 
 
-@pytest.mark.skipif(not NO_ASLR, reason="setarch (util-linux) not found")
-def test_same_input_gives_the_same_files_without_address_randomisation(tmp_path):
+@pytest.mark.skipif(not HAS_SETARCH, reason="setarch (util-linux) not found")
+def test_same_input_gives_the_same_files_when_run_repeatably(tmp_path):
+    if not _addresses_are_fixed():
+        pytest.skip("this kernel moves memory mappings even under setarch -R")
     runs = []
     for k in range(2):
         out = tmp_path / f"run{k}"
         r = _yade("yade_scripts/heap.py", "--n", "6", "--quiet", "--settle-max-time", "0.2",
                   "--out", str(out), timeout=600)
         assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+        assert json.loads((out / "run.json").read_text())["yade"]["repeatable"] is True
         runs.append(out)
     for name in ("particles.csv", "base_contacts.csv", "contacts.csv"):
         assert (runs[0] / name).read_bytes() == (runs[1] / name).read_bytes(), name
-    assert json.loads((runs[0] / "run.json").read_text())["yade"]["address_randomization"] is False

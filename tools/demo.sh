@@ -33,7 +33,7 @@ fi
 if [ -f "$OUT/layered-20-yade/run.json" ]; then
     echo "keeping the existing $OUT/layered-20-yade (make clean to rebuild)"
 else
-    setarch -R yade -n -x yade_scripts/heap.py --protocol layered --particles 4x4-5.5 --n 20 --seed 2 \
+    tools/yade-repeatable -n -x yade_scripts/heap.py --protocol layered --particles 4x4-5.5 --n 20 --seed 2 \
         --out "$OUT/layered-20-yade" 2>&1 | grep -E "^wrote|error" || true
 fi
 for r in "$OUT/layered-20-refsolver" "$OUT/layered-20-yade"; do

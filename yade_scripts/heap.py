@@ -9,7 +9,7 @@ Purpose   Builds one heap by the wedge or the layered sequence (MODEL.md) out of
 Reference Matuttis, Granular Matter 1998, Sec. 2-3 and App. A; ../shared/MODEL.md;
           docs/yade.md for what differs from the reference solver.
 Run       yade -n -x yade_scripts/heap.py [--protocol wedge --n 30 --seed 2 --out runs/yade-30]
-          setarch -R yade -n -x yade_scripts/heap.py ...  (repeatable bit for bit, docs/yade.md)
+          tools/yade-repeatable -n -x yade_scripts/heap.py ...  (repeatable bit for bit, docs/yade.md)
           make yade-heap N=30 OUT=runs/yade-30
           yade-batch table.txt yade_scripts/heap.py      (any parameter below as a column)
 Exit      0 complete, 1 failed (one line says why; the run directory is marked failed),
@@ -77,13 +77,19 @@ def check(cfg, m_min):
         raise ConfigError(f"thickness = {cfg.thickness!r} must be a positive number (m)")
 
 
-def address_randomization() -> bool:
-    """True unless the process runs with ADDR_NO_RANDOMIZE (``setarch -R``). Two YADE runs of the
-    same input give the same files only without randomisation (docs/yade.md)."""
+def repeatable() -> dict:
+    """What decides whether the same input gives the same files again (docs/yade.md): YADE's
+    geometry depends on memory addresses, which move with address-space randomisation (off under
+    ``setarch -R``) and with IPython's history thread racing the main thread (off under
+    ``tools/yade-repeatable``). Both must be off."""
+    import threading
     try:
-        return not int(open("/proc/self/personality").read(), 16) & 0x0040000
+        randomized = not int(open("/proc/self/personality").read(), 16) & 0x0040000
     except (OSError, ValueError):
-        return True
+        randomized = True
+    history = any(t.name == "IPythonHistorySavingThread" for t in threading.enumerate())
+    return {"address_randomization": randomized, "ipython_history_thread": history,
+            "repeatable": not (randomized or history)}
 
 
 # --- setup and run -----------------------------------------------------------------------------
@@ -108,11 +114,10 @@ def main(argv, yade_globals):
     heap = YadeHeap(parts, cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, dt, cfg.thickness,
                     cfg.skin * parts.mean_diameter, yade_globals)
     events, layers, rate, after = plan_release(heap, cfg)
-    randomized = address_randomization()
-    if randomized and not quiet:
-        print("heap.py: note: address-space randomisation is on, so this run will not repeat bit for "
-              "bit (YADE's geometry depends on memory addresses); run under `setarch -R` to repeat it",
-              file=sys.stderr)
+    repeat = repeatable()
+    if not repeat["repeatable"] and not quiet:
+        print("heap.py: note: this run will not repeat bit for bit (YADE's geometry depends on memory "
+              "addresses); run it under tools/yade-repeatable to repeat it", file=sys.stderr)
     bar = Progress(heap, cfg.n, rate, after, None if quiet else sys.stderr)
     result = build_heap(heap, cfg, events, bar)
 
@@ -126,8 +131,7 @@ def main(argv, yade_globals):
                  "normal": "YADE's normal projected into the x-y plane",
                  "base": "Wall at y = 0 (Ig2_Wall_Polyhedra_PolyhedraGeom)",
                  "law": "yade_scripts/area_law.py (refsolver.contact_law per interaction)",
-                 "yade_law_young_Pa": 1e-30, "threads": O.numThreads,
-                 "address_randomization": randomized},
+                 "yade_law_young_Pa": 1e-30, "threads": O.numThreads, **repeat},
         "performance": {"engine_share_percent": heap.engine_shares(), "threads": O.numThreads},
     })
     path = write_heap(out, cfg, heap, meta, heap.base_table(), heap.contact_table(),
