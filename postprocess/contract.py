@@ -152,12 +152,17 @@ def shapes_table(shapes: dict) -> Table:
 
 
 def write_run(path, meta: dict, particles: Table, base_contacts: Table, shapes: dict | None = None,
-              contacts: Table | None = None, overwrite: bool = False) -> Path:
+              contacts: Table | None = None, overwrite: bool = False, extra_files: dict | None = None,
+              keep_files=()) -> Path:
     """Write a complete run directory atomically and return its path.
 
-    The files are built in a temporary sibling directory and renamed into place, so a reader
-    never sees a half-written run. An existing non-empty directory is refused unless
-    ``overwrite``; ``contract_version``, ``units`` and ``counts`` are filled in here.
+    The files are built in a temporary sibling directory and swapped into place in one atomic
+    exchange (renameat2 RENAME_EXCHANGE; where the system lacks it, two renames), so a reader, or
+    a process killed at any instant, sees the old directory or the new one, never a mixture.
+    An existing non-empty directory is refused unless ``overwrite``. ``extra_files`` maps a file
+    name to a function that writes it into a given path (a checkpoint, for instance);
+    ``keep_files`` are taken over from the existing directory when there. ``contract_version``,
+    ``units`` and ``counts`` are filled in here.
     """
     path = Path(path)
     if path.exists() and any(path.iterdir()) and not overwrite:
@@ -168,6 +173,9 @@ def write_run(path, meta: dict, particles: Table, base_contacts: Table, shapes: 
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
     try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o777 & ~umask)  # mkdtemp's 0700 would hide the run from the group
         counts = dict(meta.get("counts", {}))
         counts["particles"] = _write_table(tmp / "particles.csv", TABLES["particles.csv"][0], particles)
         counts["base_contacts"] = _write_table(tmp / "base_contacts.csv", TABLES["base_contacts.csv"][0],
@@ -181,22 +189,50 @@ def write_run(path, meta: dict, particles: Table, base_contacts: Table, shapes: 
         missing = [k for k in RUN_JSON_KEYS if k not in meta]
         if missing:
             raise ContractError(f"run.json: writer got no key(s) {', '.join(missing)}")
+        for name, write in (extra_files or {}).items():
+            write(tmp / name)
+        for name in keep_files:
+            if (path / name).is_file() and not (tmp / name).exists():
+                os.link(path / name, tmp / name)
         with open(tmp / "run.json", "w") as fh:
             json.dump(meta, fh, indent=2, sort_keys=False, default=_json_default)
             fh.write("\n")
             fh.flush()
             os.fsync(fh.fileno())
+        _fsync_dir(tmp)
         if path.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old.", dir=path.parent))
-            os.rename(path, old / "run")
-            os.rename(tmp, path)
-            shutil.rmtree(old)
+            _exchange(tmp, path)  # tmp now holds the old directory
+            shutil.rmtree(tmp)
         else:
             os.rename(tmp, path)
+        _fsync_dir(path.parent)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return path
+
+
+def _fsync_dir(path: Path):
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _exchange(a: Path, b: Path):
+    """Swap two directories atomically (Linux renameat2 RENAME_EXCHANGE), else by two renames."""
+    import ctypes
+    libc = ctypes.CDLL(None, use_errno=True)
+    renameat2 = getattr(libc, "renameat2", None)
+    AT_FDCWD, RENAME_EXCHANGE = -100, 2
+    if renameat2 is not None and renameat2(AT_FDCWD, os.fsencode(a), AT_FDCWD, os.fsencode(b),
+                                           RENAME_EXCHANGE) == 0:
+        return
+    parked = a.with_name(a.name + ".old")
+    os.rename(b, parked)
+    os.rename(a, b)
+    os.rename(parked, a)
 
 
 def _json_default(o):

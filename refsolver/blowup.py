@@ -8,7 +8,11 @@ rebuild and at the end of each call), O(N) in numpy:
 - an overlap deeper than ``max_overlap`` times the smaller particle's area (with another
   particle or with the base), as after a time step far above the stability rule or two
   particles created inside each other (checked for every particle as it is created, since
-  the contact blasts such a pair apart within a step).
+  the contact blasts such a pair apart within a step);
+- mechanical energy rising without input: the kinetic plus potential energy of the particles
+  above ``1 + max_energy_gain`` times what they brought in when created (State.energy_in),
+  which a dissipative model (damping, friction) can only lose to, up to the little that the
+  non-conservative parts of the law (force point, tangential spring) may give back.
 Each raises EngineError with one line naming the step, the time and the particle(s); the run
 then ends as ``failed`` (``refsolver.protocols.build_heap``).
 """
@@ -34,6 +38,7 @@ class BlowUpGuard:
     half_width: float = 10.0  # m
     height: float = 10.0  # m above the base
     max_overlap: float = 0.5  # fraction of the smaller particle's area
+    max_energy_gain: float = 0.1  # fraction of the energy brought in
 
     def check(self, sim):
         s = sim.state
@@ -53,6 +58,12 @@ class BlowUpGuard:
             raise EngineError(f"blow-up {where}: particle {k} left the domain at x = {x[k]:.4g} m, "
                               f"y = {y[k]:.4g} m (|x| <= {self.half_width:g}, "
                               f"-r <= y <= {self.height:g})")
+        energy = sim.mechanical_energy()
+        if energy.sum() > (1.0 + self.max_energy_gain) * s.energy_in:
+            k = int(np.argmax(energy))
+            raise EngineError(f"blow-up {where}: the particles hold {energy.sum():.4g} J, more than the "
+                              f"{s.energy_in:.4g} J brought in (+{self.max_energy_gain:.0%} allowed); "
+                              f"particle {k} has the most, {energy[k]:.3g} J (dt = {sim.dt:.3g} s)")
         area = sim.particles.area
         deep = sim._base_out[:n, 0] > self.max_overlap * area[:n]
         if deep.any():

@@ -8,6 +8,7 @@ Bad values end in one line and exit status 2, before anything is written.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from dataclasses import fields
 
@@ -31,7 +32,9 @@ HELP = {
     "settle_max_time": "give up settling after this, s", "average_time": "force-averaging window, s",
     "skin": "neighbour skin, mean diameters",
     "max_overlap": "blow-up: overlap deeper than this fraction of the smaller particle's area",
-    "domain_half_width": "blow-up: a particle farther than this from x = 0, m", "threads": "numba threads (0 = all cores)",
+    "domain_half_width": "blow-up: a particle farther than this from x = 0, m",
+    "max_energy_gain": "blow-up: energy above (1 + this) times what the particles brought in",
+    "threads": "numba threads (0 = all cores)",
     "out": "output run directory", "overwrite": "replace an existing run directory",
 }
 
@@ -76,18 +79,39 @@ def parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
     p = sub.add_parser("run", help="build one heap and write its run directory")
     add_config_flags(p)
-    p.add_argument("--quiet", action="store_true", help="no progress line")
+    _add_run_flags(p)
+    r = sub.add_parser("resume", help="go on with an interrupted run from its last checkpoint")
+    r.add_argument("dir", help="the run directory")
+    r.add_argument("--threads", type=int, default=None, help="numba threads (default: the run's own)")
+    _add_run_flags(r)
     return ap
 
 
+def _add_run_flags(p):
+    p.add_argument("--checkpoint-every", type=float, default=300.0, metavar="SECONDS",
+                   help="wall time between checkpoints (default 300; also at Ctrl-C and SIGTERM)")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+
+
+EXIT = {"complete": 0, "failed": 1, "interrupted": 130}
+
+
 def main(argv=None) -> int:
+    """Exit status: 0 complete, 1 failed (run.json says why), 2 bad input (nothing written),
+    130 interrupted (resume it)."""
     args = parser().parse_args(argv)
-    from refsolver.run import run
+    from refsolver.run import resume, run
+    stream = None if args.quiet else sys.stderr
     try:
-        cfg = config_from_args(args)
-        path = run(cfg, progress_stream=None if args.quiet else sys.stderr)
+        if not args.checkpoint_every > 0:
+            raise ConfigError(f"checkpoint_every = {args.checkpoint_every!r} must be a positive number of seconds")
+        if args.command == "resume":
+            path = resume(args.dir, stream, args.checkpoint_every, args.threads)
+        else:
+            path = run(config_from_args(args), stream, args.checkpoint_every)
     except ConfigError as e:
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return 2
-    print(f"wrote {path}")
-    return 0
+    status = json.loads((path / "run.json").read_text())
+    print(f"wrote {path} ({status['status']}{': ' + status['status_reason'] if status['status_reason'] else ''})")
+    return EXIT[status["status"]]

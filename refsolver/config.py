@@ -50,6 +50,7 @@ class RunConfig:
     skin: float = 0.3  # neighbour skin in mean diameters
     max_overlap: float = 0.5  # blow-up: an overlap deeper than this fraction of the smaller area
     domain_half_width: float = 10.0  # m: blow-up when a particle goes farther from x = 0
+    max_energy_gain: float = 0.1  # blow-up: kinetic + potential energy above (1 + this) x the input
     threads: int = 0  # numba threads; 0 = all cores
     out: str = ""
     overwrite: bool = False
@@ -105,6 +106,7 @@ def validate(cfg: RunConfig, m_min: float | None = None):
         need(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, f"{name} = {v!r} must be a positive number")
     need(0 <= cfg.mu <= 10, f"mu = {cfg.mu!r} must lie in [0, 10]")
     need(0 < cfg.max_overlap <= 1, f"max_overlap = {cfg.max_overlap!r} must lie in (0, 1]")
+    need(0 < cfg.max_energy_gain <= 100, f"max_energy_gain = {cfg.max_energy_gain!r} must lie in (0, 100]")
     need(cfg.domain_half_width > 0, f"domain_half_width = {cfg.domain_half_width!r} must be a positive number")
     need(0 <= cfg.gamma_n <= 10, f"gamma_n = {cfg.gamma_n!r} must lie in [0, 10]")
     need(cfg.release_speed >= 0, f"release_speed = {cfg.release_speed!r} must be >= 0 (downwards)")

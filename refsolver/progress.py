@@ -26,6 +26,7 @@ class Progress:
         self.after, self.every = after_release_time, every
         self.stream, self.t0, self.last = stream, time.perf_counter(), 0.0
         self.enabled = stream is not None
+        self.step0, self.work0 = sim.step, sim.particle_steps  # a resumed run starts from these
         self.release_end = None  # simulated time at the end of the release
 
     def particle_steps_left(self) -> float:
@@ -44,15 +45,17 @@ class Progress:
             return
         self.last = now
         sim, wall = self.sim, now - self.t0
-        cost = wall / sim.particle_steps if sim.particle_steps else math.nan  # s per particle-step
+        work = sim.particle_steps - self.work0
+        cost = wall / work if work else math.nan  # s per particle-step
         eta = 0.0 if phase == "done" else self.particle_steps_left() * cost
         eta_txt = time.strftime("%H:%M:%S", time.gmtime(max(eta, 0))) if math.isfinite(eta) else "?"
         self.stream.write(f"\r{phase:<9} released {sim.n_active}/{self.total}  t = {sim.time:7.3f} s  "
-                          f"{sim.step / wall if wall else 0:8.0f} steps/s  ETA ~{eta_txt}   ")
+                          f"{(sim.step - self.step0) / wall if wall else 0:8.0f} steps/s  ETA ~{eta_txt}   ")
         self.stream.flush()
 
-    def release_done(self):
-        self.release_end = self.sim.time
+    def release_done(self, t_end: float | None = None):
+        """The release ended at simulated time t_end (s; default now)."""
+        self.release_end = self.sim.time if t_end is None else t_end
 
     def close(self):
         if self.enabled:

@@ -8,6 +8,7 @@ this interface (refsolver's ``Simulation``, the YADE adapter in ``yade_scripts/`
     particles            the Particles being released, in order
     dt, time, n_active   time step (s), simulated time (s), particles released so far
     radius               (N,) circumradius of every particle, m
+    t_release            release time of each particle released so far, s
     positions()          (n_active, 3) x, y, theta (m, m, rad)
     velocities()         (n_active, 3) vx, vy, omega (m/s, m/s, rad/s)
     kinetic_energy()     (n_active,) J
@@ -15,6 +16,11 @@ this interface (refsolver's ``Simulation``, the YADE adapter in ``yade_scripts/`
     run(n_steps)         advance
     start_averaging()    from now on, sum the base forces every step
     averaging_samples    steps summed so far
+
+Resumable: every ``yield`` of the protocols, of ``settle_heap`` and of ``average_forces`` is a
+*safe point*, where all they need to go on is the engine's state (and the phase record of
+``build_heap``): started afresh on an engine restored from a checkpoint taken there, they do
+exactly what the uninterrupted run did next (issue 6, docs/refsolver.md).
 
 numpy only: YADE's Python imports this module too.
 """
@@ -63,11 +69,24 @@ class EngineError(RuntimeError):
     inside the engine); the message is one line naming it."""
 
 
+def steps_to(sim, t: float) -> int:
+    """Whole steps from now to the first step at or after time t (s); 0 when already there."""
+    return max(math.ceil((t - sim.time) / sim.dt - 1e-9), 0)
+
+
 def advance_to(sim, t: float):
     """Advance by whole steps to the first step at or after time t (s)."""
-    n = math.ceil((t - sim.time) / sim.dt - 1e-9)
+    n = steps_to(sim, t)
     if n > 0:
         sim.run(n)
+
+
+def wait_until(sim, t: float, chunk: float):
+    """Advance to time t (s) in pieces of at most ``chunk`` seconds, yielding after each: a safe
+    point, since a restarted wait_until(sim, t, chunk) goes on the same way."""
+    while steps_to(sim, t) > 0:
+        advance_to(sim, min(sim.time + chunk, t))
+        yield
 
 
 def wedge(sim, cfg: RunConfig, check_every: float = 1e-3):
@@ -79,14 +98,16 @@ def wedge(sim, cfg: RunConfig, check_every: float = 1e-3):
     simulated time, each such particle whose path is within four circumradii (plus the distance
     it falls before the next check) of the highest point the heap can reach (bouncing particles
     included) is created there with its free-fall velocity. Without the shortcut it is created at
-    H at t_k. Yields after each creation. A particle that would be created touching another
-    raises ReleaseError: the release rate is too high for the stream not to collide in the air.
+    H at t_k. Yields after each advance (a safe point: the particles in the air are those
+    released by now and not yet created, n_active.. in order). A particle that would be created
+    touching another raises ReleaseError: the release rate is too high for the stream not to
+    collide in the air.
     """
     n_total = len(sim.particles)
     theta0 = sim.particles.theta0
     clearance = 4.0 * float(sim.radius.max())
     v0, g, H = cfg.release_speed, cfg.g, cfg.drop_height
-    k_next = 0  # next particle to leave the source
+    k_next = sim.n_active  # next particle to leave the source (or, resumed, to be created)
     falling = []  # released, not yet created
     while k_next < n_total or falling:
         t_release = k_next / cfg.release_rate if k_next < n_total else math.inf
@@ -110,13 +131,13 @@ def wedge(sim, cfg: RunConfig, check_every: float = 1e-3):
                 break
             falling.pop(0)
             _create(sim, cfg, k, y, v, k / cfg.release_rate, theta0)
-            yield sim.n_active
         if not falling and k_next >= n_total:
             break
         next_t = t + check_every
         if not falling:
             next_t = max(next_t, k_next / cfg.release_rate)
         advance_to(sim, next_t)
+        yield sim.n_active
 
 
 def _create(sim, cfg, k, y, v, t_release, theta0):
@@ -168,42 +189,50 @@ def plan_release(sim, cfg: RunConfig):
     return layered(sim, cfg, widths), layers, rate, cfg.settle_max_time + cfg.average_time
 
 
-def layered(sim, cfg: RunConfig, widths: list[float]):
+def layered(sim, cfg: RunConfig, widths: list[float], check_every: float = 0.01):
     """Horizontal layers, narrower upwards; each particle released at rest less than one
     particle diameter (``layer_gap`` mean diameters) above the surface already there; each
-    layer settles for ``layer_settle_time`` before the next. Yields after each layer."""
+    layer settles for ``layer_settle_time`` before the next (yielding every ``check_every`` s,
+    safe points: on a resumed engine the layers already placed are skipped, and the wait of the
+    last one ends ``layer_settle_time`` after its release)."""
     n_total = len(sim.particles)
     theta0 = sim.particles.theta0
     spacing = 2.3 * float(sim.radius.max())
     d_mean = sim.particles.mean_diameter
+    counts = [min(max(1, int(w / spacing)), n_total) for w in widths]
     k = 0
-    for w in widths:
-        if k >= n_total:
+    for w, count in zip(widths, counts):
+        count = min(count, n_total - k)
+        if count <= 0:
             break
-        count = min(max(1, int(w / spacing)), n_total - k)
-        xs = cfg.source_x + (np.arange(count) - 0.5 * (count - 1)) * spacing
-        for x in xs:
-            r = float(sim.radius[k])
-            y = surface_height(sim, x, r) + r + cfg.layer_gap * d_mean
-            sim.activate(float(x), y, theta0[k], 0.0, 0.0, 0.0, sim.time)
-            k += 1
-        advance_to(sim, sim.time + cfg.layer_settle_time)
-        yield sim.n_active
+        if k >= sim.n_active:  # not placed yet
+            xs = cfg.source_x + (np.arange(count) - 0.5 * (count - 1)) * spacing
+            for x in xs:
+                _place_on_surface(sim, cfg, k, float(x), d_mean, theta0)
+                k += 1
+        else:
+            k += count
+        yield from wait_until(sim, sim.t_release[k - 1] + cfg.layer_settle_time, check_every)
     while k < n_total:  # the rule ran out of layers: put the rest on the apex, one by one
-        r = float(sim.radius[k])
-        y = surface_height(sim, cfg.source_x, r) + r + cfg.layer_gap * d_mean
-        sim.activate(cfg.source_x, y, theta0[k], 0.0, 0.0, 0.0, sim.time)
+        if k >= sim.n_active:
+            _place_on_surface(sim, cfg, k, cfg.source_x, d_mean, theta0)
         k += 1
-        advance_to(sim, sim.time + cfg.layer_settle_time)
-        yield sim.n_active
+        yield from wait_until(sim, sim.t_release[k - 1] + cfg.layer_settle_time, check_every)
 
 
-def settle_heap(sim, cfg: RunConfig, check_every: float = 0.01) -> dict:
+def _place_on_surface(sim, cfg, k, x, d_mean, theta0):
+    r = float(sim.radius[k])
+    y = surface_height(sim, x, r) + r + cfg.layer_gap * d_mean
+    sim.activate(x, y, theta0[k], 0.0, 0.0, 0.0, sim.time)
+
+
+def settle_heap(sim, cfg: RunConfig, t_start: float | None = None, check_every: float = 0.01):
     """Run until the heap is at rest (largest speed below settle_speed and mean kinetic energy
-    below settle_ke), at most settle_max_time; checked every ``check_every`` s of simulated
-    time. Yields after each interval (for a progress line) the record that run.json keeps
-    under ``settle``; the last one yielded is complete."""
-    t_last = sim.time
+    below settle_ke), at most settle_max_time after ``t_start`` (default now); checked every
+    ``check_every`` s of simulated time. Yields after each interval (a safe point, for a
+    progress line and checkpoints) the record that run.json keeps under ``settle``; the last
+    one yielded is complete."""
+    t_last = sim.time if t_start is None else t_start
     chunk = max(1, int(round(check_every / sim.dt)))
     record = {"speed_below_m_s": cfg.settle_speed, "mean_ke_below_J": cfg.settle_ke,
               "max_time_s": cfg.settle_max_time, "reached": False}
@@ -222,44 +251,84 @@ def settle_heap(sim, cfg: RunConfig, check_every: float = 0.01) -> dict:
     yield record
 
 
-class _Terminated(Exception):
-    pass
+class Interrupted(Exception):
+    """Ctrl-C or SIGTERM, taken at a safe point (the engine state is a consistent one)."""
 
 
-def _sigterm(signum, frame):
-    raise _Terminated()
+class _Signals:
+    """SIGINT and SIGTERM while a heap is built. With safe points (``deferred``) the first
+    signal only asks to stop, and the run stops at the next safe point, after its checkpoint; a
+    second one, or any signal without safe points, stops at once."""
+
+    def __init__(self, deferred: bool):
+        self.deferred, self.requested = deferred, None
+
+    def __enter__(self):
+        self.old = {sig: signal.signal(sig, self._handle) for sig in (signal.SIGINT, signal.SIGTERM)}
+        return self
+
+    def __exit__(self, *exc):
+        for sig, handler in self.old.items():
+            signal.signal(sig, handler)
+
+    def _handle(self, signum, frame):
+        name = signal.Signals(signum).name
+        if self.deferred and self.requested is None:
+            self.requested = name
+            return
+        self.requested = name
+        raise Interrupted(name)
 
 
-def build_heap(sim, cfg: RunConfig, events, progress) -> dict:
+def build_heap(sim, cfg: RunConfig, events, progress, phase: dict | None = None,
+               safe_point=None) -> dict:
     """Release the particles (the protocol's ``events``), settle, average the base forces over
     average_time. Ctrl-C or SIGTERM stops it as ``interrupted``, a ReleaseError or EngineError
     as ``failed``; either way the engine keeps the state reached, to be written.
+
+    ``phase`` says where a resumed run stands: {"name": "release"} (the default, from the
+    engine's state), {"name": "settle", "t_start": s} or {"name": "average", "t_start": s,
+    "settle": record}. ``safe_point(phase, stop)``, when given, is called at every safe point
+    with the phase record (a checkpoint is the engine state plus it) and whether a signal asks
+    to stop; the run then stops there.
 
     Returns the run.json entries status, status_reason, settle and averaging_window.
     """
     out = {"status": "complete", "status_reason": "", "settle": {"reached": False},
            "averaging_window": None}
-    old_handler = signal.signal(signal.SIGTERM, _sigterm)
-    try:
-        for _ in events:
-            progress.update("release")
-        progress.release_done()
-        for out["settle"] in settle_heap(sim, cfg):
-            progress.update("settle")
-        sim.start_averaging()
-        t0 = sim.time
-        advance_to(sim, t0 + cfg.average_time)
-        progress.update("average")
-        out["averaging_window"] = {"t_start_s": t0, "t_end_s": sim.time,
-                                   "samples": sim.averaging_samples}
-    except (ReleaseError, EngineError) as e:
-        out.update(status="failed", status_reason=str(e))
-    except (KeyboardInterrupt, _Terminated) as e:
-        out.update(status="interrupted",
-                   status_reason=f"{'SIGTERM' if isinstance(e, _Terminated) else 'SIGINT'} at step "
-                                 f"{sim.step}, t = {sim.time:.4f} s, {sim.n_active}/{cfg.n} "
-                                 f"particles released")
-    finally:
-        signal.signal(signal.SIGTERM, old_handler)
-        progress.close()
+    phase = dict(phase or {"name": "release"})
+    with _Signals(deferred=safe_point is not None) as signals:
+        def safe(label):
+            progress.update(label)
+            if safe_point is not None:
+                safe_point(phase, signals.requested is not None)
+                if signals.requested is not None:
+                    raise Interrupted(signals.requested)
+        try:
+            if phase["name"] == "release":
+                for _ in events:
+                    safe("release")
+                phase = {"name": "settle", "t_start": sim.time}
+            progress.release_done(phase["t_start"])
+            if phase["name"] == "settle":
+                for out["settle"] in settle_heap(sim, cfg, phase["t_start"]):
+                    safe("settle")
+                sim.start_averaging()
+                phase = {"name": "average", "t_start": sim.time, "settle": out["settle"]}
+            out["settle"] = phase["settle"]
+            t0 = phase["t_start"]
+            for _ in wait_until(sim, t0 + cfg.average_time, 0.01):
+                safe("average")
+            out["averaging_window"] = {"t_start_s": t0, "t_end_s": sim.time,
+                                       "samples": sim.averaging_samples}
+        except (ReleaseError, EngineError) as e:
+            out.update(status="failed", status_reason=str(e))
+        except (KeyboardInterrupt, Interrupted) as e:
+            name = str(e) if isinstance(e, Interrupted) else "SIGINT"
+            out.update(status="interrupted",
+                       status_reason=f"{name} at step {sim.step}, t = {sim.time:.4f} s, "
+                                     f"{sim.n_active}/{cfg.n} particles released")
+        finally:
+            progress.close()
+    out["phase"] = phase
     return out

@@ -19,6 +19,9 @@ def refuse_existing(cfg: RunConfig) -> Path:
         raise ConfigError("out: no output directory given")
     out = Path(cfg.out)
     if out.exists() and any(out.iterdir()) and not cfg.overwrite:
+        if (out / "checkpoint.npz").is_file():
+            raise ConfigError(f"{out} holds an unfinished run; `python -m refsolver resume {out}` goes on "
+                              f"with it, --overwrite starts afresh")
         raise ConfigError(f"{out} already holds files; refusing to overwrite (use --overwrite)")
     return out
 
@@ -50,8 +53,9 @@ def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result
 
 
 def write_heap(out: Path, cfg: RunConfig, sim, meta: dict, base: dict, contacts: dict,
-               t_release, t_wall: float) -> Path:
-    """Write the run directory of the particles released so far (positions from the engine)."""
+               t_release, t_wall: float, overwrite: bool | None = None, **files) -> Path:
+    """Write the run directory of the particles released so far (positions from the engine).
+    ``overwrite`` defaults to the config's; ``files`` (extra_files, keep_files) go to write_run."""
     n = sim.n_active
     pos = sim.positions()
     parts = sim.particles
@@ -66,6 +70,6 @@ def write_heap(out: Path, cfg: RunConfig, sim, meta: dict, base: dict, contacts:
         perf["us_per_particle_step"] = 1e6 * meta["wall_time_s"] / sim.particle_steps
     try:
         return write_run(out, meta, particles, base, shapes=shapes, contacts=contacts,
-                         overwrite=cfg.overwrite)
+                         overwrite=cfg.overwrite if overwrite is None else overwrite, **files)
     except ContractError as e:
         raise ConfigError(str(e)) from None

@@ -1,34 +1,47 @@
-"""Build one heap and write its run directory (the Python API behind ``python -m refsolver run``).
+"""Build one heap and write its run directory (the Python API behind ``python -m refsolver run``
+and ``python -m refsolver resume``).
 
 Orchestration only: generate the particles, release them by the protocol, settle, average the
-base forces, write the data contract. Ctrl-C or SIGTERM writes the run so far, marked
-``interrupted``.
+base forces, write the data contract. The run directory exists from the first step on, marked
+``interrupted`` with a checkpoint (refsolver.checkpoint), renewed every ``checkpoint_every``
+seconds of wall time and at Ctrl-C or SIGTERM, until the run ends: ``complete`` (the checkpoint
+goes), ``failed`` (the last good checkpoint stays) or ``interrupted`` (resume it).
 """
 from __future__ import annotations
 
+import json
 import sys
 import time
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
 
-from refsolver import __version__
+from refsolver import __version__, checkpoint
 from refsolver.blowup import BlowUpGuard
-from refsolver.config import RunConfig, validate
+from refsolver.config import ConfigError, RunConfig, validate
 from refsolver.forces import FORCE_POINT_CENTROID, FORCE_POINT_CHORD, STAT_MULTI_CROSS, STAT_NESTED
 from refsolver.numba_setup import set_threads
-from refsolver.particles import generate
+from refsolver.particles import Particles, generate
 from refsolver.progress import Progress
 from refsolver.record import heap_metadata, refuse_existing, write_heap
 from refsolver.protocols import build_heap, plan_release
 from refsolver.simulation import Material, Simulation, stable_dt
 
+CHECKPOINT_EVERY = 300.0  # s of wall time between checkpoints, by default
 
-def run(cfg: RunConfig, progress_stream=sys.stderr) -> Path:
-    """Build the heap described by cfg and write its run directory; return its path."""
-    t_wall = time.perf_counter()
-    validate(cfg)
-    out = refuse_existing(cfg)
+
+@dataclass
+class _Setup:
+    cfg: RunConfig
+    parts: Particles
+    m_min: float  # kg
+    dt: float  # s
+    sim: Simulation
+
+
+def _setup(cfg: RunConfig) -> _Setup:
+    """Particles, time step and engine of a validated config (the same for a resumed run)."""
     parts = generate(cfg.particles, cfg.n, cfg.seed)
     m_min = float(parts.mass(cfg.rho2d).min())
     validate(cfg, m_min)
@@ -37,13 +50,85 @@ def run(cfg: RunConfig, progress_stream=sys.stderr) -> Path:
     material = Material(cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g,
                         FORCE_POINT_CHORD if cfg.force_point == "chord" else FORCE_POINT_CENTROID)
     sim = Simulation(parts, material, dt, skin=cfg.skin * parts.mean_diameter)
-    sim.guard = BlowUpGuard(cfg.domain_half_width, 2.0 * cfg.drop_height + 1.0, cfg.max_overlap)
+    sim.guard = BlowUpGuard(cfg.domain_half_width, 2.0 * cfg.drop_height + 1.0, cfg.max_overlap,
+                            cfg.max_energy_gain)
+    return _Setup(cfg, parts, m_min, dt, sim)
 
+
+def run(cfg: RunConfig, progress_stream=sys.stderr, checkpoint_every: float = CHECKPOINT_EVERY) -> Path:
+    """Build the heap described by cfg and write its run directory; return its path."""
+    t_wall = time.perf_counter()
+    validate(cfg)
+    out = refuse_existing(cfg)
+    return _build(_setup(cfg), out, None, t_wall, progress_stream, checkpoint_every, first=True)
+
+
+def resume(path, progress_stream=sys.stderr, checkpoint_every: float = CHECKPOINT_EVERY,
+           threads: int | None = None) -> Path:
+    """Go on with the interrupted run in ``path`` from its checkpoint; return its path."""
+    t_wall = time.perf_counter()
+    path = Path(path)
+    try:
+        meta = json.loads((path / "run.json").read_text())
+    except (OSError, ValueError) as e:
+        raise ConfigError(f"{path / 'run.json'}: cannot read it ({type(e).__name__}: {e})") from None
+    if meta.get("engine") != "refsolver":
+        raise ConfigError(f"{path}: a run of {meta.get('engine')!r}, not of refsolver")
+    if meta.get("status") != "interrupted":
+        kept = " (its last good checkpoint is kept)" if (path / checkpoint.NAME).is_file() else ""
+        raise ConfigError(f"{path}: status {meta.get('status')!r}{kept}; only an interrupted run resumes")
+    names = {f.name for f in fields(RunConfig)}
+    unknown = sorted(set(meta.get("config", {})) - names)
+    if unknown or "config" not in meta:
+        raise ConfigError(f"{path / 'run.json'}: config from an unknown version of heapdip "
+                          f"(unknown key(s) {', '.join(unknown) or 'config missing'})")
+    cfg = RunConfig(**meta["config"])
+    cfg.out, cfg.overwrite = str(path), True
+    if threads is not None:
+        cfg.threads = threads
+    validate(cfg)
+    setup = _setup(cfg)
+    phase, wall_before = checkpoint.load(path / checkpoint.NAME, setup.sim)
+    return _build(setup, path, phase, t_wall - wall_before, progress_stream, checkpoint_every)
+
+
+def _build(setup: _Setup, out: Path, phase, t_wall: float, progress_stream, checkpoint_every: float,
+           first: bool = False) -> Path:
+    """Run the protocol from ``phase`` (None: from the start) with checkpoints; write the end."""
+    cfg, sim = setup.cfg, setup.sim
     events, layers, rate, after = plan_release(sim, cfg)
-    bar = Progress(sim, cfg.n, rate, after, progress_stream)
-    result = build_heap(sim, cfg, events, bar)
+    resume_hint = f"`python -m refsolver resume {out}` goes on from its checkpoint"
 
-    meta = heap_metadata(cfg, parts, dt, m_min, layers, result, sim)
+    def write(result: dict, phase_now: dict | None = None, keep=(), overwrite=True) -> Path:
+        meta = _metadata(setup, layers, result)
+        files = {"keep_files": keep}
+        if phase_now is not None:
+            wall = time.perf_counter() - t_wall
+            files["extra_files"] = {checkpoint.NAME: lambda p: checkpoint.save(p, sim, phase_now, wall)}
+        return write_heap(out, cfg, sim, meta, _base_table(sim), _contact_table(sim), sim.t_release,
+                          t_wall, overwrite=overwrite, **files)
+
+    def snapshot(phase_now: dict):
+        write({"status": "interrupted", "settle": phase_now.get("settle", {"reached": False}),
+               "averaging_window": None,
+               "status_reason": f"running, or stopped without a word, at step {sim.step}, t = "
+                                f"{sim.time:.4f} s, {sim.n_active}/{cfg.n} particles released; "
+                                f"{resume_hint}"}, phase_now)
+
+    if first:  # the run directory exists, resumable, from the first step on
+        write({"status": "interrupted", "settle": {"reached": False}, "averaging_window": None,
+               "status_reason": f"running, or stopped without a word, before the first step; {resume_hint}"},
+              {"name": "release"}, overwrite=cfg.overwrite)
+    bar = Progress(sim, cfg.n, rate, after, progress_stream)
+    result = build_heap(sim, cfg, events, bar, phase, checkpoint.Checkpointer(snapshot, checkpoint_every))
+    if result["status"] == "interrupted":
+        result["status_reason"] += f"; {resume_hint}"
+    return write(result, keep=() if result["status"] == "complete" else (checkpoint.NAME,))
+
+
+def _metadata(setup: _Setup, layers, result: dict) -> dict:
+    cfg, sim = setup.cfg, setup.sim
+    meta = heap_metadata(cfg, setup.parts, setup.dt, setup.m_min, layers, result, sim)
     meta.update({
         "engine": "refsolver", "engine_version": __version__,
         "integrator": "Gear predictor-corrector, 5th order, two corrector iterations",
@@ -51,7 +136,7 @@ def run(cfg: RunConfig, progress_stream=sys.stderr) -> Path:
                    "nested_overlaps": int(sim.state.stats[STAT_NESTED]),
                    "neighbour_rebuilds": sim.state.rebuilds},
     })
-    return write_heap(out, cfg, sim, meta, _base_table(sim), _contact_table(sim), sim.state.t_release, t_wall)
+    return meta
 
 
 def _base_table(sim: Simulation) -> dict:

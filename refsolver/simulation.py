@@ -36,7 +36,9 @@ class State:
     radius (N,) circumradius m; mass (N,) kg; inertia (N,) kg m^2; t_release (N,) s;
     pi, pj, hist_area, hist_ft (M,): candidate pairs and their committed history (m^2, N);
     base_area, base_ft (N,): base contacts' history; ref_x, ref_y (N,): positions at the last
-    neighbour build; avg_fn, avg_ft, avg_fnx (N,): sums over the averaging window.
+    neighbour build; avg_fn, avg_ft, avg_fnx (N,): sums over the averaging window (summed while
+    ``averaging``); energy_in (J): kinetic plus potential energy the particles had when created,
+    the only input of energy (refsolver.blowup). A checkpoint is this dataclass, whole.
     """
 
     gear: np.ndarray
@@ -61,6 +63,8 @@ class State:
     avg_ft: np.ndarray = None
     avg_fnx: np.ndarray = None
     avg_samples: int = 0
+    averaging: bool = False
+    energy_in: float = 0.0
     stats: np.ndarray = field(default_factory=lambda: np.zeros(N_STATS, np.int64))
     rebuilds: int = 0
     particle_steps: int = 0  # sum over steps of the active particles: the work done
@@ -95,7 +99,6 @@ class Simulation:
         self._base_out = np.zeros((n, 6))
         self._acc = np.zeros((n, 3))
         self._pair_out = np.zeros((0, 8))
-        self.averaging = False
         self.guard = BlowUpGuard()  # refsolver.blowup: what stops a run as failed
 
     # --- the engine interface of refsolver.protocols ------------------------------------
@@ -126,6 +129,11 @@ class Simulation:
     def averaging_samples(self) -> int:
         return self.state.avg_samples
 
+    @property
+    def t_release(self) -> np.ndarray:
+        """(N,) release time of each particle, s (NaN for those not released yet)."""
+        return self.state.t_release
+
     def positions(self) -> np.ndarray:
         """(n_active, 3) x, y, theta (m, m, rad)."""
         return self.state.gear[0, :self.state.n_active]
@@ -143,10 +151,16 @@ class Simulation:
         s.base_area[i] = s.base_ft[i] = 0.0
         s.t_release[i] = t_release
         s.n_active += 1
+        s.energy_in += float(self.mechanical_energy(i, i + 1).sum())
         self.rebuild()
         if self.guard is not None:
             self.guard.check_created(self, i)
         return i
+
+    def restore(self, state: State):
+        """Go on from a state saved by refsolver.checkpoint (the same particles and dt)."""
+        self.state = state
+        self._pair_out = np.zeros((int(1.5 * len(state.pi)) + 16, 8))
 
     # --- neighbours ------------------------------------------------------------------------
     def rebuild(self):
@@ -174,12 +188,12 @@ class Simulation:
                         s.radius, s.mass, s.inertia, s.n_active, s.pi, s.pj, len(s.pi), s.hist_area,
                         s.hist_ft, s.base_area, s.base_ft, s.ref_x, s.ref_y, (0.5 * self.skin) ** 2,
                         m.Y, m.mu, m.gamma_n, m.g, m.g_x, self.dt, m.force_point, self._verts, self._aabb,
-                        self._pair_out, self._base_out, self._acc, s.stats, self.averaging,
+                        self._pair_out, self._base_out, self._acc, s.stats, s.averaging,
                         s.avg_fn, s.avg_ft, s.avg_fnx)
             done += k
             s.step += k
             s.particle_steps += k * s.n_active
-            if self.averaging:
+            if s.averaging:
                 s.avg_samples += k
             if self.guard is not None:
                 self.guard.check(self)
@@ -191,7 +205,7 @@ class Simulation:
         s = self.state
         s.avg_fn[:] = s.avg_ft[:] = s.avg_fnx[:] = 0.0
         s.avg_samples = 0
-        self.averaging = True
+        s.averaging = True
 
     # --- measures of the current state ----------------------------------------------------
     def velocities(self) -> np.ndarray:
@@ -203,6 +217,17 @@ class Simulation:
         s, v = self.state, self.velocities()
         n = s.n_active
         return 0.5 * s.mass[:n] * (v[:, 0] ** 2 + v[:, 1] ** 2) + 0.5 * s.inertia[:n] * v[:, 2] ** 2
+
+    def mechanical_energy(self, start: int = 0, stop: int | None = None) -> np.ndarray:
+        """(stop - start,) kinetic plus potential energy m (g y - g_x x) of particles
+        start..stop (default all active), J; the base y = 0 is the zero of the potential."""
+        s, m = self.state, self.material
+        stop = s.n_active if stop is None else stop
+        v = s.gear[1, start:stop] / self.dt
+        x, y = s.gear[0, start:stop, 0], s.gear[0, start:stop, 1]
+        ms = s.mass[start:stop]
+        return (0.5 * ms * (v[:, 0] ** 2 + v[:, 1] ** 2) + 0.5 * s.inertia[start:stop] * v[:, 2] ** 2
+                + ms * (m.g * y - m.g_x * x))
 
     def contacts(self):
         """The particle-particle contacts of the last evaluation: (i, j, out (k, 8))."""

@@ -33,13 +33,40 @@ def test_particle_thrown_out_of_the_domain():
         sim.run(2000)
 
 
-def test_time_step_far_above_the_rule_fails_the_run(tmp_path):
+def _run_layered_at(dt_over_rule, out):
+    """A layered heap of 20 with a time step dt_over_rule times the stability rule."""
     parts = generate("4x4-5.5", 20, 1)
     rule = stable_dt(float(parts.mass(5000.0).min()), 1e7)
     cfg = RunConfig(protocol="layered", particles="4x4-5.5", n=20, seed=1, force_point="centroid",
-                    dt=30 * rule, force_dt=True, settle_max_time=0.5, out=str(tmp_path / "run"))
+                    dt=dt_over_rule * rule, force_dt=True, settle_max_time=0.5, out=str(out))
     path = run(cfg, progress_stream=None)
-    meta = json.loads((path / "run.json").read_text())
+    return path, json.loads((path / "run.json").read_text())
+
+
+def test_time_step_far_above_the_rule_fails_the_run(tmp_path):
+    path, meta = _run_layered_at(30, tmp_path / "run")
     assert meta["status"] == "failed"
     assert meta["status_reason"].startswith("blow-up at step ") and "particle" in meta["status_reason"]
     assert "\n" not in meta["status_reason"]
+
+
+def test_energy_appearing_from_nowhere_is_caught():
+    sim = _sim(1)
+    sim.activate(0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0)
+    sim.run(10)  # falling: potential energy turns into kinetic, the sum stays
+    sim.state.gear[1, 0, 0] = 0.5 * sim.dt  # a kick of 0.5 m/s that nothing put in
+    with pytest.raises(EngineError, match=r"at step 20, .*the particles hold .* J, more than the "
+                                          r".* J brought in \(\+10% allowed\); particle 0 has the most"):
+        sim.run(10)
+
+
+def test_rising_energy_fails_the_run_and_keeps_the_last_good_checkpoint(tmp_path):
+    """dt 8 times the rule: the energy grows before any overlap gets deep."""
+    path, meta = _run_layered_at(8, tmp_path / "run")
+    assert meta["status"] == "failed"
+    assert "more than the" in meta["status_reason"] and "brought in" in meta["status_reason"]
+    assert (path / "checkpoint.npz").is_file()
+    from refsolver.config import ConfigError
+    from refsolver.run import resume
+    with pytest.raises(ConfigError, match=r"status 'failed' \(its last good checkpoint is kept\)"):
+        resume(path, progress_stream=None)

@@ -1,0 +1,95 @@
+"""Checkpoints of a refsolver run (issue 6): the whole ``State`` plus where the protocol stands.
+
+A checkpoint is taken only at a *safe point* of ``refsolver.protocols`` (a yield of the release,
+of the settling or of the averaging), where the engine state and the phase record are all the
+protocols need to go on; so a run resumed from it takes exactly the steps the uninterrupted run
+took and writes the same files, bit for bit (docs/refsolver.md, "Checkpoints"). It is written
+into the run directory together with a snapshot of the run so far (``record.write_heap``, one
+atomic directory exchange), every ``every_s`` seconds of wall time and when a signal asks the
+run to stop.
+
+File: ``checkpoint.npz`` (numpy, no pickles): ``header`` (JSON: format, heapdip version, N, dt,
+phase, wall time so far) and one array ``state.<field>`` per field of State.
+"""
+from __future__ import annotations
+
+import json
+import os
+import time
+import zipfile
+from dataclasses import fields
+from pathlib import Path
+
+import numpy as np
+
+from refsolver import __version__
+from refsolver.config import ConfigError
+from refsolver.simulation import State
+
+NAME = "checkpoint.npz"
+FORMAT = 1
+_SCALARS = {"int": int, "float": float, "bool": bool}
+
+
+def save(path: Path, sim, phase: dict, wall_time_s: float):
+    """Write the checkpoint of ``sim`` at a safe point of ``phase`` to path, fsynced."""
+    header = {"format": FORMAT, "heapdip_version": __version__, "n": len(sim.particles),
+              "dt": sim.dt, "phase": phase, "wall_time_s": wall_time_s}
+    arrays = {f"state.{f.name}": np.asarray(getattr(sim.state, f.name)) for f in fields(State)}
+    with open(path, "wb") as fh:
+        np.savez(fh, header=np.array(json.dumps(header)), **arrays)
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+def load(path: Path, sim) -> tuple[dict, float]:
+    """Restore ``sim`` (built from the run's own config) from the checkpoint at path; return the
+    phase record and the wall time spent before it (s). Raises ConfigError in one line when the
+    file is missing, broken, of another format or heapdip version, or of other particles."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: no checkpoint to resume from")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            header = json.loads(str(z["header"]))
+            data = {k[len("state."):]: z[k] for k in z.files if k.startswith("state.")}
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, json.JSONDecodeError) as e:
+        raise ConfigError(f"{path}: truncated or corrupt checkpoint ({type(e).__name__}: {e})") from None
+    if header.get("format") != FORMAT:
+        raise ConfigError(f"{path}: checkpoint format {header.get('format')!r} is unknown to this heapdip "
+                          f"(it reads format {FORMAT})")
+    if header.get("heapdip_version") != __version__:
+        raise ConfigError(f"{path}: checkpoint of heapdip {header.get('heapdip_version')!r}, this is "
+                          f"{__version__}; a resumed run would not repeat the old one")
+    if header["n"] != len(sim.particles) or header["dt"] != sim.dt:
+        raise ConfigError(f"{path}: checkpoint of {header['n']} particles at dt = {header['dt']:g} s, "
+                          f"the run's config gives {len(sim.particles)} at dt = {sim.dt:g} s")
+    missing = [f.name for f in fields(State) if f.name not in data]
+    if missing:
+        raise ConfigError(f"{path}: checkpoint lacks state field(s) {', '.join(missing)}")
+    values = {}
+    for f in fields(State):
+        v = data[f.name]
+        values[f.name] = _SCALARS[f.type](v[()]) if f.type in _SCALARS else np.array(v)
+    state = State(**values)
+    if not np.array_equal(state.body, sim.state.body):
+        raise ConfigError(f"{path}: the checkpoint's particles are not those the run's config generates")
+    sim.restore(state)
+    return header["phase"], float(header["wall_time_s"])
+
+
+class Checkpointer:
+    """The ``safe_point`` of ``build_heap``: calls ``write(phase)`` every ``every_s`` seconds of
+    wall time, and at once when a signal asks to stop."""
+
+    def __init__(self, write, every_s: float):
+        self.write, self.every_s = write, every_s
+        self.last = time.perf_counter()
+        self.written = 0
+
+    def __call__(self, phase: dict, stop: bool):
+        now = time.perf_counter()
+        if stop or now - self.last >= self.every_s:
+            self.write(phase)
+            self.last = time.perf_counter()
+            self.written += 1

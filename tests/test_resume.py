@@ -1,0 +1,158 @@
+"""Checkpoints and resume (issue 6, item 1), integration tier (~30 s): runs killed with SIGKILL
+at seeded random moments, or stopped by SIGTERM, and resumed, write the same files as an
+uninterrupted run, bit for bit; resume refuses what it cannot go on with, in one line."""
+import filecmp
+import json
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+# a small wedge heap, checkpointed every 0.1 s of wall time (about a second of work)
+WEDGE = ["--protocol", "wedge", "--n", "30", "--seed", "3", "--settle-max-time", "0.3",
+         "--average-time", "0.02", "--threads", "1", "--quiet"]
+LAYERED = ["--protocol", "layered", "--particles", "4x4-5.5", "--n", "20", "--seed", "2",
+           "--force-point", "centroid", "--settle-max-time", "0.3", "--average-time", "0.02",
+           "--threads", "1", "--quiet"]
+FILES = ("particles.csv", "base_contacts.csv", "contacts.csv", "shapes.csv")
+KILL_POINTS = 5
+
+
+def _cmd(*args):
+    return [sys.executable, "-m", "refsolver", *map(str, args)]
+
+
+def _refsolver(*args, timeout=300):
+    return subprocess.run(_cmd(*args), cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+
+
+def _meta(path):
+    return json.loads((path / "run.json").read_text())
+
+
+def _same_files(a, b):
+    return [name for name in FILES if not filecmp.cmp(a / name, b / name, shallow=False)]
+
+
+def _start(args, out):
+    """Start a run and wait until its run directory (with the first checkpoint) exists."""
+    p = subprocess.Popen(_cmd("run", *args, "--checkpoint-every", 0.1, "--out", out), cwd=ROOT,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    while not (out / "run.json").exists():
+        assert p.poll() is None, p.communicate()
+        time.sleep(0.005)
+    return p
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    d = tmp_path_factory.mktemp("reference")
+    r = _refsolver("run", *WEDGE, "--out", d / "wedge")
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert not (d / "wedge" / "checkpoint.npz").exists()  # a complete run drops its checkpoint
+    return d / "wedge"
+
+
+def test_runs_killed_at_random_moments_resume_to_the_same_files(reference, tmp_path):
+    rng = random.Random(6)
+    wall = _meta(reference)["wall_time_s"]
+    steps = _meta(reference)["steps"]
+    killed_at = []
+    for k in range(KILL_POINTS):
+        out = tmp_path / f"kill{k}"
+        p = _start(WEDGE, out)
+        time.sleep(wall * (k + rng.uniform(0.2, 0.9)) / KILL_POINTS)  # one in each fifth of the run
+        p.send_signal(signal.SIGKILL)
+        p.communicate()
+        meta = _meta(out)
+        if meta["status"] == "complete":  # the kill came after the end: nothing to resume
+            killed_at.append(steps)
+        else:
+            assert meta["status"] == "interrupted" and (out / "checkpoint.npz").is_file()
+            killed_at.append(meta["steps"])
+            # the last one resumes on two threads: the files are the same (docs/refsolver.md)
+            threads = ["--threads", 2] if k == KILL_POINTS - 1 else []
+            r = _refsolver("resume", out, "--quiet", *threads)
+            assert r.returncode == 0, r.stderr[-2000:]
+        assert _meta(out)["status"] == "complete"
+        assert not (out / "checkpoint.npz").exists()
+        assert _same_files(reference, out) == [], f"kill {k} at step {killed_at[-1]}"
+    print("killed at steps", killed_at, "of", steps)
+    assert sum(0 < s < steps for s in killed_at) >= 3, killed_at  # most kills land mid-run
+
+
+def test_sigterm_checkpoints_at_a_safe_point_and_resume_finishes_it(tmp_path):
+    ref = tmp_path / "ref"
+    assert _refsolver("run", *LAYERED, "--out", ref).returncode == 0
+    out = tmp_path / "stopped"
+    p = _start(LAYERED, out)
+    time.sleep(0.4 * _meta(ref)["wall_time_s"])
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate()
+    assert p.returncode == 130, err[-2000:]
+    meta = _meta(out)
+    assert meta["status"] == "interrupted" and meta["status_reason"].startswith("SIGTERM at step ")
+    assert "refsolver resume" in meta["status_reason"]
+    r = _refsolver("run", *LAYERED, "--out", out)  # a second `run` does not overwrite it
+    assert r.returncode == 2 and "holds an unfinished run" in r.stderr
+    r = _refsolver("resume", out, "--quiet")
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert _same_files(ref, out) == []
+
+
+def _error(r):
+    lines = [ln for ln in r.stderr.splitlines() if ln.startswith("refsolver: error:")]
+    assert r.returncode == 2 and len(lines) == 1 and "Traceback" not in r.stderr, r.stderr[-2000:]
+    return lines[0]
+
+
+@pytest.fixture()
+def killed(tmp_path):
+    """A run killed early: its directory holds a checkpoint."""
+    out = tmp_path / "killed"
+    p = _start(WEDGE, out)
+    p.send_signal(signal.SIGKILL)
+    p.communicate()
+    return out
+
+
+def test_resume_refuses_a_complete_run(reference):
+    before = (reference / "run.json").read_bytes()
+    assert "status 'complete'; only an interrupted run resumes" in _error(_refsolver("resume", reference))
+    assert (reference / "run.json").read_bytes() == before
+
+
+@pytest.mark.parametrize("damage, message", [
+    (lambda p: p.write_bytes(p.read_bytes()[:len(p.read_bytes()) // 2]), "truncated or corrupt checkpoint"),
+    (lambda p: p.unlink(), "no checkpoint to resume from"),
+    ("format", "checkpoint format 99 is unknown"),
+])
+def test_resume_refuses_a_broken_checkpoint_and_leaves_it(killed, damage, message):
+    ck = killed / "checkpoint.npz"
+    if damage == "format":
+        import numpy as np
+        with np.load(ck) as z:
+            arrays = {k: z[k] for k in z.files}
+        header = json.loads(str(arrays["header"]))
+        header["format"] = 99
+        arrays["header"] = np.array(json.dumps(header))
+        np.savez(ck, **arrays)
+    else:
+        damage(ck)
+    before = {p.name: p.read_bytes() for p in killed.iterdir()}
+    assert message in _error(_refsolver("resume", killed))
+    assert {p.name: p.read_bytes() for p in killed.iterdir()} == before
+
+
+def test_resume_refuses_a_config_from_an_unknown_version(killed):
+    meta = _meta(killed)
+    meta["config"]["wobble"] = 1
+    (killed / "run.json").write_text(json.dumps(meta))
+    assert "config from an unknown version of heapdip (unknown key(s) wobble)" in _error(
+        _refsolver("resume", killed))
+
