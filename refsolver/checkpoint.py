@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 import time
 import zipfile
 from dataclasses import fields
@@ -80,16 +81,22 @@ def load(path: Path, sim) -> tuple[dict, float]:
 
 class Checkpointer:
     """The ``safe_point`` of ``build_heap``: calls ``write(phase)`` every ``every_s`` seconds of
-    wall time, and at once when a signal asks to stop."""
+    wall time, and at once when a signal asks to stop. A write that fails (a full disk) leaves
+    the previous checkpoint in place: one line on ``stream`` says so, and the run goes on."""
 
-    def __init__(self, write, every_s: float):
-        self.write, self.every_s = write, every_s
+    def __init__(self, write, every_s: float, stream=sys.stderr):
+        self.write, self.every_s, self.stream = write, every_s, stream
         self.last = time.perf_counter()
-        self.written = 0
+        self.written = self.failed = 0
 
     def __call__(self, phase: dict, stop: bool):
         now = time.perf_counter()
         if stop or now - self.last >= self.every_s:
-            self.write(phase)
+            try:
+                self.write(phase)
+                self.written += 1
+            except OSError as e:
+                self.failed += 1
+                print(f"\nrefsolver: warning: checkpoint not written ({e}); the previous one is kept",
+                      file=self.stream)
             self.last = time.perf_counter()
-            self.written += 1

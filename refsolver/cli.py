@@ -112,6 +112,9 @@ def main(argv=None) -> int:
     except ConfigError as e:
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return 2
+    except OSError as e:  # the run directory could not be written (a full disk, say)
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return 1
     status = json.loads((path / "run.json").read_text())
     print(f"wrote {path} ({status['status']}{': ' + status['status_reason'] if status['status_reason'] else ''})")
     return EXIT[status["status"]]

@@ -156,3 +156,25 @@ def test_resume_refuses_a_config_from_an_unknown_version(killed):
     assert "config from an unknown version of heapdip (unknown key(s) wobble)" in _error(
         _refsolver("resume", killed))
 
+
+
+def test_a_checkpoint_that_cannot_be_written_keeps_the_previous_and_the_run_goes_on(tmp_path, monkeypatch,
+                                                                                    capsys):
+    from refsolver import checkpoint
+    from refsolver.config import RunConfig
+    from refsolver.run import run
+    real_save, calls = checkpoint.save, []
+
+    def save_until_the_disk_is_full(path, *args):
+        calls.append(path)
+        if len(calls) > 1:
+            raise OSError(28, "No space left on device")
+        real_save(path, *args)
+
+    monkeypatch.setattr(checkpoint, "save", save_until_the_disk_is_full)
+    cfg = RunConfig(protocol="layered", particles="4x4-5.5", n=8, seed=2, force_point="centroid",
+                    settle_max_time=0.1, average_time=0.01, threads=1, out=str(tmp_path / "run"))
+    path = run(cfg, progress_stream=None, checkpoint_every=1e-9)
+    assert len(calls) > 2 and _meta(path)["status"] == "complete"
+    assert "checkpoint not written ([Errno 28] No space left on device); the previous one is kept" in \
+        capsys.readouterr().err
