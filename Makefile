@@ -8,7 +8,7 @@ NP      ?= 1
 YADE_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/yade-$(N))
 LIG_OUT  = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/lig-$(N))
 
-.PHONY: setup test test-slow demo yade-heap liggghts-heap clean help
+.PHONY: setup test test-slow demo yade-heap liggghts-heap bench clean help
 
 help:
 	@echo "make setup      install Debian's yade + liggghts and create .venv/"
@@ -17,6 +17,7 @@ help:
 	@echo "make demo       set up, then build a small heap and show its pressure profile"
 	@echo "make yade-heap N=30 OUT=runs/yade-30 [ARGS='--seed 2']   a YADE heap of N prisms"
 	@echo "make liggghts-heap N=300 OUT=runs/lig-300 [NP=2] [VARS='-var mu_roll 0']   a LIGGGHTS sphere heap"
+	@echo "make bench [BENCH_ARGS='--n 200 1000']   the three engines' cost per particle-step -> docs/performance.md"
 
 setup:
 	@bash tools/setup.sh
@@ -35,6 +36,9 @@ yade-heap: setup
 
 liggghts-heap: setup
 	@bash tools/liggghts_heap.sh $(N) $(LIG_OUT) $(NP) $(VARS)
+
+bench: setup
+	$(PY) bench/engines.py $(BENCH_ARGS)
 
 clean:
 	rm -rf runs/demo .pytest_cache

@@ -82,9 +82,10 @@ def load(path: Path, sim) -> tuple[dict, float]:
 class Checkpointer:
     """The ``safe_point`` of ``build_heap``: calls ``write(phase)`` every ``every_s`` seconds of
     wall time, and at once when a signal asks to stop. A write that fails (a full disk) leaves
-    the previous checkpoint in place: one line on ``stream`` says so, and the run goes on."""
+    the previous checkpoint in place: one line on ``stream`` (default stderr) says so, and the
+    run goes on."""
 
-    def __init__(self, write, every_s: float, stream=sys.stderr):
+    def __init__(self, write, every_s: float, stream=None):
         self.write, self.every_s, self.stream = write, every_s, stream
         self.last = time.perf_counter()
         self.written = self.failed = 0
@@ -98,5 +99,5 @@ class Checkpointer:
             except OSError as e:
                 self.failed += 1
                 print(f"\nrefsolver: warning: checkpoint not written ({e}); the previous one is kept",
-                      file=self.stream)
+                      file=self.stream or sys.stderr)
             self.last = time.perf_counter()

@@ -1,0 +1,64 @@
+# -*- coding: utf-8 -*-
+"""heapdip: the cost of YADE steps on a settled heap of N prisms (bench/engines.py's YADE worker).
+
+Purpose   The same heap as refsolver's in bench/engines.py: the heptagons of the shared generator
+          (spec, seed and settled positions from the --heap file that bench/engines.py wrote),
+          extruded to prisms, put there at rest, settled --resettle seconds of simulated time
+          more, then --steps steps timed by the wall clock. Forces are heapdip's area-overlap law
+          (yade_scripts/area_law.py), as in heap.py.
+Reference Matuttis, Granular Matter 1998, App. A; docs/performance.md.
+Run       tools/yade-repeatable -n -x yade_scripts/bench_steps.py --heap H.npz --steps 20 [--resettle 0.001]
+Prints    one line "HEAPDIP-BENCH {json}": n, steps, wall_s, dt_s, contacts (particle-particle
+          and particle-base, at the end), threads.
+"""
+import os
+import sys
+
+# YADE runs scripts with __file__ set to its own binary: find the repository from argv[0].
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0])))
+sys.path.insert(0, ROOT)
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import time  # noqa: E402
+
+# ---- parameters -------------------------------------------------------------------------------
+DEFAULTS = dict(heap="", steps=20, resettle=0.001, rho2d=5000.0, Y=1e7, mu=0.6, gamma_n=0.5, g=9.81,
+                thickness=0.005, skin=0.3)
+
+
+def main(argv, G):
+    import numpy as np
+    from refsolver.config import stable_dt
+    from refsolver.particles import generate
+    from yade_scripts.yade_engine import YadeHeap
+
+    ap = argparse.ArgumentParser(prog="bench_steps.py")
+    for k, v in DEFAULTS.items():
+        ap.add_argument("--" + k, type=type(v), default=v)
+    a = ap.parse_args(argv)
+    h = np.load(a.heap)
+    parts = generate(str(h["spec"]), int(h["n"]), int(h["seed"]))
+    dt = stable_dt(float(parts.mass(a.rho2d).min()), a.Y)
+    heap = YadeHeap(parts, a.rho2d, a.Y, a.mu, a.gamma_n, a.g, dt, a.thickness,
+                    a.skin * parts.mean_diameter, G)
+    for k in range(len(parts)):
+        heap.activate(float(h["x"][k]), float(h["y"][k]), float(h["theta"][k]), 0.0, 0.0, 0.0, 0.0)
+    heap.run(round(a.resettle / dt))
+    t = time.perf_counter()
+    heap.run(a.steps)
+    wall = time.perf_counter() - t
+    contacts = len(heap.contact_table()["i"]) + int(sum(1 for b in heap.law.base if b[2] > 0.0))
+    print("HEAPDIP-BENCH " + json.dumps({"engine": "yade", "n": len(parts), "steps": a.steps, "wall_s": wall,
+                                         "dt_s": dt, "contacts": contacts, "threads": G["O"].numThreads}))
+
+
+if __name__ == "__main__":
+    code = 0
+    try:
+        main(sys.argv[1:], globals())
+    except Exception as e:  # one line, whatever YADE or CGAL raised
+        print(f"bench_steps.py: error: {type(e).__name__}: {' '.join(str(e).split())[:300]}", file=sys.stderr)
+        code = 1
+    sys.stdout.flush()
+    os._exit(code)
