@@ -42,7 +42,17 @@ TARGET_S = 3.0  # wall seconds a timed run should last
 GUESS_US = {"refsolver": 1.0, "liggghts": 1.0, "yade": 250.0}  # first guess, us per particle-step
 LIGGGHTS_DT = 2e-5  # s, heap_slab.in's time step
 POLYGON_DT = 2.3e-5  # s, about the time-step rule for 4 x 4-5.5 mm heptagons (for projections only)
-PAPER_HEAP = 2600  # particles of the paper's Table 3 heaps
+PAPER_HEAP = 2600  # particles of the paper's Table 3, first row
+
+
+def paper_heap_particle_steps(dt: float) -> float:
+    """Particle-steps of a complete wedge heap of PAPER_HEAP at the paper's defaults (RunConfig):
+    the release at release_rate (the particles in play grow linearly), the fall of the last one
+    from drop_height, all of settle_max_time and the averaging window, at time step dt (s)."""
+    from refsolver.config import RunConfig
+    c = RunConfig()
+    fall = math.sqrt(2 * c.drop_height / c.g)
+    return (0.5 * PAPER_HEAP / c.release_rate + fall + c.settle_max_time + c.average_time) / dt * PAPER_HEAP
 MARK = ("<!-- engines-bench:start -->", "<!-- engines-bench:end -->")
 
 
@@ -194,6 +204,7 @@ def main():
     ap.add_argument("--resettle", type=float, default=0.001, help="s of settling after loading, polygons")
     ap.add_argument("--budget", type=float, default=10.0, help="minutes a YADE point may take")
     ap.add_argument("--out", default=str(ROOT / "docs"))
+    ap.add_argument("--from-csv", help="only redraw the tables and the plot from this CSV of an earlier run")
     ap.add_argument("--worker", choices=["settle", "refsolver"], help=argparse.SUPPRESS)
     ap.add_argument("--heap", help=argparse.SUPPRESS)
     ap.add_argument("--threads", type=int, default=1, help=argparse.SUPPRESS)
@@ -204,6 +215,10 @@ def main():
         return 0
 
     out = Path(a.out)
+    if a.from_csv:
+        rows, skipped = read_csv(a.from_csv)
+        print(write_results(rows, skipped, out, a))
+        return 0
     work = Path(tempfile.mkdtemp(prefix="heapdip-bench-"))
     rows, skipped, guess = [], {}, dict(GUESS_US)
     t_start = time.perf_counter()
@@ -249,17 +264,34 @@ def best_rows(rows):
     return best
 
 
+COLUMNS = ["engine", "n", "threads", "repeat", "steps", "wall_s", "dt_s", "contacts",
+           "us_per_particle_step", "us_per_contact_step", "not_run"]
+
+
+def read_csv(path):
+    """The rows and the points not run, as written by write_results."""
+    rows, skipped = [], {}
+    with open(path) as fh:
+        for r in csv.DictReader(fh):
+            if r["not_run"]:
+                skipped[(r["engine"], int(r["n"]), int(r["threads"]))] = r["not_run"]
+                continue
+            rows.append({k: (r[k] if k == "engine" else int(r[k]) if k in ("n", "threads", "repeat", "steps",
+                                                                              "contacts") else float(r[k]))
+                         for k in COLUMNS if k != "not_run"})
+    return rows, skipped
+
+
 def write_results(rows, skipped, out: Path, a) -> str:
     (out / "data").mkdir(parents=True, exist_ok=True)
     (out / "img").mkdir(parents=True, exist_ok=True)
-    cols = ["engine", "n", "threads", "repeat", "steps", "wall_s", "dt_s", "contacts",
-            "us_per_particle_step", "us_per_contact_step"]
     with open(out / "data" / "engines_bench.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
+        w = csv.DictWriter(fh, fieldnames=COLUMNS, extrasaction="ignore")
         w.writeheader()
         w.writerows(rows)
+        w.writerows({"engine": e, "n": n, "threads": th, "not_run": why} for (e, n, th), why in sorted(skipped.items()))
     best = best_rows(rows)
-    lines = [f"Machine: {platform.node()}, {os.cpu_count()} cores, {platform.platform()}, "
+    lines = [f"Machine: {_cpu()}, {os.cpu_count()} cores, {platform.platform()}, "
              f"{time.strftime('%Y-%m-%d')}; `bench/engines.py --n {' '.join(map(str, a.n))} --repeat {a.repeat}` "
              f"(best of {a.repeat}).", "",
              "| engine | N | threads | contacts / particle | dt (s) | us per particle-step | "
@@ -271,10 +303,10 @@ def write_results(rows, skipped, out: Path, a) -> str:
     for (e, n, th), why in sorted(skipped.items()):
         lines.append(f"| {e} | {n} | {th} | not run: {why} | | | | |")
     lines += ["", "| engine | threads | slope of log(cost per particle-step) on log(N) | "
-              f"cost at N = {PAPER_HEAP} (us per particle-step) | simulated s per wall s, {PAPER_HEAP} particles |",
-              "|---|---|---|---|---|"]
-    summary = {}
-    for e in a.engines:
+              f"cost at N = {PAPER_HEAP} (us per particle-step) | simulated s per wall s, {PAPER_HEAP} particles | "
+              f"a complete wedge heap of {PAPER_HEAP} (projected wall time) |",
+              "|---|---|---|---|---|---|"]
+    for e in sorted({k[0] for k in best}, key=list(TIMERS).index):
         for th in (1, 2):
             pts = sorted((n, r) for (ee, n, t), r in best.items() if ee == e and t == th)
             if not pts:
@@ -284,8 +316,8 @@ def write_results(rows, skipped, out: Path, a) -> str:
             slope = fit_slope(ns, cost)
             at = float(np.exp(np.interp(math.log(PAPER_HEAP), np.log(ns), np.log(cost))))
             sim_rate = pts[0][1]["dt_s"] / (at * 1e-6 * PAPER_HEAP)
-            summary[(e, th)] = (slope, at, sim_rate)
-            lines.append(f"| {e} | {th} | {slope:.3f} | {at:.3g} | {sim_rate:.3g} |")
+            heap_s = paper_heap_particle_steps(pts[0][1]["dt_s"]) * at * 1e-6
+            lines.append(f"| {e} | {th} | {slope:.3f} | {at:.3g} | {sim_rate:.3g} | {_duration(heap_s)} |")
     plot(best, out / "img" / "engines_cost.png")
     text = "\n".join(lines) + "\n"
     perf = out / "performance.md"
@@ -299,20 +331,45 @@ def write_results(rows, skipped, out: Path, a) -> str:
     return text
 
 
+def _cpu() -> str:
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 3600:
+        return f"{seconds / 60:.1f} min"
+    if seconds < 2 * 86400:
+        return f"{seconds / 3600:.1f} h"
+    return f"{seconds / 86400:.1f} days"
+
+
 def plot(best, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
     fig, ax = plt.subplots(figsize=(6, 4.2))
-    style = {"refsolver": "o-", "liggghts": "s-", "yade": "^-"}
-    for e in sorted({k[0] for k in best}):
+    style = {"refsolver": ("o", "C0"), "liggghts": ("s", "C1"), "yade": ("^", "C2")}
+    for e in sorted({k[0] for k in best}, key=list(TIMERS).index):
+        marker, colour = style[e]
         for th in (1, 2):
             pts = sorted((n, r["us_per_particle_step"]) for (ee, n, t), r in best.items() if ee == e and t == th)
             if pts:
-                ax.plot(*zip(*pts), style.get(e, "o-"), fillstyle="full" if th == 1 else "none",
+                ax.plot(*zip(*pts), marker=marker, color=colour, linestyle="-" if th == 1 else "--",
+                        fillstyle="full" if th == 1 else "none",
                         label=f"{e}, {th} {'rank' if e == 'liggghts' else 'thread'}{'s' if th > 1 else ''}")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    ns = sorted({k[1] for k in best})
+    ax.set_xticks(ns)
+    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("N (particles)")
     ax.set_ylabel("wall time per particle-step (us)")
     ax.set_title("Cost per particle-step on a settled heap")
