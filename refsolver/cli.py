@@ -84,7 +84,35 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("dir", help="the run directory")
     r.add_argument("--threads", type=int, default=None, help="numba threads (default: the run's own)")
     _add_run_flags(r)
+    w = sub.add_parser("sweep", help="run a grid of configurations and seeds (resumable)")
+    w.add_argument("file", help="the sweep's TOML file (refsolver/sweep.py)")
+    w.add_argument("--workers", type=int, default=None, help="heaps at a time on this machine (default: cores)")
+    w.add_argument("--threads", type=int, default=1, help="numba threads per heap (default 1)")
+    w.add_argument("--hours", type=float, default=None, help="stop (checkpointed) after this wall time")
+    w.add_argument("--scheduler", default=None, help="address of a Dask distributed scheduler")
+    w.add_argument("--list", action="store_true", help="list the heaps and their states, run nothing")
+    w.add_argument("--quiet", action="store_true", help="no progress line")
     return ap
+
+
+def _sweep(args) -> int:
+    from refsolver.sweep import expand, run_sweep
+    if args.list:
+        for job in expand(args.file):
+            print(f"{job.state():<12} {job.out}")
+        return 0
+    for name in ("workers", "threads"):
+        v = getattr(args, name)
+        if v is not None and v < 1:
+            raise ConfigError(f"{name} = {v} must be a positive integer")
+    if args.hours is not None and not args.hours > 0:
+        raise ConfigError(f"hours = {args.hours!r} must be a positive number")
+    counts = run_sweep(args.file, args.workers, args.threads, args.hours, args.scheduler,
+                       None if args.quiet else sys.stderr)
+    print("sweep: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+    if "stopped_by" in counts:
+        return 130
+    return 1 if counts.get("failed") else 0
 
 
 def _add_run_flags(p):
@@ -100,6 +128,12 @@ def main(argv=None) -> int:
     """Exit status: 0 complete, 1 failed (run.json says why), 2 bad input (nothing written),
     130 interrupted (resume it)."""
     args = parser().parse_args(argv)
+    if args.command == "sweep":
+        try:
+            return _sweep(args)
+        except ConfigError as e:
+            print(f"{PROG}: error: {e}", file=sys.stderr)
+            return 2
     from refsolver.run import resume, run
     stream = None if args.quiet else sys.stderr
     try:

@@ -1,0 +1,306 @@
+"""Sweeps: a grid of configurations and seeds, run as resumable heaps (issue 8).
+
+``python -m refsolver sweep SWEEP.toml`` expands the file into runs, one run directory each;
+skips the complete ones, resumes the interrupted ones from their checkpoints, starts the rest;
+runs them as ``python -m refsolver run|resume`` processes, on the local cores (default: one
+single-thread run per core) or, given ``--scheduler ADDRESS``, on a Dask distributed cluster
+that shares the file system. One progress line covers the whole sweep. ``--hours H`` (or Ctrl-C,
+or SIGTERM) stops it: every running heap checkpoints and stops, and the next call goes on.
+
+SWEEP.toml::
+
+    [sweep]
+    out = "runs/paper"            # run directories: OUT/<config name>[-<key>-<value>...]/seed-<seed>
+    seeds = [1, 2, 3, 4, 5]
+    [base]                        # RunConfig keys shared by all configurations
+    settle_max_time = 5.0
+    [grid]                        # optional: every combination, applied to every configuration
+    mu = [0.3, 0.6]
+    [[config]]                    # one table per configuration: a name and RunConfig keys
+    name = "wedge-4x5"
+    protocol = "wedge"
+    particles = "4x5"
+    n = 2600
+"""
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+import tomllib
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+from refsolver.config import ConfigError, RunConfig, validate
+
+CHECKPOINT_EVERY = 60.0  # s: sweeps checkpoint often, so that the progress line moves
+
+
+@dataclass
+class Job:
+    """One heap of the sweep."""
+    name: str  # configuration label, e.g. wedge-4x5 or wedge-4x5-mu-0.3
+    seed: int
+    cfg: RunConfig
+
+    @property
+    def out(self) -> Path:
+        return Path(self.cfg.out)
+
+    def state(self) -> str:
+        """new, interrupted (a checkpoint to resume from), complete or failed."""
+        try:
+            status = json.loads((self.out / "run.json").read_text())["status"]
+        except (OSError, ValueError, KeyError):
+            return "new"
+        if status == "interrupted" and not (self.out / "checkpoint.npz").is_file():
+            return "new"  # interrupted before checkpoints existed: start again
+        return status
+
+    def command(self, threads: int) -> list[str]:
+        py = [sys.executable, "-m", "refsolver"]
+        every = ["--checkpoint-every", str(CHECKPOINT_EVERY), "--quiet"]
+        if self.state() == "interrupted":
+            return [*py, "resume", str(self.out), "--threads", str(threads), *every]
+        args = []
+        for f in fields(RunConfig):
+            v = getattr(self.cfg, f.name)
+            if f.name in ("out", "threads", "overwrite") or v is None:
+                continue
+            args += [f"--{f.name.replace('_', '-')}", str(v).lower() if isinstance(v, bool) else str(v)]
+        return [*py, "run", *args, "--threads", str(threads), "--out", str(self.out), "--overwrite", *every]
+
+    def work(self) -> float:
+        """Estimated particle-steps of the whole heap (the release, then all of the settling)."""
+        c = self.cfg
+        from refsolver.particles import generate
+        from refsolver.config import stable_dt
+        dt = c.dt or stable_dt(float(generate(c.particles, c.n, c.seed).mass(c.rho2d).min()), c.Y)
+        release = c.n / c.release_rate if c.protocol == "wedge" else c.n * c.layer_settle_time / 10
+        return (0.5 * release + c.settle_max_time + c.average_time) / dt * c.n
+
+    def work_done(self) -> float:
+        try:
+            return float(json.loads((self.out / "run.json").read_text())["performance"]["particle_steps"])
+        except (OSError, ValueError, KeyError, TypeError):
+            return 0.0
+
+
+def expand(path) -> list[Job]:
+    """The jobs of a sweep file, every configuration and grid point, each seed."""
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        raise ConfigError(f"{path}: cannot read TOML: {e}") from None
+    unknown = sorted(set(data) - {"sweep", "base", "grid", "config"})
+    if unknown:
+        raise ConfigError(f"{path}: unknown table(s) {', '.join(unknown)} (sweep, base, grid, config)")
+    sweep = data.get("sweep", {})
+    out, seeds = sweep.get("out"), sweep.get("seeds")
+    if not isinstance(out, str) or not out:
+        raise ConfigError(f"{path}: [sweep] needs out = \"a directory\"")
+    if not (isinstance(seeds, list) and seeds and all(isinstance(s, int) and s >= 0 for s in seeds)):
+        raise ConfigError(f"{path}: [sweep] needs seeds = [non-negative integers]")
+    configs = data.get("config", [])
+    if not configs:
+        raise ConfigError(f"{path}: no [[config]] table")
+    grid = data.get("grid", {})
+    for key, values in grid.items():
+        if not (isinstance(values, list) and values):
+            raise ConfigError(f"{path}: [grid] {key} must be a non-empty list")
+    names = {f.name for f in fields(RunConfig)} - {"out", "seed", "overwrite", "threads"}
+    points = []  # (label, keys) of every configuration and grid point
+    for config in configs:
+        config = dict(config)
+        name = config.pop("name", None)
+        if not isinstance(name, str) or not name or "/" in name:
+            raise ConfigError(f"{path}: every [[config]] needs a name (no '/')")
+        for point in itertools.product(*grid.values()) if grid else [()]:
+            keys = {**data.get("base", {}), **config, **dict(zip(grid, point))}
+            bad = sorted(k for k in keys if k.replace("-", "_") not in names)
+            if bad:
+                raise ConfigError(f"{path}: config {name!r}: unknown key(s) {', '.join(bad)}")
+            points.append((name + "".join(f"-{k.replace('_', '-')}-{v}" for k, v in zip(grid, point)), keys))
+    jobs = []
+    for seed in seeds:  # seed by seed: every configuration has a first heap early on
+        for label, keys in points:
+            cfg = RunConfig(**{k.replace("-", "_"): v for k, v in keys.items()})
+            cfg.seed, cfg.out = seed, str(Path(out) / label / f"seed-{seed}")
+            try:
+                validate(cfg)
+            except ConfigError as e:
+                raise ConfigError(f"{path}: config {label!r}: {e}") from None
+            jobs.append(Job(label, seed, cfg))
+    return jobs
+
+
+class _Stop(Exception):
+    pass
+
+
+def run_sweep(path, workers: int | None = None, threads: int = 1, hours: float | None = None,
+              scheduler: str | None = None, stream=sys.stderr, poll: float = 2.0) -> dict:
+    """Run every job of the sweep that is not complete; return the count of each final state."""
+    jobs = expand(path)
+    todo = [j for j in jobs if j.state() in ("new", "interrupted")]
+    failed_before = [j for j in jobs if j.state() == "failed"]
+    for j in failed_before:
+        print(f"sweep: skipping {j.out} (failed: {_reason(j)})", file=stream)
+    total = sum(j.work() for j in jobs)
+    done_before = sum(j.work() if j.state() == "complete" else j.work_done() for j in jobs)
+    deadline = time.monotonic() + 3600 * hours if hours else math.inf
+    executor = _DaskPool(scheduler) if scheduler else _LocalPool(workers or os.cpu_count() or 1)
+    stop = {"why": None}
+
+    def on_signal(signum, frame):
+        stop["why"] = signal.Signals(signum).name
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    t0 = time.monotonic()
+    try:
+        pending = list(todo)
+        while pending or executor.running():
+            if stop["why"] is None and time.monotonic() > deadline:
+                stop["why"] = f"the {hours:g} h limit"
+            if stop["why"] is not None:
+                executor.stop_all()
+                pending = []
+            while pending and executor.has_room():
+                executor.start(pending.pop(0), threads)
+            executor.reap()
+            _progress(stream, jobs, total, done_before, t0, executor)
+            time.sleep(poll)
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+        if stream is not None:
+            stream.write("\n")
+    counts = {}
+    for j in jobs:
+        counts[j.state()] = counts.get(j.state(), 0) + 1
+    if stop["why"]:
+        counts["stopped_by"] = stop["why"]
+    return counts
+
+
+def _reason(job) -> str:
+    try:
+        return json.loads((job.out / "run.json").read_text())["status_reason"]
+    except (OSError, ValueError, KeyError):
+        return "?"
+
+
+def _progress(stream, jobs, total, done_before, t0, executor):
+    if stream is None:
+        return
+    states = [j.state() for j in jobs]
+    done = sum(j.work() if s == "complete" else j.work_done() for j, s in zip(jobs, states))
+    rate = (done - done_before) / max(time.monotonic() - t0, 1e-9)  # particle-steps per second
+    eta = (total - done) / rate if rate > 0 else math.nan
+    eta_txt = time.strftime("%H:%M:%S", time.gmtime(eta)) if math.isfinite(eta) and eta < 8.64e6 else "?"
+    stream.write(f"\rsweep: {states.count('complete')}/{len(jobs)} complete, {states.count('failed')} failed, "
+                 f"{executor.running()} running; {100 * min(done / total, 1):5.1f} % of the estimated work, "
+                 f"ETA ~{eta_txt}   ")
+    stream.flush()
+
+
+class _LocalPool:
+    """Heaps as child processes on this machine, ``size`` at a time."""
+
+    def __init__(self, size: int):
+        self.size, self.procs = size, []
+
+    def has_room(self) -> bool:
+        return len(self.procs) < self.size
+
+    def running(self) -> int:
+        return len(self.procs)
+
+    def start(self, job: Job, threads: int):
+        job.out.parent.mkdir(parents=True, exist_ok=True)
+        log = open(job.out.parent / f"{job.out.name}.log", "a")
+        self.procs.append((subprocess.Popen(job.command(threads), stdout=log, stderr=subprocess.STDOUT,
+                                            start_new_session=True), log))
+
+    def reap(self):
+        still = []
+        for p, log in self.procs:
+            if p.poll() is None:
+                still.append((p, log))
+            else:
+                log.close()
+        self.procs = still
+
+    def stop_all(self):
+        """SIGTERM: each heap checkpoints at its next safe point and stops (exit 130)."""
+        for p, _ in self.procs:
+            if p.poll() is None:
+                p.send_signal(signal.SIGTERM)
+        for p, log in self.procs:
+            p.wait()
+            log.close()
+        self.procs = []
+
+
+class _DaskPool:
+    """Heaps as tasks of a Dask distributed cluster (``dask.distributed``); each task runs the
+    heap's command on a worker, which must see the same file system (see ``execute``)."""
+
+    def __init__(self, address: str):
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise ConfigError("--scheduler needs dask.distributed (pip install distributed)") from None
+        try:
+            self.client = Client(address, timeout="10s")
+        except (OSError, TimeoutError) as e:
+            raise ConfigError(f"cannot reach the Dask scheduler at {address}: {e}") from None
+        self.size = max(sum(self.client.nthreads().values()), 1)
+        self.futures = []  # (future, run directory)
+
+    def has_room(self) -> bool:
+        return len(self.futures) < self.size
+
+    def running(self) -> int:
+        return len(self.futures)
+
+    def start(self, job: Job, threads: int):
+        job.out.parent.mkdir(parents=True, exist_ok=True)
+        _stop_file(job.out).unlink(missing_ok=True)
+        self.futures.append((self.client.submit(execute, job.command(threads), str(job.out), pure=False),
+                             job.out))
+
+    def reap(self):
+        self.futures = [(f, out) for f, out in self.futures if not f.done()]
+
+    def stop_all(self):
+        """Ask every remote heap to checkpoint and stop (a stop file beside its run), then wait."""
+        for _, out in self.futures:
+            _stop_file(out).touch()
+        for f, _ in self.futures:
+            f.result()
+        self.futures = []
+
+
+def _stop_file(out: Path) -> Path:
+    return out.parent / f"{out.name}.stop"
+
+
+def execute(command: list[str], out: str) -> int:
+    """Run one heap's command (on a Dask worker), its output in OUT.log beside the run; a file
+    OUT.stop appearing asks it to checkpoint and stop (SIGTERM)."""
+    out = Path(out)
+    with open(out.parent / f"{out.name}.log", "a") as log:
+        p = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT)
+        asked = False
+        while True:
+            try:
+                return p.wait(timeout=1.0)
+            except subprocess.TimeoutExpired:
+                if not asked and _stop_file(out).exists():  # once: a second signal stops at once
+                    p.send_signal(signal.SIGTERM)
+                    asked = True

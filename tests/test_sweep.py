@@ -1,0 +1,138 @@
+"""Sweeps (issue 8, item 0): the grid expands as written; a sweep runs its heaps exactly as
+`refsolver run` would, skips the complete ones, and a sweep stopped by SIGTERM resumes to the
+same files; on a Dask cluster as on local cores. Integration tier (~40 s)."""
+import filecmp
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from refsolver.config import ConfigError
+from refsolver.sweep import expand
+
+ROOT = Path(__file__).resolve().parents[1]
+SMALL = """
+[sweep]
+out = "{out}"
+seeds = [1, 2]
+[base]
+protocol = "layered"
+particles = "4x4-5.5"
+force_point = "centroid"
+settle_max_time = {settle}
+settle_speed = {speed}
+average_time = 0.01
+[[config]]
+name = "small"
+n = {n1}
+[[config]]
+name = "larger"
+n = {n2}
+"""
+FILES = ("particles.csv", "base_contacts.csv", "contacts.csv")
+
+
+def _sweep_file(tmp_path, settle=0.1, speed=0.01, n1=6, n2=9):
+    f = tmp_path / "sweep.toml"
+    f.write_text(SMALL.format(out=tmp_path / "runs", settle=settle, speed=speed, n1=n1, n2=n2))
+    return f
+
+
+def _refsolver(*args, **kw):
+    return subprocess.run([sys.executable, "-m", "refsolver", *map(str, args)], cwd=ROOT,
+                          capture_output=True, text=True, timeout=600, **kw)
+
+
+def _status(path):
+    return json.loads((path / "run.json").read_text())["status"]
+
+
+def test_grid_and_seeds_expand_into_named_runs(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text('[sweep]\nout = "r"\nseeds = [3, 4]\n[base]\nn = 50\n[grid]\nmu = [0.3, 0.9]\n'
+                 'drop_height = [0.1]\n[[config]]\nname = "a"\nparticles = "4x5"\n'
+                 '[[config]]\nname = "b"\nparticles = "2-5.5x2-5.5"\nprotocol = "layered"\n')
+    jobs = expand(f)
+    assert len(jobs) == 2 * 2 * 1 * 2
+    assert [str(j.out) for j in jobs[:2]] == ["r/a-mu-0.3-drop-height-0.1/seed-3", "r/a-mu-0.9-drop-height-0.1/seed-3"]
+    last = jobs[-1].cfg
+    assert (last.particles, last.protocol, last.mu, last.drop_height, last.n, last.seed) == \
+        ("2-5.5x2-5.5", "layered", 0.9, 0.1, 50, 4)
+
+
+@pytest.mark.parametrize("text, message", [
+    ('seeds = [1]\n[[config]]\nname = "a"\nwobble = 1\n', "config 'a': unknown key(s) wobble"),
+    ('seeds = []\n[[config]]\nname = "a"\n', "[sweep] needs seeds"),
+    ('seeds = [1]\n', "no [[config]] table"),
+    ('seeds = [1]\n[[config]]\nname = "a"\nmu = -1\n', "config 'a': mu = -1 must lie in [0, 10]"),
+    ('seeds = [1]\n[grid]\nmu = 0.3\n[[config]]\nname = "a"\n', "[grid] mu must be a non-empty list"),
+])
+def test_bad_sweep_files_are_one_line_and_run_nothing(tmp_path, text, message):
+    f = tmp_path / "s.toml"
+    f.write_text(f'[sweep]\nout = "{tmp_path / "r"}"\n' + text)
+    with pytest.raises(ConfigError, match="^" + str(f).replace(".", r"\.") + ": .*"):
+        expand(f)
+    r = _refsolver("sweep", f)
+    assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "r").exists()
+
+
+def test_a_sweep_runs_each_heap_as_run_would_and_skips_the_complete_ones(tmp_path):
+    f = _sweep_file(tmp_path)
+    r = _refsolver("sweep", f, "--workers", 2, "--quiet")
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "complete 4" in r.stdout
+    jobs = expand(f)
+    assert all(_status(j.out) == "complete" for j in jobs)
+    direct = tmp_path / "direct"
+    cfg = jobs[-1].cfg
+    r = _refsolver("run", "--protocol", "layered", "--particles", "4x4-5.5", "--force-point", "centroid",
+                   "--settle-max-time", 0.1, "--average-time", 0.01, "--n", cfg.n, "--seed", cfg.seed,
+                   "--threads", 1, "--quiet", "--out", direct)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert all(filecmp.cmp(direct / n, jobs[-1].out / n, shallow=False) for n in FILES)
+    stamps = {j.out: (j.out / "run.json").stat().st_mtime_ns for j in jobs}
+    r = _refsolver("sweep", f, "--quiet")
+    assert r.returncode == 0 and "complete 4" in r.stdout
+    assert {j.out: (j.out / "run.json").stat().st_mtime_ns for j in jobs} == stamps  # nothing rerun
+
+
+def test_a_sweep_stopped_by_sigterm_resumes_to_the_same_files(tmp_path):
+    f = _sweep_file(tmp_path, settle=1.0, speed=1e-9, n1=30, n2=40)  # ~2 s each, never settled early
+    p = subprocess.Popen([sys.executable, "-m", "refsolver", "sweep", str(f), "--workers", "2", "--quiet"],
+                         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    jobs = expand(f)
+    while not all((j.out / "run.json").exists() for j in jobs[:2]):  # seed 1 of both is running
+        assert p.poll() is None, p.communicate()
+        time.sleep(0.05)
+    time.sleep(1.0)
+    p.send_signal(signal.SIGTERM)
+    out, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err[-2000:]
+    assert "stopped_by SIGTERM" in out
+    states = [j.state() for j in jobs]
+    assert "interrupted" in states and "complete" not in states[2:], states
+    r = _refsolver("sweep", f, "--workers", 2, "--quiet")
+    assert r.returncode == 0 and "complete 4" in r.stdout, r.stderr[-2000:]
+    reference = tmp_path / "reference"
+    cfg = jobs[1].cfg
+    r = _refsolver("run", "--protocol", "layered", "--particles", "4x4-5.5", "--force-point", "centroid",
+                   "--settle-max-time", 1.0, "--settle-speed", 1e-9, "--average-time", 0.01, "--n", cfg.n,
+                   "--seed", cfg.seed,
+                   "--threads", 1, "--quiet", "--out", reference)
+    assert r.returncode == 0
+    assert all(filecmp.cmp(reference / n, jobs[1].out / n, shallow=False) for n in FILES)
+
+
+def test_a_sweep_runs_on_a_dask_cluster(tmp_path):
+    distributed = pytest.importorskip("distributed", reason="dask.distributed not installed (pip install distributed)")
+    f = _sweep_file(tmp_path)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        r = _refsolver("sweep", f, "--scheduler", cluster.scheduler_address, "--quiet")
+    assert r.returncode == 0 and "complete 4" in r.stdout, r.stderr[-2000:]
+    assert all(_status(j.out) == "complete" for j in expand(f))
