@@ -92,6 +92,49 @@ def cmd_compare(args):
     print(f"\nwrote {out / 'compare.csv'}, {out / 'compare.md'} and {png}")
 
 
+def cmd_study(args):
+    import shlex
+    from postprocess.compare import format_table
+    from postprocess.plot import plot_ensemble, plot_heap
+    from postprocess.study import Study, read_study
+    out, img = Path(args.out), Path(args.img or args.out)
+    img.mkdir(parents=True, exist_ok=True)
+    if args.from_data:
+        ensemble = read_study(out)["ensemble"]
+        print(f"redrew {plot_ensemble(ensemble, img / 'profiles.png')}")
+        return
+    runs = [read_run(p) for p in _run_dirs(args.runs)]
+    study = Study(args.min_per_bin, args.flank_window).compute(runs)
+    for path, status, why in study.left_out:
+        print(f"{PROG}: leaving out {path}: status {status!r} ({why})", file=sys.stderr)
+    if not study.measurements:
+        raise SystemExit(f"{PROG}: error: no complete run among {len(runs)}")
+    study.write(out, command="heapdip-post " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
+    plot_ensemble(study.ensemble, img / "profiles.png")
+    for g in study.groups:  # one heap per configuration, its lowest seed, shaded by release time
+        m = min(g["measurements"], key=lambda m: m.run.meta["particles"].get("seed", 0))
+        plot_heap(m.run, img / f"heap-{_slug(g['label'])}.png", m)
+    print(format_table(study.table))
+    print(f"\nwrote {out}/runs.csv, profiles.csv, ensemble.csv, table.md; figures in {img}")
+
+
+def _slug(label: str) -> str:
+    return "".join(c if c.isalnum() or c in "-." else "-" for c in label).strip("-")
+
+
+def _run_dirs(paths):
+    """Run directories given, or found (run.json) below the directories given, sorted."""
+    found = []
+    for p in map(Path, paths):
+        if (p / "run.json").is_file():
+            found.append(p)
+        elif p.is_dir():
+            found += sorted(q.parent for q in p.rglob("run.json"))
+        else:
+            raise ConfigError(f"{p}: neither a run directory nor a directory holding runs")
+    return found
+
+
 def cmd_check(args):
     for path in args.runs:
         run = read_run(path)
@@ -131,6 +174,13 @@ def parser() -> argparse.ArgumentParser:
                    help="keep runs whose status is not complete")
     _measure_args(p)
     p.set_defaults(func=cmd_compare)
+    p = sub.add_parser("study", help="runs grouped by configuration: small result files and figures")
+    p.add_argument("runs", nargs="*", help="run directories, or directories to search for them")
+    p.add_argument("--out", required=True, help="directory for the result files (e.g. docs/data/paper)")
+    p.add_argument("--img", help="directory for the figures (default: OUT)")
+    p.add_argument("--from-data", action="store_true", help="only redraw the profile figure from OUT's files")
+    _measure_args(p)
+    p.set_defaults(func=cmd_study)
     p = sub.add_parser("check", help="check run directories against the data contract")
     p.add_argument("runs", nargs="+")
     p.set_defaults(func=cmd_check)

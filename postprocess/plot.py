@@ -99,3 +99,28 @@ def plot_compare(groups: list[dict], path: Path) -> Path:
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return path
+
+
+def plot_ensemble(ensemble, path: Path, title: str = "") -> Path:
+    """Base-pressure profiles averaged over seeds, one band (mean +- standard error) per
+    configuration, against x/R: the form of the paper's Figs. 6 and 7. ``ensemble`` is the
+    DataFrame of ``postprocess.study.ensemble_profiles``."""
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    for k, (label, g) in enumerate(ensemble.groupby("configuration", sort=False)):
+        color = f"C{k % 10}"
+        se = np.nan_to_num(g["p_norm_se"].to_numpy())
+        x, y = g["x_over_R"].to_numpy(), g["p_norm_mean"].to_numpy()
+        ax.plot(x, y, "o-", color=color, ms=3, label=f"{label} ({int(g['seeds'].max())} seeds)")
+        ax.fill_between(x, y - se, y + se, color=color, alpha=0.25, lw=0)
+    ax.set_xlabel("x / R")
+    ax.set_ylabel(r"p / (g $\rho$ h)")
+    ax.set_xlim(0.0, 1.2)
+    ax.set_ylim(bottom=0.0)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    if title:
+        ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path

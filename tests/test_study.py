@@ -1,0 +1,57 @@
+"""A study of many runs (issue 8): grouped by configuration, profiles averaged over seeds with
+their standard error, small result files from which the figures are redrawn. Unit tier, on
+synthetic heaps whose dip is known."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from postprocess.contract import read_run
+from postprocess.study import Study, read_study
+from postprocess.synthetic import synthetic_heap
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("study")
+    for seed in (1, 2, 3):  # two configurations of three seeds: a dip of 0.3 and none
+        synthetic_heap(d / f"dip/seed-{seed}", dip=0.3, seed=seed, base_particles=200)
+        synthetic_heap(d / f"flat/seed-{seed}", dip=0.0, seed=seed, base_particles=200, spec="4x4-5.5")
+    stopped = synthetic_heap(d / "stopped", dip=0.3, seed=9, base_particles=200)
+    meta = json.loads((stopped / "run.json").read_text())
+    meta.update(status="interrupted", status_reason="SIGTERM at step 10")
+    (stopped / "run.json").write_text(json.dumps(meta))
+    return d
+
+
+def test_profiles_average_over_seeds_and_keep_the_dip(runs):
+    study = Study(min_per_bin=6).compute([read_run(p.parent) for p in sorted(runs.rglob("run.json"))])
+    assert len(study.measurements) == 6 and [p for p, _, _ in study.left_out] == [str(runs / "stopped")]
+    assert sorted(study.per_run.groupby("configuration")["seed"].apply(list).map(sorted).tolist()) == [[1, 2, 3]] * 2
+    by_dip = {}
+    for label, g in study.ensemble.groupby("configuration"):
+        centre, peak = g["p_norm_mean"].iloc[0], g["p_norm_mean"].max()
+        by_dip[label] = 1.0 - centre / peak
+        assert (g["seeds"] == 3).all() and np.isfinite(g["p_norm_se"]).all()
+    assert sorted(by_dip.values()) == pytest.approx([0.0, 0.3], abs=0.08)
+
+
+def test_the_study_is_written_and_its_figure_redrawn_from_the_files_alone(runs, tmp_path):
+    out, img = tmp_path / "data", tmp_path / "img"
+    r = subprocess.run([sys.executable, "-m", "postprocess", "study", str(runs), "--out", str(out),
+                        "--img", str(img), "--min-per-bin", "6"], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "leaving out" in r.stderr and "stopped" in r.stderr
+    files = read_study(out)
+    assert len(files["runs"]) == 6 and set(files["ensemble"]["seeds"]) == {3}
+    assert "interrupted (SIGTERM at step 10)" in (out / "PROVENANCE.md").read_text()
+    assert len(list(img.glob("heap-*.png"))) == 2
+    (img / "profiles.png").unlink()
+    r = subprocess.run([sys.executable, "-m", "postprocess", "study", "--out", str(out), "--img", str(img),
+                        "--from-data"], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0 and (img / "profiles.png").stat().st_size > 10000, r.stderr[-2000:]
