@@ -10,6 +10,8 @@ goes), ``failed`` (the last good checkpoint stays) or ``interrupted`` (resume it
 from __future__ import annotations
 
 import json
+import re
+import shutil
 import sys
 import time
 from dataclasses import dataclass, fields
@@ -89,6 +91,10 @@ def resume(path, progress_stream=sys.stderr, checkpoint_every: float = CHECKPOIN
     validate(cfg)
     setup = _setup(cfg)
     phase, wall_before = checkpoint.load(path / checkpoint.NAME, setup.sim)
+    stale = re.compile(re.escape(f".{path.name}.") + r"[a-z0-9_]{8}(\.old)?")  # write_run's temporaries
+    for p in path.parent.iterdir():
+        if p.is_dir() and stale.fullmatch(p.name):  # a write that a kill cut short
+            shutil.rmtree(p, ignore_errors=True)
     return _build(setup, path, phase, t_wall - wall_before, progress_stream, checkpoint_every)
 
 

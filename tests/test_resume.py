@@ -178,3 +178,14 @@ def test_a_checkpoint_that_cannot_be_written_keeps_the_previous_and_the_run_goes
     assert len(calls) > 2 and _meta(path)["status"] == "complete"
     assert "checkpoint not written ([Errno 28] No space left on device); the previous one is kept" in \
         capsys.readouterr().err
+
+
+def test_resume_clears_what_a_killed_write_left_behind(killed):
+    leftover = killed.parent / ".killed.k3j_9x0q"  # write_run's temporary, cut short by the kill
+    other = killed.parent / ".killed.5.abcdefgh"  # a sibling run's ("killed.5") temporary
+    for d in (leftover, other):
+        d.mkdir()
+        (d / "particles.csv").write_text("id\n")
+    r = _refsolver("resume", killed, "--quiet")
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert not leftover.exists() and other.exists()
