@@ -112,7 +112,7 @@ def _sweep(args) -> int:
     print("sweep: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
     if "stopped_by" in counts:
         return 130
-    return 1 if counts.get("failed") else 0
+    return 1 if counts.get("failed") or counts.get("foreign") else 0  # heaps left undone
 
 
 def _add_run_flags(p):

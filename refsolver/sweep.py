@@ -24,6 +24,7 @@ SWEEP.toml::
 """
 from __future__ import annotations
 
+import functools
 import itertools
 import json
 import math
@@ -53,14 +54,17 @@ class Job:
         return Path(self.cfg.out)
 
     def state(self) -> str:
-        """new, interrupted (a checkpoint to resume from), complete or failed."""
+        """new (no directory, or an empty one), interrupted (a checkpoint to resume from),
+        complete, failed, or foreign (files that are not a resumable run: left alone)."""
+        if not self.out.exists() or not any(self.out.iterdir()):
+            return "new"
         try:
             status = json.loads((self.out / "run.json").read_text())["status"]
-        except (OSError, ValueError, KeyError):
-            return "new"
+        except (OSError, ValueError, KeyError, TypeError):
+            return "foreign"
         if status == "interrupted" and not (self.out / "checkpoint.npz").is_file():
-            return "new"  # interrupted before checkpoints existed: start again
-        return status
+            return "foreign"
+        return status if status in ("complete", "failed", "interrupted") else "foreign"
 
     def command(self, threads: int) -> list[str]:
         py = [sys.executable, "-m", "refsolver"]
@@ -73,10 +77,12 @@ class Job:
             if f.name in ("out", "threads", "overwrite") or v is None:
                 continue
             args += [f"--{f.name.replace('_', '-')}", str(v).lower() if isinstance(v, bool) else str(v)]
-        return [*py, "run", *args, "--threads", str(threads), "--out", str(self.out), "--overwrite", *every]
+        return [*py, "run", *args, "--threads", str(threads), "--out", str(self.out), *every]
 
+    @functools.cached_property
     def work(self) -> float:
-        """Estimated particle-steps of the whole heap (the release, then all of the settling)."""
+        """Estimated particle-steps of the whole heap: the release (the wedge at its rate; the
+        layered sequence at about ten particles a layer), then all of settle_max_time."""
         c = self.cfg
         from refsolver.particles import generate
         from refsolver.config import stable_dt
@@ -148,11 +154,14 @@ def run_sweep(path, workers: int | None = None, threads: int = 1, hours: float |
     """Run every job of the sweep that is not complete; return the count of each final state."""
     jobs = expand(path)
     todo = [j for j in jobs if j.state() in ("new", "interrupted")]
-    failed_before = [j for j in jobs if j.state() == "failed"]
-    for j in failed_before:
-        print(f"sweep: skipping {j.out} (failed: {_reason(j)})", file=stream)
-    total = sum(j.work() for j in jobs)
-    done_before = sum(j.work() if j.state() == "complete" else j.work_done() for j in jobs)
+    for j in jobs:
+        if j.state() == "failed":
+            print(f"sweep: skipping {j.out} (failed: {_reason(j)})", file=sys.stderr)
+        elif j.state() == "foreign":
+            print(f"sweep: skipping {j.out}: it holds files that are not a resumable run "
+                  f"(move them away to run it)", file=sys.stderr)
+    total = sum(j.work for j in jobs)
+    done_before = sum(j.work if j.state() == "complete" else j.work_done() for j in jobs)
     deadline = time.monotonic() + 3600 * hours if hours else math.inf
     executor = _DaskPool(scheduler) if scheduler else _LocalPool(workers or os.cpu_count() or 1)
     stop = {"why": None}
@@ -198,7 +207,7 @@ def _progress(stream, jobs, total, done_before, t0, executor):
     if stream is None:
         return
     states = [j.state() for j in jobs]
-    done = sum(j.work() if s == "complete" else j.work_done() for j, s in zip(jobs, states))
+    done = sum(j.work if s == "complete" else j.work_done() for j, s in zip(jobs, states))
     rate = (done - done_before) / max(time.monotonic() - t0, 1e-9)  # particle-steps per second
     eta = (total - done) / rate if rate > 0 else math.nan
     eta_txt = time.strftime("%H:%M:%S", time.gmtime(eta)) if math.isfinite(eta) and eta < 8.64e6 else "?"

@@ -136,3 +136,14 @@ def test_a_sweep_runs_on_a_dask_cluster(tmp_path):
         r = _refsolver("sweep", f, "--scheduler", cluster.scheduler_address, "--quiet")
     assert r.returncode == 0 and "complete 4" in r.stdout, r.stderr[-2000:]
     assert all(_status(j.out) == "complete" for j in expand(f))
+
+
+def test_a_directory_that_is_not_a_resumable_run_is_left_alone(tmp_path):
+    f = _sweep_file(tmp_path)
+    first = expand(f)[0].out
+    first.mkdir(parents=True)
+    (first / "notes.txt").write_text("mine")
+    r = _refsolver("sweep", f, "--quiet")
+    assert r.returncode == 1 and "it holds files that are not a resumable run" in r.stderr
+    assert (first / "notes.txt").read_text() == "mine" and not (first / "run.json").exists()
+    assert "complete 3" in r.stdout and "foreign 1" in r.stdout
