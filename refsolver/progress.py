@@ -11,6 +11,14 @@ import sys
 import time
 
 
+def hms(seconds: float) -> str:
+    """A duration as H:MM:SS, hours unbounded; "?" when unknown."""
+    if not math.isfinite(seconds):
+        return "?"
+    s = int(round(max(seconds, 0.0)))
+    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
+
+
 class Progress:
     """One status line on stderr, refreshed at most once a second.
 
@@ -48,7 +56,7 @@ class Progress:
         work = sim.particle_steps - self.work0
         cost = wall / work if work else math.nan  # s per particle-step
         eta = 0.0 if phase == "done" else self.particle_steps_left() * cost
-        eta_txt = time.strftime("%H:%M:%S", time.gmtime(max(eta, 0))) if math.isfinite(eta) else "?"
+        eta_txt = hms(eta)
         self.stream.write(f"\r{phase:<9} released {sim.n_active}/{self.total}  t = {sim.time:7.3f} s  "
                           f"{(sim.step - self.step0) / wall if wall else 0:8.0f} steps/s  ETA ~{eta_txt}   ")
         self.stream.flush()

@@ -38,6 +38,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 
 from refsolver.config import ConfigError, RunConfig, validate
+from refsolver.progress import hms
 
 CHECKPOINT_EVERY = 60.0  # s: sweeps checkpoint often, so that the progress line moves
 
@@ -210,7 +211,7 @@ def _progress(stream, jobs, total, done_before, t0, executor):
     done = sum(j.work if s == "complete" else j.work_done() for j, s in zip(jobs, states))
     rate = (done - done_before) / max(time.monotonic() - t0, 1e-9)  # particle-steps per second
     eta = (total - done) / rate if rate > 0 else math.nan
-    eta_txt = time.strftime("%H:%M:%S", time.gmtime(eta)) if math.isfinite(eta) and eta < 8.64e6 else "?"
+    eta_txt = hms(eta)
     stream.write(f"\rsweep: {states.count('complete')}/{len(jobs)} complete, {states.count('failed')} failed, "
                  f"{executor.running()} running; {100 * min(done / total, 1):5.1f} % of the estimated work, "
                  f"ETA ~{eta_txt}   ")

@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 N=$1; ROOT=$2; shift 2
 SEEDS=${SEEDS:-"10007 10009 10037 10039 10061"}
 WEDGE=(-var protocol wedge -var drop 0.30 -var v0 1.42 -var rate 150)
-LAYERED=(-var protocol layered)
+LAYERED=(-var protocol layered -var drop 0.30)  # drop sets the box top: the layers reach 0.2 m
 for seed in $SEEDS; do
     for protocol in wedge layered; do
         out="$ROOT/lig-$protocol-$N/seed-$seed"
