@@ -115,7 +115,28 @@ def cmd_study(args):
         m = min(g["measurements"], key=lambda m: m.run.meta["particles"].get("seed", 0))
         plot_heap(m.run, img / f"heap-{_slug(g['label'])}.png", m)
     print(format_table(study.table))
+    if args.doc:
+        _fill_doc(Path(args.doc), out.name, format_table(study.table) + "\n\n" + _left_out_text(study))
     print(f"\nwrote {out}/runs.csv, profiles.csv, ensemble.csv, table.md; figures in {img}")
+
+
+def _left_out_text(study) -> str:
+    n = len(study.measurements)
+    if not study.left_out:
+        return f"{n} complete runs; none left out."
+    return f"{n} complete runs; left out (not complete): " + ", ".join(
+        f"`{p}` ({st})" for p, st, _ in study.left_out) + "."
+
+
+def _fill_doc(doc: Path, name: str, text: str):
+    """Put text between the markers <!-- study:NAME:start --> and <!-- study:NAME:end --> of doc."""
+    start, end = f"<!-- study:{name}:start -->", f"<!-- study:{name}:end -->"
+    body = doc.read_text()
+    if start not in body or end not in body:
+        raise ConfigError(f"{doc}: no markers {start} ... {end} to fill")
+    head, rest = body.split(start, 1)
+    _, tail = rest.split(end, 1)
+    doc.write_text(head + start + "\n" + text + "\n" + end + tail)
 
 
 def _slug(label: str) -> str:
@@ -179,6 +200,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="directory for the result files (e.g. docs/data/paper)")
     p.add_argument("--img", help="directory for the figures (default: OUT)")
     p.add_argument("--from-data", action="store_true", help="only redraw the profile figure from OUT's files")
+    p.add_argument("--doc", help="a Markdown file whose study:NAME markers (NAME = OUT's name) get the table")
     _measure_args(p)
     p.set_defaults(func=cmd_study)
     p = sub.add_parser("check", help="check run directories against the data contract")

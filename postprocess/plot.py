@@ -110,7 +110,8 @@ def plot_ensemble(ensemble, path: Path, title: str = "") -> Path:
         color = f"C{k % 10}"
         se = np.nan_to_num(g["p_norm_se"].to_numpy())
         x, y = g["x_over_R"].to_numpy(), g["p_norm_mean"].to_numpy()
-        ax.plot(x, y, "o-", color=color, ms=3, label=f"{label} ({int(g['seeds'].max())} seeds)")
+        seeds = int(g["seeds"].max())
+        ax.plot(x, y, "o-", color=color, ms=3, label=f"{label} ({seeds} seed{'s' if seeds > 1 else ''})")
         ax.fill_between(x, y - se, y + se, color=color, alpha=0.25, lw=0)
     ax.set_xlabel("x / R")
     ax.set_ylabel(r"p / (g $\rho$ h)")

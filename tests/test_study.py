@@ -42,10 +42,15 @@ def test_profiles_average_over_seeds_and_keep_the_dip(runs):
 
 
 def test_the_study_is_written_and_its_figure_redrawn_from_the_files_alone(runs, tmp_path):
-    out, img = tmp_path / "data", tmp_path / "img"
+    out, img, doc = tmp_path / "data", tmp_path / "img", tmp_path / "results.md"
+    doc.write_text("# Results\n<!-- study:data:start -->\nold\n<!-- study:data:end -->\nkept\n")
     r = subprocess.run([sys.executable, "-m", "postprocess", "study", str(runs), "--out", str(out),
-                        "--img", str(img), "--min-per-bin", "6"], cwd=ROOT, capture_output=True, text=True)
+                        "--img", str(img), "--min-per-bin", "6", "--doc", str(doc)], cwd=ROOT,
+                       capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-2000:]
+    text = doc.read_text()
+    assert "old" not in text and text.endswith("kept\n") and text.count("| synthetic") == 2
+    assert "6 complete runs; left out (not complete): " in text
     assert "leaving out" in r.stderr and "stopped" in r.stderr
     files = read_study(out)
     assert len(files["runs"]) == 6 and set(files["ensemble"]["seeds"]) == {3}
