@@ -5,15 +5,14 @@ layer, under which a parallel kernel called from inside another compiled loop go
 every call (measured: 0.04 s, then 0.07, 0.12, 0.24, 0.39 s per 100 steps of one particle, against
 a steady 0.0033 s with OpenMP). NUMBA_THREADING_LAYER in the environment still wins.
 
-OpenMP's threads wait passively (OMP_WAIT_POLICY=PASSIVE, unless the environment says otherwise):
-spinning threads on a machine busy with other work made a 20-particle heap on two threads take
-more than 120 s instead of 5 s (docs/performance.md).
+OpenMP's threads keep libgomp's default wait (they spin a while): on an idle machine that is
+2.9 times faster than OMP_WAIT_POLICY=PASSIVE at N = 1000 (0.66 against 1.9 us per
+particle-step), but on a machine busy with other work spinning threads make two threads far
+slower than one (a 20-particle heap: more than 120 s against 5 s). ``busy_machine_note`` says so.
 """
 import os
 
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # read by libgomp when it loads, below
-
-import numba  # noqa: E402
+import numba
 
 if "NUMBA_THREADING_LAYER" not in os.environ:
     numba.config.THREADING_LAYER = "omp"
@@ -22,3 +21,13 @@ if "NUMBA_THREADING_LAYER" not in os.environ:
 def set_threads(n: int | None):
     """Use n numba threads (None: all cores)."""
     numba.set_num_threads(n or numba.config.NUMBA_NUM_THREADS)
+
+
+def busy_machine_note() -> str:
+    """A one-line note when more than one thread will run on a machine already busy, else ''."""
+    threads, cores = numba.get_num_threads(), os.cpu_count() or 1
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else 0.0
+    if threads > 1 and load > cores - 0.5:
+        return (f"refsolver: note: load average {load:.1f} on {cores} cores; {threads} OpenMP threads on a "
+                f"busy machine can be many times slower than one (--threads 1; docs/performance.md)")
+    return ""

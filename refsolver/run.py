@@ -23,7 +23,7 @@ from refsolver import __version__, checkpoint
 from refsolver.blowup import BlowUpGuard
 from refsolver.config import ConfigError, RunConfig, validate
 from refsolver.forces import FORCE_POINT_CENTROID, FORCE_POINT_CHORD, STAT_MULTI_CROSS, STAT_NESTED
-from refsolver.numba_setup import set_threads
+from refsolver.numba_setup import busy_machine_note, set_threads
 from refsolver.particles import Particles, generate
 from refsolver.progress import Progress
 from refsolver.record import heap_metadata, refuse_existing, write_heap
@@ -125,6 +125,9 @@ def _build(setup: _Setup, out: Path, phase, t_wall: float, progress_stream, chec
         write({"status": "interrupted", "settle": {"reached": False}, "averaging_window": None,
                "status_reason": f"running, or stopped without a word, before the first step; {resume_hint}"},
               {"name": "release"}, overwrite=cfg.overwrite)
+    note = busy_machine_note()
+    if note and progress_stream is not None:
+        print(note, file=progress_stream)
     bar = Progress(sim, cfg.n, rate, after, progress_stream)
     result = build_heap(sim, cfg, events, bar, phase, checkpoint.Checkpointer(snapshot, checkpoint_every))
     if result["status"] == "interrupted":
