@@ -16,6 +16,7 @@ import csv
 import json
 import math
 import os
+import re
 import shutil
 import tempfile
 from dataclasses import dataclass, field
@@ -210,6 +211,18 @@ def write_run(path, meta: dict, particles: Table, base_contacts: Table, shapes: 
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return path
+
+
+def clear_cut_short_writes(path) -> list[Path]:
+    """Remove the temporary sibling directories that write_run left beside ``path`` when a kill
+    cut a write short (``.<name>.<8 characters>``, or that plus ``.old``); return them. Only
+    those of this run: a sibling run's (``.<name>.5.xxxxxxxx`` of run ``<name>.5``) do not match."""
+    path = Path(path)
+    stale = re.compile(re.escape(f".{path.name}.") + r"[a-z0-9_]{8}(\.old)?")
+    found = [p for p in path.parent.iterdir() if p.is_dir() and stale.fullmatch(p.name)]
+    for p in found:
+        shutil.rmtree(p, ignore_errors=True)
+    return found
 
 
 def _fsync_dir(path: Path):

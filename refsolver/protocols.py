@@ -17,8 +17,8 @@ this interface (refsolver's ``Simulation``, the YADE adapter in ``yade_scripts/`
     start_averaging()    from now on, sum the base forces every step
     averaging_samples    steps summed so far
 
-Resumable: every ``yield`` of the protocols, of ``settle_heap`` and of ``average_forces`` is a
-*safe point*, where all they need to go on is the engine's state (and the phase record of
+Resumable: every ``yield`` of the protocols, of ``settle_heap`` and of ``wait_until`` (the
+averaging window) is a *safe point*, where all they need to go on is the engine's state (and the phase record of
 ``build_heap``): started afresh on an engine restored from a checkpoint taken there, they do
 exactly what the uninterrupted run did next (issue 6, docs/refsolver.md).
 
@@ -199,12 +199,11 @@ def layered(sim, cfg: RunConfig, widths: list[float], check_every: float = 0.01)
     theta0 = sim.particles.theta0
     spacing = 2.3 * float(sim.radius.max())
     d_mean = sim.particles.mean_diameter
-    counts = [min(max(1, int(w / spacing)), n_total) for w in widths]
     k = 0
-    for w, count in zip(widths, counts):
-        count = min(count, n_total - k)
-        if count <= 0:
+    for w in widths:
+        if k >= n_total:
             break
+        count = min(max(1, int(w / spacing)), n_total - k)
         if k >= sim.n_active:  # not placed yet
             xs = cfg.source_x + (np.arange(count) - 0.5 * (count - 1)) * spacing
             for x in xs:
@@ -272,12 +271,10 @@ class _Signals:
             signal.signal(sig, handler)
 
     def _handle(self, signum, frame):
-        name = signal.Signals(signum).name
-        if self.deferred and self.requested is None:
-            self.requested = name
-            return
-        self.requested = name
-        raise Interrupted(name)
+        first = self.requested is None
+        self.requested = signal.Signals(signum).name
+        if not (self.deferred and first):
+            raise Interrupted(self.requested)
 
 
 def build_heap(sim, cfg: RunConfig, events, progress, phase: dict | None = None,

@@ -10,8 +10,6 @@ goes), ``failed`` (the last good checkpoint stays) or ``interrupted`` (resume it
 from __future__ import annotations
 
 import json
-import re
-import shutil
 import sys
 import time
 from dataclasses import dataclass, fields
@@ -19,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from postprocess.contract import clear_cut_short_writes
 from refsolver import __version__, checkpoint
 from refsolver.blowup import BlowUpGuard
 from refsolver.config import ConfigError, RunConfig, validate
@@ -91,10 +90,7 @@ def resume(path, progress_stream=sys.stderr, checkpoint_every: float = CHECKPOIN
     validate(cfg)
     setup = _setup(cfg)
     phase, wall_before = checkpoint.load(path / checkpoint.NAME, setup.sim)
-    stale = re.compile(re.escape(f".{path.name}.") + r"[a-z0-9_]{8}(\.old)?")  # write_run's temporaries
-    for p in path.parent.iterdir():
-        if p.is_dir() and stale.fullmatch(p.name):  # a write that a kill cut short
-            shutil.rmtree(p, ignore_errors=True)
+    clear_cut_short_writes(path)
     return _build(setup, path, phase, t_wall - wall_before, progress_stream, checkpoint_every)
 
 
@@ -114,17 +110,15 @@ def _build(setup: _Setup, out: Path, phase, t_wall: float, progress_stream, chec
         return write_heap(out, cfg, sim, meta, _base_table(sim), _contact_table(sim), sim.t_release,
                           t_wall, overwrite=overwrite, **files)
 
-    def snapshot(phase_now: dict):
+    def snapshot(phase_now: dict, overwrite=True):
         write({"status": "interrupted", "settle": phase_now.get("settle", {"reached": False}),
                "averaging_window": None,
                "status_reason": f"running, or stopped without a word, at step {sim.step}, t = "
                                 f"{sim.time:.4f} s, {sim.n_active}/{cfg.n} particles released; "
-                                f"{resume_hint}"}, phase_now)
+                                f"{resume_hint}"}, phase_now, overwrite=overwrite)
 
     if first:  # the run directory exists, resumable, from the first step on
-        write({"status": "interrupted", "settle": {"reached": False}, "averaging_window": None,
-               "status_reason": f"running, or stopped without a word, before the first step; {resume_hint}"},
-              {"name": "release"}, overwrite=cfg.overwrite)
+        snapshot({"name": "release"}, overwrite=cfg.overwrite)
     note = busy_machine_note()
     if note and progress_stream is not None:
         print(note, file=progress_stream)

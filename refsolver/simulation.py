@@ -212,22 +212,21 @@ class Simulation:
         """(n_active, 3) vx, vy, omega (m/s, m/s, rad/s)."""
         return self.state.gear[1, :self.state.n_active] / self.dt
 
-    def kinetic_energy(self) -> np.ndarray:
-        """(n_active,) translational + rotational kinetic energy, J."""
-        s, v = self.state, self.velocities()
-        n = s.n_active
-        return 0.5 * s.mass[:n] * (v[:, 0] ** 2 + v[:, 1] ** 2) + 0.5 * s.inertia[:n] * v[:, 2] ** 2
+    def kinetic_energy(self, start: int = 0, stop: int | None = None) -> np.ndarray:
+        """(stop - start,) translational + rotational kinetic energy of particles start..stop
+        (default all active), J."""
+        s = self.state
+        stop = s.n_active if stop is None else stop
+        v = s.gear[1, start:stop] / self.dt
+        return 0.5 * s.mass[start:stop] * (v[:, 0] ** 2 + v[:, 1] ** 2) + 0.5 * s.inertia[start:stop] * v[:, 2] ** 2
 
     def mechanical_energy(self, start: int = 0, stop: int | None = None) -> np.ndarray:
         """(stop - start,) kinetic plus potential energy m (g y - g_x x) of particles
         start..stop (default all active), J; the base y = 0 is the zero of the potential."""
         s, m = self.state, self.material
         stop = s.n_active if stop is None else stop
-        v = s.gear[1, start:stop] / self.dt
         x, y = s.gear[0, start:stop, 0], s.gear[0, start:stop, 1]
-        ms = s.mass[start:stop]
-        return (0.5 * ms * (v[:, 0] ** 2 + v[:, 1] ** 2) + 0.5 * s.inertia[start:stop] * v[:, 2] ** 2
-                + ms * (m.g * y - m.g_x * x))
+        return self.kinetic_energy(start, stop) + s.mass[start:stop] * (m.g * y - m.g_x * x)
 
     def contacts(self):
         """The particle-particle contacts of the last evaluation: (i, j, out (k, 8))."""

@@ -146,10 +146,6 @@ def expand(path) -> list[Job]:
     return jobs
 
 
-class _Stop(Exception):
-    pass
-
-
 def run_sweep(path, workers: int | None = None, threads: int = 1, hours: float | None = None,
               scheduler: str | None = None, stream=sys.stderr, poll: float = 2.0) -> dict:
     """Run every job of the sweep that is not complete; return the count of each final state."""
@@ -218,47 +214,52 @@ def _progress(stream, jobs, total, done_before, t0, executor):
     stream.flush()
 
 
-class _LocalPool:
-    """Heaps as child processes on this machine, ``size`` at a time."""
+class _Pool:
+    """At most ``size`` heaps in flight, held in ``running_now``; subclasses start, reap, stop."""
 
     def __init__(self, size: int):
-        self.size, self.procs = size, []
+        self.size, self.running_now = size, []
 
     def has_room(self) -> bool:
-        return len(self.procs) < self.size
+        return len(self.running_now) < self.size
 
     def running(self) -> int:
-        return len(self.procs)
+        return len(self.running_now)
+
+
+class _LocalPool(_Pool):
+    """Heaps as child processes on this machine: running_now holds (process, log file)."""
 
     def start(self, job: Job, threads: int):
         job.out.parent.mkdir(parents=True, exist_ok=True)
-        log = open(job.out.parent / f"{job.out.name}.log", "a")
-        self.procs.append((subprocess.Popen(job.command(threads), stdout=log, stderr=subprocess.STDOUT,
-                                            start_new_session=True), log))
+        log = open(_log_file(job.out), "a")
+        self.running_now.append((subprocess.Popen(job.command(threads), stdout=log,
+                                                  stderr=subprocess.STDOUT, start_new_session=True), log))
 
     def reap(self):
         still = []
-        for p, log in self.procs:
+        for p, log in self.running_now:
             if p.poll() is None:
                 still.append((p, log))
             else:
                 log.close()
-        self.procs = still
+        self.running_now = still
 
     def stop_all(self):
         """SIGTERM: each heap checkpoints at its next safe point and stops (exit 130)."""
-        for p, _ in self.procs:
+        for p, _ in self.running_now:
             if p.poll() is None:
                 p.send_signal(signal.SIGTERM)
-        for p, log in self.procs:
+        for p, log in self.running_now:
             p.wait()
             log.close()
-        self.procs = []
+        self.running_now = []
 
 
-class _DaskPool:
+class _DaskPool(_Pool):
     """Heaps as tasks of a Dask distributed cluster (``dask.distributed``); each task runs the
-    heap's command on a worker, which must see the same file system (see ``execute``)."""
+    heap's command on a worker, which must see the same file system (see ``execute``).
+    running_now holds (future, run directory)."""
 
     def __init__(self, address: str):
         try:
@@ -269,42 +270,39 @@ class _DaskPool:
             self.client = Client(address, timeout="10s")
         except (OSError, TimeoutError) as e:
             raise ConfigError(f"cannot reach the Dask scheduler at {address}: {e}") from None
-        self.size = max(sum(self.client.nthreads().values()), 1)
-        self.futures = []  # (future, run directory)
-
-    def has_room(self) -> bool:
-        return len(self.futures) < self.size
-
-    def running(self) -> int:
-        return len(self.futures)
+        super().__init__(max(sum(self.client.nthreads().values()), 1))
 
     def start(self, job: Job, threads: int):
         job.out.parent.mkdir(parents=True, exist_ok=True)
         _stop_file(job.out).unlink(missing_ok=True)
-        self.futures.append((self.client.submit(execute, job.command(threads), str(job.out), pure=False),
-                             job.out))
+        self.running_now.append((self.client.submit(execute, job.command(threads), str(job.out),
+                                                    pure=False), job.out))
 
     def reap(self):
-        self.futures = [(f, out) for f, out in self.futures if not f.done()]
+        self.running_now = [(f, out) for f, out in self.running_now if not f.done()]
 
     def stop_all(self):
         """Ask every remote heap to checkpoint and stop (a stop file beside its run), then wait."""
-        for _, out in self.futures:
+        for _, out in self.running_now:
             _stop_file(out).touch()
-        for f, _ in self.futures:
+        for f, _ in self.running_now:
             f.result()
-        self.futures = []
+        self.running_now = []
 
 
 def _stop_file(out: Path) -> Path:
     return out.parent / f"{out.name}.stop"
 
 
+def _log_file(out: Path) -> Path:
+    return out.parent / f"{out.name}.log"
+
+
 def execute(command: list[str], out: str) -> int:
     """Run one heap's command (on a Dask worker), its output in OUT.log beside the run; a file
     OUT.stop appearing asks it to checkpoint and stop (SIGTERM)."""
     out = Path(out)
-    with open(out.parent / f"{out.name}.log", "a") as log:
+    with open(_log_file(out), "a") as log:
         p = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT)
         asked = False
         while True:
