@@ -50,14 +50,34 @@ def heap_top(sim, g: float) -> float:
     return float(np.max((sim.positions()[:, 1] + sim.radius[:n] + rise)[up]))
 
 
-def clear_of_others(sim, x: float, y: float, r: float) -> bool:
-    """True when a particle of circumradius r at (x, y) cannot touch any active particle."""
+def stream_top(sim, x: float, y: float, reach: float) -> float:
+    """Highest point (m) below y of the particles falling down the stream (vy <= -FALLING_SPEED)
+    whose centres lie within ``reach`` of the column x: centre y + circumradius; 0 when none.
+
+    heap_top leaves them out, since the stream's own particles fall as fast as the next one and
+    never come nearer in the air. But a particle that has hit the pile at the apex can still be
+    moving down at more than FALLING_SPEED, and the next one must be created before it reaches it.
+    """
     n = sim.n_active
     if n == 0:
-        return True
+        return 0.0
+    pos, vy = sim.positions(), sim.velocities()[:, 1]
+    falling = (vy <= -FALLING_SPEED) & (np.abs(pos[:, 0] - x) < reach) & (pos[:, 1] < y)
+    if not falling.any():
+        return 0.0
+    return float(np.max((pos[:, 1] + sim.radius[:n])[falling]))
+
+
+def blocker(sim, x: float, y: float, r: float) -> int | None:
+    """Index of an active particle that a particle of circumradius r at (x, y) could touch, or
+    None when there is none."""
+    n = sim.n_active
+    if n == 0:
+        return None
     pos = sim.positions()
     d2 = (pos[:, 0] - x) ** 2 + (pos[:, 1] - y) ** 2
-    return bool(np.all(d2 > (sim.radius[:n] + r) ** 2))
+    hit = np.flatnonzero(d2 <= (sim.radius[:n] + r) ** 2)
+    return int(hit[0]) if len(hit) else None
 
 
 class ReleaseError(RuntimeError):
@@ -99,9 +119,10 @@ def wedge(sim, cfg: RunConfig, check_every: float = 1e-3):
     it falls before the next check) of the highest point the heap can reach (bouncing particles
     included) is created there with its free-fall velocity. Without the shortcut it is created at
     H at t_k. Yields after each advance (a safe point: the particles in the air are those
-    released by now and not yet created, n_active.. in order). A particle that would be created
-    touching another raises ReleaseError: the release rate is too high for the stream not to
-    collide in the air.
+    released by now and not yet created, n_active.. in order). The particles of the stream
+    itself that are still falling fast (a pile-up at the apex) are held to a clearance of two
+    circumradii instead (stream_top). Creating a particle earlier on its path is always exact;
+    one that would be created touching another raises ReleaseError naming the one in the way.
     """
     n_total = len(sim.particles)
     theta0 = sim.particles.theta0
@@ -127,7 +148,9 @@ def wedge(sim, cfg: RunConfig, check_every: float = 1e-3):
             tau = t - k / cfg.release_rate
             y = H - v0 * tau - 0.5 * g * tau * tau
             v = v0 + g * tau
-            if y - v * check_every > top + clearance and y > clearance:
+            y_next = y - v * check_every  # lowest point of its path before the next check
+            below = stream_top(sim, cfg.source_x, y, clearance)
+            if y_next > top + clearance and y_next > below + 0.5 * clearance and y > clearance:
                 break
             falling.pop(0)
             _create(sim, cfg, k, y, v, k / cfg.release_rate, theta0)
@@ -141,10 +164,14 @@ def wedge(sim, cfg: RunConfig, check_every: float = 1e-3):
 
 
 def _create(sim, cfg, k, y, v, t_release, theta0):
-    if not clear_of_others(sim, cfg.source_x, y, float(sim.radius[k])):
-        raise ReleaseError(f"particle {k} would be created at y = {y:.4f} m touching another "
-                           f"(t = {sim.time:.4f} s): release rate {cfg.release_rate:g}/s is "
-                           f"too high for the stream not to collide in the air")
+    j = blocker(sim, cfg.source_x, y, float(sim.radius[k]))
+    if j is not None:
+        xj, yj = sim.positions()[j, :2]
+        vxj, vyj = sim.velocities()[j, :2]
+        raise ReleaseError(f"particle {k} would be created at y = {y:.4f} m touching particle {j} "
+                           f"(at x = {xj:.4f} m, y = {yj:.4f} m, moving {vxj:.2f}, {vyj:.2f} m/s; "
+                           f"t = {sim.time:.4f} s): the release rate {cfg.release_rate:g}/s puts "
+                           f"the stream's particles closer than they can be created")
     sim.activate(cfg.source_x, y, theta0[k], 0.0, -v, 0.0, t_release)
 
 

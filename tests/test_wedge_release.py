@@ -1,0 +1,42 @@
+"""The ballistic shortcut of the wedge release: where a particle of the stream is created."""
+import numpy as np
+import pytest
+
+from refsolver import protocols as P
+from refsolver.config import RunConfig
+
+
+class _Column:
+    """The part of the engine interface the release rule reads: active particles at given
+    positions and velocities, each of circumradius r."""
+
+    def __init__(self, xy, v, r=0.0025, n_total=10):
+        self.n_active, self.time = len(xy), 1.0
+        self._x = np.array([[x, y, 0.0] for x, y in xy])
+        self._v = np.array([[vx, vy, 0.0] for vx, vy in v])
+        self.radius = np.full(n_total, r)
+
+    def positions(self):
+        return self._x
+
+    def velocities(self):
+        return self._v
+
+
+def test_a_slowed_stream_particle_is_left_out_of_the_heap_top_but_not_out_of_the_stream_top():
+    # a resting heap particle at 0.05 m and, above it in the column, a stream particle that has
+    # hit the pile and still moves down at 1.1 m/s (the case of wedge 4x5 seed 2 at t = 10.27 s)
+    col = _Column([(0.0, 0.05), (0.001, 0.11)], [(0.0, 0.0), (-0.2, -1.1)])
+    assert P.heap_top(col, 9.81) == pytest.approx(0.0525)
+    assert P.stream_top(col, 0.0, 0.12, 0.01) == pytest.approx(0.1125)
+    # nothing of the stream below a point under it, nor outside the column
+    assert P.stream_top(col, 0.0, 0.10, 0.01) == 0.0
+    assert P.stream_top(col, 0.05, 0.12, 0.01) == 0.0
+
+
+def test_a_creation_touching_another_names_the_particle_in_the_way():
+    col = _Column([(0.0, 0.05), (0.001, 0.11)], [(0.0, 0.0), (-0.2, -1.1)])
+    cfg = RunConfig(n=10, source_x=0.0)
+    with pytest.raises(P.ReleaseError, match=r"touching particle 1 \(at x = 0.0010 m, y = 0.1100 m, "
+                                             r"moving -0.20, -1.10 m/s"):
+        P._create(col, cfg, 2, 0.113, 2.3, 0.01, np.zeros(10))
