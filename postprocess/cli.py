@@ -23,8 +23,9 @@ PROG = "heapdip-post"
 
 
 def _measure_args(p: argparse.ArgumentParser):
-    p.add_argument("--min-per-bin", type=int, default=12, metavar="N",
-                   help="base particles per bin and half (default 12, MODEL.md)")
+    p.add_argument("--min-per-bin", type=int, default=None, metavar="N",
+                   help="base particles per bin and half (default 12, MODEL.md, or fewer for a "
+                        "heap too small for 12: the largest that gives the fit three bins)")
     p.add_argument("--flank-window", type=float, nargs=2, default=(0.2, 0.8), metavar=("LO", "HI"),
                    help="heights, as fractions of h, between which the flanks are fitted (default 0.2 0.8)")
 
@@ -34,7 +35,8 @@ def _measure(path, args):
     run = read_run(path)
     if run.status != "complete":
         print(f"{PROG}: note: {path} has status {run.status!r}: {run.meta['status_reason']}", file=sys.stderr)
-    return measure(run, args.min_per_bin, tuple(args.flank_window))
+    asked = 12 if args.min_per_bin is None else args.min_per_bin
+    return measure(run, asked, tuple(args.flank_window), fewer_if_needed=args.min_per_bin is None)
 
 
 def cmd_profile(args):
@@ -104,7 +106,7 @@ def cmd_study(args):
         print(f"redrew {plot_ensemble(ensemble, img / 'profiles.png')}")
         return
     runs = [read_run(p) for p in _run_dirs(args.runs)]
-    study = Study(args.min_per_bin, args.flank_window).compute(runs)
+    study = Study(12 if args.min_per_bin is None else args.min_per_bin, args.flank_window).compute(runs)
     for path, status, why in study.left_out:
         print(f"{PROG}: leaving out {path}: status {status!r} ({why})", file=sys.stderr)
     if not study.measurements:

@@ -70,7 +70,10 @@ def even_quartic(coef: np.ndarray, s: np.ndarray) -> np.ndarray:
 class BasePressureProfile:
     """Folded, binned base pressure under a heap.
 
-    Parameters: ``min_per_bin`` base particles per bin and half (default 12, MODEL.md).
+    Parameters: ``min_per_bin`` base particles per bin and half (default 12, MODEL.md);
+    ``fewer_if_needed``: a heap with too few base contacts for that is binned with the largest
+    number that still gives the quartic fit its three bins inside R (``min_per_bin`` then says
+    what was used, ``min_per_bin_asked`` what was asked), instead of raising AnalysisError.
 
     After ``compute(run)``: ``edges`` (m), ``r`` (bin centres, m), ``s`` (r/R), ``p`` (N/m, the
     mean of ``p_left`` and ``p_right``, each half's force per length of base in the bin),
@@ -80,21 +83,25 @@ class BasePressureProfile:
     ``centre``, ``radius``, ``height``, ``rho_bulk``.
     """
 
-    def __init__(self, min_per_bin: int = 12):
+    def __init__(self, min_per_bin: int = 12, fewer_if_needed: bool = False):
         if int(min_per_bin) != min_per_bin or min_per_bin < 1:
             raise AnalysisError(f"min_per_bin must be a positive integer, got {min_per_bin}")
-        self.min_per_bin = int(min_per_bin)
+        self.min_per_bin = self.min_per_bin_asked = int(min_per_bin)
+        self.fewer_if_needed = fewer_if_needed
 
     def compute(self, run: Run, surface: HeapSurface | None = None,
                 repose: AngleOfRepose | None = None) -> "BasePressureProfile":
         surface = surface or HeapSurface().compute(run)
         repose = repose or AngleOfRepose().compute(run, surface)
         bc = run.base_contacts
-        per_bin = 2 * self.min_per_bin
         n_inside = int(np.sum(np.abs(bc["x"] - surface.centre) <= repose.radius))
         largest = n_inside // (2 * len(FIT_POWERS))  # min_per_bin that still gives 3 bins inside R
         hint = (f"min_per_bin {largest} or less would do" if largest >= 1 else
                 "too few base contacts inside the heap radius for any binning")
+        self.min_per_bin = self.min_per_bin_asked
+        if self.fewer_if_needed and 1 <= largest < self.min_per_bin:
+            self.min_per_bin = largest
+        per_bin = 2 * self.min_per_bin
         if len(bc["x"]) < 2 * per_bin:
             raise AnalysisError(f"{run.path}: {len(bc['x'])} base contacts are too few for two bins "
                                 f"of {self.min_per_bin} per half ({hint})")

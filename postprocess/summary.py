@@ -26,10 +26,13 @@ class Measurement:
     balance: MassBalance
 
 
-def measure(run: Run, min_per_bin: int = 12, flank_window=(0.2, 0.8)) -> Measurement:
+def measure(run: Run, min_per_bin: int = 12, flank_window=(0.2, 0.8),
+            fewer_if_needed: bool = False) -> Measurement:
+    """Every measure of one run; ``fewer_if_needed`` lets a small heap have fewer base particles
+    per bin than ``min_per_bin`` (BasePressureProfile)."""
     surface = HeapSurface().compute(run)
     repose = AngleOfRepose(flank_window).compute(run, surface)
-    profile = BasePressureProfile(min_per_bin).compute(run, surface, repose)
+    profile = BasePressureProfile(min_per_bin, fewer_if_needed).compute(run, surface, repose)
     return Measurement(run, surface, repose, profile, MassBalance().compute(run))
 
 
@@ -56,6 +59,7 @@ def summary(m: Measurement) -> dict:
         "n_base_contacts": int(len(m.run.base_contacts["x"])),
         "particles_per_bin": pr.particles_per_bin,
         "min_per_bin": pr.min_per_bin,
+        "min_per_bin_asked": pr.min_per_bin_asked,
         "n_bins": int(len(pr.p)),
         "fit_coefficients_c0_c2_c4": [float(c) for c in pr.fit_coef],
         "flank_window": list(m.repose.window),
@@ -102,6 +106,9 @@ def format_summary(m: Measurement) -> str:
         f"run            {m.run.path}  ({s['engine']}, {s['protocol']}, {s['status']})",
         f"particles      {s['n_particles']}  ({s['n_base_contacts']} on the base, "
         f"{s['particles_per_bin']:.1f} per bin and half, {s['n_bins']} bins)",
+        *([f"note           {s['n_base_contacts']} base contacts are too few for "
+           f"{pr.min_per_bin_asked} per bin and half: binned with {pr.min_per_bin}"]
+          if pr.min_per_bin != pr.min_per_bin_asked else []),
         f"height h       {s['height_m']:.4g} m     radius R {s['radius_m']:.4g} m",
         f"repose angle   left {a['left']:.2f}  right {a['right']:.2f}  mean {a['mean']:.2f} deg",
         f"dip p(0)/max   bins {s['dip_ratio_bins']:.3f}   fit {s['dip_ratio_fit']:.3f}   (1.0 = no dip)",

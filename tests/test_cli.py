@@ -57,7 +57,7 @@ def test_unknown_contract_version_gives_one_error_line(small_heap):
 
 
 def test_a_run_that_is_no_heap_gives_one_error_line(tmp_path):
-    run = synthetic_heap(tmp_path / "tiny", base_particles=12)
+    run = synthetic_heap(tmp_path / "tiny", base_particles=8)
     line = _one_error_line(cli("profile", run))
     assert "too few" in line or "flank" in line
 
@@ -96,3 +96,15 @@ def test_compare_averages_seeds_and_leaves_out_incomplete_runs(tmp_path):
 def test_bad_synthetic_parameters(tmp_path, args, message):
     r = cli(*[str(tmp_path / a) if a == "X" else a for a in args])
     assert r.returncode != 0 and message in r.stderr and "Traceback" not in r.stderr
+
+
+def test_profile_of_a_small_heap_notes_the_smaller_bins_and_an_explicit_number_is_kept(tmp_path):
+    run = synthetic_heap(tmp_path / "tiny", base_particles=30, seed=5)  # too few for 12 per bin
+    r = cli("profile", run)
+    assert r.returncode == 0, r.stderr
+    s = json.loads((run / "summary.json").read_text())
+    assert s["min_per_bin_asked"] == 12 and 1 <= s["min_per_bin"] < 12
+    assert f"too few for 12 per bin and half: binned with {s['min_per_bin']}" in r.stdout
+    r = cli("profile", run, "--min-per-bin", "12")
+    assert r.returncode == 1 and "too few for two bins" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1

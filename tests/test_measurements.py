@@ -96,3 +96,19 @@ def test_too_few_base_contacts_is_an_analysis_error(small_heap):
         BasePressureProfile(min_per_bin=40).compute(run)
     with pytest.raises(AnalysisError, match="positive integer"):
         BasePressureProfile(min_per_bin=0)
+
+
+def test_a_small_heap_is_binned_with_fewer_contacts_only_when_allowed(small_heap):
+    run = read_run(small_heap)
+    n_base = len(run.base_contacts["x"])
+    asked = n_base  # far too many per bin for this heap
+    pr = BasePressureProfile(min_per_bin=asked, fewer_if_needed=True).compute(run)
+    assert pr.min_per_bin_asked == asked and 1 <= pr.min_per_bin < asked
+    inside = np.sum(np.abs(run.base_contacts["x"] - pr.centre) <= pr.radius)
+    assert pr.min_per_bin == inside // 6  # the most that leaves the quartic three bins inside R
+    assert np.sum(pr.s <= 1.0) >= 3
+    # the same profile as asking for that number outright
+    direct = BasePressureProfile(min_per_bin=pr.min_per_bin).compute(run)
+    assert np.array_equal(direct.p, pr.p) and direct.dip_ratio_fit == pr.dip_ratio_fit
+    # a heap that is large enough keeps the number asked
+    assert BasePressureProfile(min_per_bin=2, fewer_if_needed=True).compute(run).min_per_bin == 2
