@@ -23,7 +23,8 @@ def _velocities(r, dt, n, out):
 
 @njit(cache=True, error_model="numpy")
 def advance(n_steps, gear, pred, corr, vel, body, n_vert, radius, mass, inertia, n,
-            pi, pj, m_pairs, hist_area, hist_ft, base_area, base_ft, ref_x, ref_y, half_skin_sq,
+            pi, pj, m_pairs, first_of, second_of, of_second, hist_area, hist_ft, base_area,
+            base_ft, ref_x, ref_y, half_skin_sq,
             Y, mu, gamma_n, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats,
             averaging, avg_fn, avg_ft, avg_fnx):
     """Advance the first n particles by up to n_steps steps of dt (s).
@@ -39,12 +40,12 @@ def advance(n_steps, gear, pred, corr, vel, body, n_vert, radius, mass, inertia,
         predict(gear, n, pred)
         _velocities(pred, dt, n, vel)
         evaluate(pred[0], vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
-                 hist_area, hist_ft, base_area, base_ft, Y, mu, gamma_n, g, g_x, dt, force_point,
+                 first_of, second_of, of_second, hist_area, hist_ft, base_area, base_ft, Y, mu, gamma_n, g, g_x, dt, force_point,
                  verts, aabb, pair_out, base_out, acc, stats)
         correct(pred, acc, dt, n, corr)
         _velocities(corr, dt, n, vel)
         evaluate(corr[0], vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
-                 hist_area, hist_ft, base_area, base_ft, Y, mu, gamma_n, g, g_x, dt, force_point,
+                 first_of, second_of, of_second, hist_area, hist_ft, base_area, base_ft, Y, mu, gamma_n, g, g_x, dt, force_point,
                  verts, aabb, pair_out, base_out, acc, stats)
         correct(pred, acc, dt, n, gear)
         for p in range(m_pairs):

@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit, prange
 
 from refsolver.contact_law import contact_law as contact_law_py
-from refsolver.geometry import base_overlap, new_scratch, polygon_overlap, world_vertices
+from refsolver.geometry import base_overlap, new_scratch, polygon_overlap, world_vertices_of
 
 # counters in the stats array
 STAT_MULTI_CROSS = 0  # overlaps whose boundaries cross more than twice
@@ -27,23 +27,60 @@ FORCE_POINT_CENTROID = 1  # S = centroid of the overlap polygon (the later book 
 contact_law = njit(cache=True, error_model="numpy")(contact_law_py)
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _pair_force(pair_out, p):
+    """The force (N) of pair p on its second body: F_n n - F_t t with t = (-ny, nx)."""
+    fn, ft, nx, ny = pair_out[p, 2], pair_out[p, 3], pair_out[p, 6], pair_out[p, 7]
+    return fn * nx + ft * ny, fn * ny - ft * nx
+
+
+@njit(cache=True, error_model="numpy")
+def _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base_area_prev, base_ft_prev,
+                  Y, Yt, gamma_n, mu, dt, force_point, base_out):
+    """Particle i on the base (the half-plane y <= 0): writes base_out[i] (A, F_t,el, F_n, F_t,
+    Sx, Sy) and returns the force (N) and torque (N m) on the particle."""
+    A, ox, oy, x1, y1, x2, y2, n_cross = base_overlap(verts[i], n_vert[i])
+    if A <= 0.0:
+        return 0.0, 0.0, 0.0
+    sx = 0.5 * (x1 + x2) if n_cross == 2 else ox
+    if force_point == FORCE_POINT_CENTROID:
+        sx = ox
+    sy = 0.0 if force_point == FORCE_POINT_CHORD else oy
+    rx, ry = sx - pos[i, 0], sy - pos[i, 1]
+    l1 = np.sqrt(rx * rx + ry * ry)
+    vt = -(vel[i, 0] - vel[i, 2] * ry)  # t = (-1, 0): n = (0, 1) turned by +90 degrees
+    m_t = 1.0 / (1.0 / mass[i] + l1 * l1 / inertia[i])
+    fn, ft, ft_el = contact_law(A, base_area_prev[i], base_ft_prev[i], l1, np.inf, mass[i], m_t,
+                                vt, Y, Yt, gamma_n, mu, dt)
+    base_out[i, 0] = A
+    base_out[i, 1] = ft_el
+    base_out[i, 2] = fn
+    base_out[i, 3] = ft
+    base_out[i, 4] = sx
+    base_out[i, 5] = sy
+    fx, fy = ft, fn  # F_n n - F_t t with n = (0, 1), t = (-1, 0)
+    return fx, fy, rx * fy - ry * fx
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
-def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
-             hist_area, hist_ft, base_area_prev, base_ft_prev, Y, mu, gamma_n, g, g_x, dt, force_point,
-             verts, aabb, pair_out, base_out, acc, stats):
+def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, first_of,
+             second_of, of_second, hist_area, hist_ft, base_area_prev, base_ft_prev, Y, mu, gamma_n,
+             g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats):
     """All contact forces at one state; the particles' accelerations.
 
     pos, vel: (N, 3) x, y, theta and their rates (m, m/s, rad/s); body (N, K, 2), n_vert (N,),
     radius (N,) circumradius (m), mass (N,) kg, inertia (N,) kg m^2; n: active particles;
-    pi, pj (M,): candidate pairs i < j, the first m_pairs used; hist_area, hist_ft (M,): their
-    committed history; base_area_prev, base_ft_prev (N,): the base contacts' history.
+    pi, pj (M,): candidate pairs i < j sorted by (i, j), the first m_pairs used; first_of,
+    second_of, of_second: where each particle's pairs are (``neighbours.pair_index``);
+    hist_area, hist_ft (M,): the pairs' committed history; base_area_prev, base_ft_prev (N,):
+    the base contacts' history.
     Written: verts (N, K, 2), aabb (N, 4) scratch; pair_out (M, 8): per pair A, F_t,el, F_n,
     F_t, Sx, Sy, nx, ny; base_out (N, 6): A, F_t,el, F_n, F_t, Sx, Sy; acc (N, 3) m/s^2,
     rad/s^2 including gravity (g_x, -g); stats (N_STATS,) counters.
     """
     Yt = 2.0 / 7.0 * Y
-    world_vertices(pos[:n], body, n_vert, verts)
     for i in prange(n):
+        world_vertices_of(pos, body, n_vert, i, verts)
         xmin = xmax = verts[i, 0, 0]
         ymin = ymax = verts[i, 0, 1]
         for k in range(1, n_vert[i]):
@@ -110,57 +147,33 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
             pair_out[p, 6] = nx
             pair_out[p, 7] = ny
 
-    for i in prange(n):  # base contacts and gravity: each particle writes only its own row
-        acc[i, 0] = 0.0
-        acc[i, 1] = 0.0
-        acc[i, 2] = 0.0
+    # each particle gathers its own forces: the base contact, then its pairs in the order of the
+    # list (those where it is second, then those where it is first), so that any thread count
+    # gives the same sums
+    for i in prange(n):
+        fx_i, fy_i, tq_i = 0.0, 0.0, 0.0
         for k in range(6):
             base_out[i, k] = 0.0
-        if aabb[i, 2] >= 0.0:
-            continue
-        A, ox, oy, x1, y1, x2, y2, n_cross = base_overlap(verts[i], n_vert[i])
-        if A <= 0.0:
-            continue
-        sx = 0.5 * (x1 + x2) if n_cross == 2 else ox
-        if force_point == FORCE_POINT_CENTROID:
-            sx = ox
-        sy = 0.0 if force_point == FORCE_POINT_CHORD else oy
-        rx, ry = sx - pos[i, 0], sy - pos[i, 1]
-        l1 = np.sqrt(rx * rx + ry * ry)
-        vt = -(vel[i, 0] - vel[i, 2] * ry)  # t = (-1, 0): n = (0, 1) turned by +90 degrees
-        m_t = 1.0 / (1.0 / mass[i] + l1 * l1 / inertia[i])
-        fn, ft, ft_el = contact_law(A, base_area_prev[i], base_ft_prev[i], l1, np.inf, mass[i], m_t,
-                                    vt, Y, Yt, gamma_n, mu, dt)
-        base_out[i, 0] = A
-        base_out[i, 1] = ft_el
-        base_out[i, 2] = fn
-        base_out[i, 3] = ft
-        base_out[i, 4] = sx
-        base_out[i, 5] = sy
-        fx, fy = ft, fn  # F_n n - F_t t with n = (0, 1), t = (-1, 0)
-        acc[i, 0] = fx
-        acc[i, 1] = fy
-        acc[i, 2] = rx * fy - ry * fx
-
-    # accumulate the pair forces in a fixed order, so that any thread count gives the same sums
-    for p in range(m_pairs):
-        fn = pair_out[p, 2]
-        if pair_out[p, 0] <= 0.0:
-            continue
-        i, j = pi[p], pj[p]
-        ft, sx, sy, nx, ny = pair_out[p, 3], pair_out[p, 4], pair_out[p, 5], pair_out[p, 6], pair_out[p, 7]
-        fx = fn * nx + ft * ny  # F_n n - F_t t with t = (-ny, nx)
-        fy = fn * ny - ft * nx
-        acc[j, 0] += fx
-        acc[j, 1] += fy
-        acc[j, 2] += (sx - pos[j, 0]) * fy - (sy - pos[j, 1]) * fx
-        acc[i, 0] -= fx
-        acc[i, 1] -= fy
-        acc[i, 2] -= (sx - pos[i, 0]) * fy - (sy - pos[i, 1]) * fx
-    for i in prange(n):
-        acc[i, 0] = acc[i, 0] / mass[i] + g_x
-        acc[i, 1] = acc[i, 1] / mass[i] - g
-        acc[i, 2] /= inertia[i]
+        if aabb[i, 2] < 0.0:
+            fx_i, fy_i, tq_i = _base_contact(pos, vel, i, verts, n_vert, mass, inertia,
+                                             base_area_prev, base_ft_prev, Y, Yt, gamma_n, mu,
+                                             dt, force_point, base_out)
+        for q in range(second_of[i], second_of[i + 1]):
+            p = of_second[q]
+            if pair_out[p, 0] > 0.0:
+                fx, fy = _pair_force(pair_out, p)
+                fx_i += fx
+                fy_i += fy
+                tq_i += (pair_out[p, 4] - pos[i, 0]) * fy - (pair_out[p, 5] - pos[i, 1]) * fx
+        for p in range(first_of[i], first_of[i + 1]):
+            if pair_out[p, 0] > 0.0:
+                fx, fy = _pair_force(pair_out, p)
+                fx_i -= fx
+                fy_i -= fy
+                tq_i -= (pair_out[p, 4] - pos[i, 0]) * fy - (pair_out[p, 5] - pos[i, 1]) * fx
+        acc[i, 0] = fx_i / mass[i] + g_x
+        acc[i, 1] = fy_i / mass[i] - g
+        acc[i, 2] = tq_i / inertia[i]
     for c in range(n_chunks):
         for k in range(N_STATS):
             stats[k] += chunk_stats[c, k]

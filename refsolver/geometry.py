@@ -29,6 +29,16 @@ from numba import njit
 MAX_VERT = 16  # corners a polygon may have (heptagons here); crossings are at most 2 per edge
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def world_vertices_of(pos, body, n_vert, i, out):
+    """world_vertices for particle i alone (out[i] written)."""
+    c, s = np.cos(pos[i, 2]), np.sin(pos[i, 2])
+    for k in range(n_vert[i]):
+        bx, by = body[i, k, 0], body[i, k, 1]
+        out[i, k, 0] = c * bx - s * by + pos[i, 0]
+        out[i, k, 1] = s * bx + c * by + pos[i, 1]
+
+
 @njit(cache=True, error_model="numpy")
 def world_vertices(pos, body, n_vert, out):
     """Rotate and shift body-frame vertices into the lab frame.
@@ -37,11 +47,7 @@ def world_vertices(pos, body, n_vert, out):
     out: (N, K, 2) m, written.
     """
     for i in range(pos.shape[0]):
-        c, s = np.cos(pos[i, 2]), np.sin(pos[i, 2])
-        for k in range(n_vert[i]):
-            bx, by = body[i, k, 0], body[i, k, 1]
-            out[i, k, 0] = c * bx - s * by + pos[i, 0]
-            out[i, k, 1] = s * bx + c * by + pos[i, 1]
+        world_vertices_of(pos, body, n_vert, i, out)
 
 
 @njit(cache=True, error_model="numpy")

@@ -106,3 +106,26 @@ def max_displacement_sq(x, y, x_ref, y_ref, n):
     for i in range(n):
         d = max(d, (x[i] - x_ref[i]) ** 2 + (y[i] - y_ref[i]) ** 2)
     return d
+
+
+@njit(cache=True, error_model="numpy")
+def pair_index(pi, pj, m_pairs, n):
+    """Where each particle's pairs lie in the sorted list, so that a particle can gather its own
+    forces: pairs first_of[i]..first_of[i + 1] have pi = i; of_second[second_of[j]:second_of[j
+    + 1]] are the pairs with pj = j, ascending. Returns (first_of (n+1,), second_of (n+1,),
+    of_second (m_pairs,)), int64.
+    """
+    first_of = np.zeros(n + 1, np.int64)
+    second_of = np.zeros(n + 1, np.int64)
+    for p in range(m_pairs):
+        first_of[pi[p] + 1] += 1
+        second_of[pj[p] + 1] += 1
+    for i in range(n):
+        first_of[i + 1] += first_of[i]
+        second_of[i + 1] += second_of[i]
+    of_second = np.empty(m_pairs, np.int64)
+    fill = second_of[:-1].copy()
+    for p in range(m_pairs):
+        of_second[fill[pj[p]]] = p
+        fill[pj[p]] += 1
+    return first_of, second_of, of_second

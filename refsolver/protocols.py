@@ -50,22 +50,25 @@ def heap_top(sim, g: float) -> float:
     return float(np.max((sim.positions()[:, 1] + sim.radius[:n] + rise)[up]))
 
 
-def stream_top(sim, x: float, y: float, reach: float) -> float:
+def stream_top(sim, x: float, y: float, v: float, reach: float) -> float:
     """Highest point (m) below y of the particles falling down the stream (vy <= -FALLING_SPEED)
-    whose centres lie within ``reach`` of the column x: centre y + circumradius; 0 when none.
+    but slower than v, whose centres lie within ``reach`` of the column x: centre y +
+    circumradius; 0 when there is none.
 
-    heap_top leaves them out, since the stream's own particles fall as fast as the next one and
-    never come nearer in the air. But a particle that has hit the pile at the apex can still be
-    moving down at more than FALLING_SPEED, and the next one must be created before it reaches it.
+    heap_top leaves the stream's particles out: released earlier, a particle still in free fall
+    is faster than the one behind it, which never comes nearer in the air. But one that has hit
+    the pile at the apex can still be moving down at more than FALLING_SPEED, slower than the
+    one behind it, which must be created before it gets there.
     """
     n = sim.n_active
     if n == 0:
         return 0.0
     pos, vy = sim.positions(), sim.velocities()[:, 1]
-    falling = (vy <= -FALLING_SPEED) & (np.abs(pos[:, 0] - x) < reach) & (pos[:, 1] < y)
-    if not falling.any():
+    slowed = ((vy <= -FALLING_SPEED) & (-vy < v) & (np.abs(pos[:, 0] - x) < reach)
+              & (pos[:, 1] < y))
+    if not slowed.any():
         return 0.0
-    return float(np.max((pos[:, 1] + sim.radius[:n])[falling]))
+    return float(np.max((pos[:, 1] + sim.radius[:n])[slowed]))
 
 
 def blocker(sim, x: float, y: float, r: float) -> int | None:
@@ -119,14 +122,17 @@ def wedge(sim, cfg: RunConfig, check_every: float = 1e-3):
     it falls before the next check) of the highest point the heap can reach (bouncing particles
     included) is created there with its free-fall velocity. Without the shortcut it is created at
     H at t_k. Yields after each advance (a safe point: the particles in the air are those
-    released by now and not yet created, n_active.. in order). The particles of the stream
-    itself that are still falling fast (a pile-up at the apex) are held to a clearance of two
-    circumradii instead (stream_top). Creating a particle earlier on its path is always exact;
-    one that would be created touching another raises ReleaseError naming the one in the way.
+    released by now and not yet created, n_active.. in order). A particle of the stream that
+    is still falling fast but slower than the next one (a pile-up at the apex; stream_top) is
+    left out of that highest point, but the next one is created before its path comes within a
+    quarter circumradius of touching it. Creating a particle earlier on its path is always
+    exact; one that would be created touching another raises ReleaseError naming the one in the
+    way.
     """
     n_total = len(sim.particles)
     theta0 = sim.particles.theta0
     clearance = 4.0 * float(sim.radius.max())
+    margin = 0.25 * float(sim.radius.max())  # beyond touching, to a slowed stream particle
     v0, g, H = cfg.release_speed, cfg.g, cfg.drop_height
     k_next = sim.n_active  # next particle to leave the source (or, resumed, to be created)
     falling = []  # released, not yet created
@@ -149,8 +155,8 @@ def wedge(sim, cfg: RunConfig, check_every: float = 1e-3):
             y = H - v0 * tau - 0.5 * g * tau * tau
             v = v0 + g * tau
             y_next = y - v * check_every  # lowest point of its path before the next check
-            below = stream_top(sim, cfg.source_x, y, clearance)
-            if y_next > top + clearance and y_next > below + 0.5 * clearance and y > clearance:
+            below = stream_top(sim, cfg.source_x, y, v, clearance) + float(sim.radius[k])
+            if y_next > top + clearance and y_next > below + margin and y > clearance:
                 break
             falling.pop(0)
             _create(sim, cfg, k, y, v, k / cfg.release_rate, theta0)

@@ -43,7 +43,7 @@ def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result
         "release": {"protocol": cfg.protocol, "drop_height_m": cfg.drop_height,
                     "release_speed_m_s": cfg.release_speed, "release_rate_per_s": cfg.release_rate,
                     "source_x_m": cfg.source_x, "ballistic_shortcut": cfg.ballistic,
-                    "ballistic_clearance_circumradii": {"heap_top": 4, "fast_falling": 2},
+                    "ballistic_clearance_circumradii": {"heap_top": 4, "slowed_stream_beyond_touching": 0.25},
                     "layers": layers, "layer_gap_d": cfg.layer_gap,
                     "layer_settle_time_s": cfg.layer_settle_time},
         "settle": result["settle"], "averaging_window": result["averaging_window"], "counts": {},

@@ -13,7 +13,7 @@ from refsolver.blowup import BlowUpGuard
 from refsolver.config import stable_dt  # noqa: F401  (re-exported: the time-step rule)
 from refsolver.dynamics import advance
 from refsolver.forces import N_STATS
-from refsolver.neighbours import build_pairs, carry_history
+from refsolver.neighbours import build_pairs, carry_history, pair_index
 from refsolver.particles import Particles
 
 
@@ -99,6 +99,7 @@ class Simulation:
         self._base_out = np.zeros((n, 6))
         self._acc = np.zeros((n, 3))
         self._pair_out = np.zeros((0, 8))
+        self._pair_index = pair_index(self.state.pi, self.state.pj, len(self.state.pi), n)
         self.guard = BlowUpGuard()  # refsolver.blowup: what stops a run as failed
 
     # --- the engine interface of refsolver.protocols ------------------------------------
@@ -161,6 +162,7 @@ class Simulation:
         """Go on from a state saved by refsolver.checkpoint (the same particles and dt)."""
         self.state = state
         self._pair_out = np.zeros((int(1.5 * len(state.pi)) + 16, 8))
+        self._pair_index = pair_index(state.pi, state.pj, len(state.pi), len(state.radius))
 
     # --- neighbours ------------------------------------------------------------------------
     def rebuild(self):
@@ -171,6 +173,7 @@ class Simulation:
         area, ft = np.zeros(len(pi)), np.zeros(len(pi))
         carry_history(s.pi, s.pj, len(s.pi), s.hist_area, s.hist_ft, pi, pj, area, ft)
         s.pi, s.pj, s.hist_area, s.hist_ft = pi, pj, area, ft
+        self._pair_index = pair_index(pi, pj, len(pi), len(s.radius))
         s.ref_x[:n], s.ref_y[:n] = x[:n], y[:n]
         if len(self._pair_out) < len(pi):
             self._pair_out = np.zeros((int(1.5 * len(pi)) + 16, 8))
@@ -185,7 +188,8 @@ class Simulation:
         done = 0
         while done < n_steps:
             k = advance(n_steps - done, s.gear, self._pred, self._corr, self._vel, s.body, s.n_vert,
-                        s.radius, s.mass, s.inertia, s.n_active, s.pi, s.pj, len(s.pi), s.hist_area,
+                        s.radius, s.mass, s.inertia, s.n_active, s.pi, s.pj, len(s.pi),
+                        *self._pair_index, s.hist_area,
                         s.hist_ft, s.base_area, s.base_ft, s.ref_x, s.ref_y, (0.5 * self.skin) ** 2,
                         m.Y, m.mu, m.gamma_n, m.g, m.g_x, self.dt, m.force_point, self._verts, self._aabb,
                         self._pair_out, self._base_out, self._acc, s.stats, s.averaging,

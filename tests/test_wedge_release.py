@@ -28,10 +28,12 @@ def test_a_slowed_stream_particle_is_left_out_of_the_heap_top_but_not_out_of_the
     # hit the pile and still moves down at 1.1 m/s (the case of wedge 4x5 seed 2 at t = 10.27 s)
     col = _Column([(0.0, 0.05), (0.001, 0.11)], [(0.0, 0.0), (-0.2, -1.1)])
     assert P.heap_top(col, 9.81) == pytest.approx(0.0525)
-    assert P.stream_top(col, 0.0, 0.12, 0.01) == pytest.approx(0.1125)
+    assert P.stream_top(col, 0.0, 0.12, 2.3, 0.01) == pytest.approx(0.1125)
     # nothing of the stream below a point under it, nor outside the column
-    assert P.stream_top(col, 0.0, 0.10, 0.01) == 0.0
-    assert P.stream_top(col, 0.05, 0.12, 0.01) == 0.0
+    assert P.stream_top(col, 0.0, 0.10, 2.3, 0.01) == 0.0
+    assert P.stream_top(col, 0.05, 0.12, 2.3, 0.01) == 0.0
+    # nor when the point behind falls slower: the stream in free fall only draws apart
+    assert P.stream_top(col, 0.0, 0.12, 1.05, 0.01) == 0.0
 
 
 def test_a_creation_touching_another_names_the_particle_in_the_way():
