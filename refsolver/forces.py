@@ -19,19 +19,14 @@ STAT_MULTI_CROSS = 0  # overlaps whose boundaries cross more than twice
 STAT_NESTED = 1  # overlaps without a crossing (one polygon inside the other)
 N_STATS = 2
 
+PAIR_COLUMNS = 10  # pair_out: A, F_t,el, F_n, F_t, Sx, Sy, nx, ny, and the force on j: Fx, Fy
+
 FORCE_POINT_CHORD = 0  # S = middle of the chord (the paper)
 FORCE_POINT_CENTROID = 1  # S = centroid of the overlap polygon (the later book code)
 
 
 # the law itself is plain Python (YADE's scripts use it as it is); here it is compiled
 contact_law = njit(cache=True, error_model="numpy")(contact_law_py)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _pair_force(pair_out, p):
-    """The force (N) of pair p on its second body: F_n n - F_t t with t = (-ny, nx)."""
-    fn, ft, nx, ny = pair_out[p, 2], pair_out[p, 3], pair_out[p, 6], pair_out[p, 7]
-    return fn * nx + ft * ny, fn * ny - ft * nx
 
 
 @njit(cache=True, error_model="numpy")
@@ -74,9 +69,10 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, 
     second_of, of_second: where each particle's pairs are (``neighbours.pair_index``);
     hist_area, hist_ft (M,): the pairs' committed history; base_area_prev, base_ft_prev (N,):
     the base contacts' history.
-    Written: verts (N, K, 2), aabb (N, 4) scratch; pair_out (M, 8): per pair A, F_t,el, F_n,
-    F_t, Sx, Sy, nx, ny; base_out (N, 6): A, F_t,el, F_n, F_t, Sx, Sy; acc (N, 3) m/s^2,
-    rad/s^2 including gravity (g_x, -g); stats (N_STATS,) counters.
+    Written: verts (N, K, 2), aabb (N, 4) scratch; pair_out (M, PAIR_COLUMNS): per pair A,
+    F_t,el, F_n, F_t, Sx, Sy, nx, ny and the force on j, F_n n - F_t t with t = (-ny, nx), as
+    Fx, Fy; base_out (N, 6): A, F_t,el, F_n, F_t, Sx, Sy; acc (N, 3) m/s^2, rad/s^2 including
+    gravity (g_x, -g); stats (N_STATS,) counters.
     """
     Yt = 2.0 / 7.0 * Y
     for i in prange(n):
@@ -146,6 +142,8 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, 
             pair_out[p, 5] = sy
             pair_out[p, 6] = nx
             pair_out[p, 7] = ny
+            pair_out[p, 8] = fn * nx + ft * ny
+            pair_out[p, 9] = fn * ny - ft * nx
 
     # each particle gathers its own forces: the base contact, then its pairs in the order of the
     # list (those where it is second, then those where it is first), so that any thread count
@@ -161,13 +159,13 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, 
         for q in range(second_of[i], second_of[i + 1]):
             p = of_second[q]
             if pair_out[p, 0] > 0.0:
-                fx, fy = _pair_force(pair_out, p)
+                fx, fy = pair_out[p, 8], pair_out[p, 9]
                 fx_i += fx
                 fy_i += fy
                 tq_i += (pair_out[p, 4] - pos[i, 0]) * fy - (pair_out[p, 5] - pos[i, 1]) * fx
         for p in range(first_of[i], first_of[i + 1]):
             if pair_out[p, 0] > 0.0:
-                fx, fy = _pair_force(pair_out, p)
+                fx, fy = pair_out[p, 8], pair_out[p, 9]
                 fx_i -= fx
                 fy_i -= fy
                 tq_i -= (pair_out[p, 4] - pos[i, 0]) * fy - (pair_out[p, 5] - pos[i, 1]) * fx

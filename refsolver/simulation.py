@@ -12,7 +12,7 @@ import numpy as np
 from refsolver.blowup import BlowUpGuard
 from refsolver.config import stable_dt  # noqa: F401  (re-exported: the time-step rule)
 from refsolver.dynamics import advance
-from refsolver.forces import N_STATS
+from refsolver.forces import N_STATS, PAIR_COLUMNS
 from refsolver.neighbours import build_pairs, carry_history, pair_index
 from refsolver.particles import Particles
 
@@ -98,7 +98,7 @@ class Simulation:
         self._aabb = np.zeros((n, 4))
         self._base_out = np.zeros((n, 6))
         self._acc = np.zeros((n, 3))
-        self._pair_out = np.zeros((0, 8))
+        self._pair_out = np.zeros((0, PAIR_COLUMNS))
         self._pair_index = pair_index(self.state.pi, self.state.pj, len(self.state.pi), n)
         self.guard = BlowUpGuard()  # refsolver.blowup: what stops a run as failed
 
@@ -161,7 +161,7 @@ class Simulation:
     def restore(self, state: State):
         """Go on from a state saved by refsolver.checkpoint (the same particles and dt)."""
         self.state = state
-        self._pair_out = np.zeros((int(1.5 * len(state.pi)) + 16, 8))
+        self._pair_out = np.zeros((int(1.5 * len(state.pi)) + 16, PAIR_COLUMNS))
         self._pair_index = pair_index(state.pi, state.pj, len(state.pi), len(state.radius))
 
     # --- neighbours ------------------------------------------------------------------------
@@ -176,7 +176,7 @@ class Simulation:
         self._pair_index = pair_index(pi, pj, len(pi), len(s.radius))
         s.ref_x[:n], s.ref_y[:n] = x[:n], y[:n]
         if len(self._pair_out) < len(pi):
-            self._pair_out = np.zeros((int(1.5 * len(pi)) + 16, 8))
+            self._pair_out = np.zeros((int(1.5 * len(pi)) + 16, PAIR_COLUMNS))
         else:  # the last evaluation's per-pair results belong to the old list
             self._pair_out[:] = 0.0
         s.rebuilds += 1
@@ -233,7 +233,7 @@ class Simulation:
         return self.kinetic_energy(start, stop) + s.mass[start:stop] * (m.g * y - m.g_x * x)
 
     def contacts(self):
-        """The particle-particle contacts of the last evaluation: (i, j, out (k, 8))."""
+        """The particle-particle contacts of the last evaluation: (i, j, out (k, PAIR_COLUMNS))."""
         s = self.state
         out = self._pair_out[:len(s.pi)]
         on = out[:, 0] > 0.0
