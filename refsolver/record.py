@@ -43,9 +43,14 @@ def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result
         "release": {"protocol": cfg.protocol, "drop_height_m": cfg.drop_height,
                     "release_speed_m_s": cfg.release_speed, "release_rate_per_s": cfg.release_rate,
                     "source_x_m": cfg.source_x, "ballistic_shortcut": cfg.ballistic,
-                    "ballistic_clearance_circumradii": {"heap_top": 4, "slowed_stream_beyond_touching": 0.25},
                     "layers": layers, "layer_gap_d": cfg.layer_gap,
                     "layer_settle_time_s": cfg.layer_settle_time},
+        # how near the heap the shortcut creates a particle (refsolver.protocols.wedge); kept out
+        # of "release", which names the configuration (postprocess.compare), since any such rule
+        # gives the same physics
+        "ballistic_shortcut_rule": (
+            {"clearance_circumradii": {"heap_top": 4, "slowed_stream_beyond_touching": 0.25}}
+            if cfg.ballistic and cfg.protocol == "wedge" else None),
         "settle": result["settle"], "averaging_window": result["averaging_window"], "counts": {},
         "steps": sim.step, "simulated_time_s": sim.time,
         "config": cfg.to_dict(),
