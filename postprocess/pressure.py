@@ -67,6 +67,21 @@ def even_quartic(coef: np.ndarray, s: np.ndarray) -> np.ndarray:
     return sum(c * s ** k for c, k in zip(coef, FIT_POWERS))
 
 
+def _binning_problem(x: np.ndarray, centre: float, radius: float, min_per_bin: int) -> str:
+    """Why base contacts at x (m) cannot be binned ``min_per_bin`` per half for a heap of that
+    centre and radius (m): fewer than two bins, or fewer bins inside R than the quartic fit
+    needs; "" when they can."""
+    per_bin = 2 * min_per_bin
+    if len(x) < 2 * per_bin:
+        return f"{len(x)} base contacts are too few for two bins of {min_per_bin} per half"
+    edges = fold_and_bin(x, np.zeros(len(x)), centre, per_bin)[0]
+    n_inside = int(np.sum(0.5 * (edges[:-1] + edges[1:]) <= radius))
+    if n_inside < len(FIT_POWERS):
+        return (f"only {n_inside} bins lie inside the heap radius; the quartic fit needs "
+                f"{len(FIT_POWERS)}")
+    return ""
+
+
 class BasePressureProfile:
     """Folded, binned base pressure under a heap.
 
@@ -94,17 +109,18 @@ class BasePressureProfile:
         surface = surface or HeapSurface().compute(run)
         repose = repose or AngleOfRepose().compute(run, surface)
         bc = run.base_contacts
-        n_inside = int(np.sum(np.abs(bc["x"] - surface.centre) <= repose.radius))
-        largest = n_inside // (2 * len(FIT_POWERS))  # min_per_bin that still gives 3 bins inside R
-        hint = (f"min_per_bin {largest} or less would do" if largest >= 1 else
-                "too few base contacts inside the heap radius for any binning")
+        centre, radius = surface.centre, repose.radius
         self.min_per_bin = self.min_per_bin_asked
-        if self.fewer_if_needed and 1 <= largest < self.min_per_bin:
+        problem = _binning_problem(bc["x"], centre, radius, self.min_per_bin)
+        if problem:
+            largest = next((m for m in range(self.min_per_bin - 1, 0, -1)
+                            if not _binning_problem(bc["x"], centre, radius, m)), None)
+            if not (self.fewer_if_needed and largest):
+                hint = (f"min_per_bin {largest} or less would do" if largest else
+                        "too few base contacts inside the heap radius for any binning")
+                raise AnalysisError(f"{run.path}: {problem} ({hint})")
             self.min_per_bin = largest
         per_bin = 2 * self.min_per_bin
-        if len(bc["x"]) < 2 * per_bin:
-            raise AnalysisError(f"{run.path}: {len(bc['x'])} base contacts are too few for two bins "
-                                f"of {self.min_per_bin} per half ({hint})")
         self.centre, self.radius, self.height = surface.centre, repose.radius, surface.height
         self.rho_bulk = surface.bulk_density
         edges, f_left, f_right, n_left, n_right = fold_and_bin(bc["x"], bc["fn"], self.centre, per_bin)
@@ -122,9 +138,6 @@ class BasePressureProfile:
 
         s_edges = edges / self.radius
         inside = self.s <= 1.0
-        if inside.sum() < len(FIT_POWERS):
-            raise AnalysisError(f"{run.path}: only {inside.sum()} bins lie inside the heap radius; "
-                                f"the quartic fit needs {len(FIT_POWERS)} ({hint})")
         self.fit_coef = fit_even_quartic(s_edges[:-1][inside], s_edges[1:][inside], self.p_norm[inside])
         grid = np.linspace(0.0, min(1.0, s_edges[1:][inside][-1]), 1001)
         fit = even_quartic(self.fit_coef, grid)

@@ -104,9 +104,9 @@ def test_a_small_heap_is_binned_with_fewer_contacts_only_when_allowed(small_heap
     asked = n_base  # far too many per bin for this heap
     pr = BasePressureProfile(min_per_bin=asked, fewer_if_needed=True).compute(run)
     assert pr.min_per_bin_asked == asked and 1 <= pr.min_per_bin < asked
-    inside = np.sum(np.abs(run.base_contacts["x"] - pr.centre) <= pr.radius)
-    assert pr.min_per_bin == inside // 6  # the most that leaves the quartic three bins inside R
-    assert np.sum(pr.s <= 1.0) >= 3
+    assert np.sum(pr.s <= 1.0) >= 3  # the quartic's three bins inside R
+    with pytest.raises(AnalysisError, match="bins lie inside the heap radius|too few for two bins"):
+        BasePressureProfile(min_per_bin=pr.min_per_bin + 1).compute(run)  # the most that fits
     # the same profile as asking for that number outright
     direct = BasePressureProfile(min_per_bin=pr.min_per_bin).compute(run)
     assert np.array_equal(direct.p, pr.p) and direct.dip_ratio_fit == pr.dip_ratio_fit
