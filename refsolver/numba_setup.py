@@ -9,13 +9,34 @@ OpenMP's threads keep libgomp's default wait (they spin a while): on an idle mac
 2.9 times faster than OMP_WAIT_POLICY=PASSIVE at N = 1000 (0.66 against 1.9 us per
 particle-step), but on a machine busy with other work spinning threads make two threads far
 slower than one (a 20-particle heap: more than 120 s against 5 s). ``busy_machine_note`` says so.
+
+The compiled-kernel cache: numba keys a cached kernel on its own file only, so a kernel that
+inlines one from another file (evaluate inlines the overlap of geometry.py) kept its old code
+after that file was edited. The cache therefore lives in a directory named after a hash of all
+of refsolver's sources (``refsolver/__pycache__/numba-<hash>``, or under NUMBA_CACHE_DIR when
+that is set): any edit compiles everything afresh.
 """
+import hashlib
 import os
+from pathlib import Path
 
 import numba
 
 if "NUMBA_THREADING_LAYER" not in os.environ:
     numba.config.THREADING_LAYER = "omp"
+
+
+def _sources_hash() -> str:
+    here = Path(__file__).parent
+    h = hashlib.sha1()
+    for f in sorted(here.glob("*.py")):
+        h.update(f.name.encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()[:12]
+
+
+numba.config.CACHE_DIR = os.path.join(
+    os.environ.get("NUMBA_CACHE_DIR") or os.path.join(os.path.dirname(__file__), "__pycache__"),
+    f"numba-{_sources_hash()}")
 
 
 def set_threads(n: int | None):
