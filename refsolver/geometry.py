@@ -66,39 +66,31 @@ def _vertex_mean(P, n):
     return x / n, y / n
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _side(Q, n_q, e, x, y):
-    """How far (x, y) lies inside Q's edge e, times the edge's length (negative: outside)."""
-    f = e + 1 if e + 1 < n_q else 0
-    return (Q[f, 0] - Q[e, 0]) * (y - Q[e, 1]) - (Q[f, 1] - Q[e, 1]) * (x - Q[e, 0])
-
-
 @njit(cache=True, error_model="numpy")
 def _facing_edge(Q, n_q, x, y):
     """The edge of Q beyond which the point (x, y) lies farthest (most negative side)."""
     best, e0 = np.inf, 0
     for e in range(n_q):
-        d = _side(Q, n_q, e, x, y)
+        f = e + 1 if e + 1 < n_q else 0
+        d = (Q[f, 0] - Q[e, 0]) * (y - Q[e, 1]) - (Q[f, 1] - Q[e, 1]) * (x - Q[e, 0])
         if d < best:
             best, e0 = d, e
     return e0
 
 
 @njit(cache=True, error_model="numpy")
-def _piece_inside(ax, ay, bx, by, da0, db0, Q, n_q, e0):
+def _piece_inside(ax, ay, bx, by, Q, n_q, e0):
     """Parameters (t_lo, t_hi) of the piece of the segment a + t (b - a), 0 <= t <= 1, that lies
-    inside the convex polygon Q (t_lo >= t_hi: none). Q's half-planes are tried from edge e0 on;
-    da0, db0 are the sides of a and b for edge e0 (``_side``), shared with the neighbouring
-    edges of the caller."""
+    inside the convex polygon Q (t_lo >= t_hi: none). Q's half-planes are tried from edge e0 on."""
     t_lo, t_hi = 0.0, 1.0
     for r in range(n_q):
-        if r == 0:
-            da, db = da0, db0
-        else:
-            e = e0 + r
-            if e >= n_q:
-                e -= n_q
-            da, db = _side(Q, n_q, e, ax, ay), _side(Q, n_q, e, bx, by)
+        e = e0 + r
+        if e >= n_q:
+            e -= n_q
+        f = e + 1 if e + 1 < n_q else 0
+        ex, ey = Q[f, 0] - Q[e, 0], Q[f, 1] - Q[e, 1]
+        da = ex * (ay - Q[e, 1]) - ey * (ax - Q[e, 0])
+        db = ex * (by - Q[e, 1]) - ey * (bx - Q[e, 0])
         if da < 0.0:
             if db < 0.0:
                 return 1.0, 0.0
@@ -113,17 +105,12 @@ def _piece_inside(ax, ay, bx, by, da0, db0, Q, n_q, e0):
 @njit(cache=True, error_model="numpy", inline="always")
 def _pieces_inside(P, n_p, Q, n_q, e0, ox, oy, lo, hi):  # inlined: 315 -> 240 ns per overlap
     """Clip every edge of P to Q (half-planes from Q's edge e0 on); writes each edge's piece
-    (lo[k], hi[k]) and returns its boundary sums (2 A, 6 A c_x, 6 A c_y) about (ox, oy).
-    Each vertex's side of edge e0 is computed once, for both edges that meet there."""
+    (lo[k], hi[k]) and returns its boundary sums (2 A, 6 A c_x, 6 A c_y) about (ox, oy)."""
     a2 = cx = cy = 0.0
-    d_first = _side(Q, n_q, e0, P[0, 0], P[0, 1])
-    da = d_first
     for k in range(n_p):
         f = k + 1 if k + 1 < n_p else 0
         ax, ay, bx, by = P[k, 0], P[k, 1], P[f, 0], P[f, 1]
-        db = d_first if f == 0 else _side(Q, n_q, e0, bx, by)
-        t_lo, t_hi = _piece_inside(ax, ay, bx, by, da, db, Q, n_q, e0)
-        da = db
+        t_lo, t_hi = _piece_inside(ax, ay, bx, by, Q, n_q, e0)
         lo[k], hi[k] = t_lo, t_hi
         if t_lo >= t_hi:
             continue
