@@ -30,13 +30,18 @@ def _measure_args(p: argparse.ArgumentParser):
                    help="heights, as fractions of h, between which the flanks are fitted (default 0.2 0.8)")
 
 
+def _min_per_bin(args) -> int:
+    """The --min-per-bin asked, or the paper's 12 when none was given."""
+    return 12 if args.min_per_bin is None else args.min_per_bin
+
+
 def _measure(path, args):
     from postprocess.summary import measure
     run = read_run(path)
     if run.status != "complete":
         print(f"{PROG}: note: {path} has status {run.status!r}: {run.meta['status_reason']}", file=sys.stderr)
-    asked = 12 if args.min_per_bin is None else args.min_per_bin
-    return measure(run, asked, tuple(args.flank_window), fewer_if_needed=args.min_per_bin is None)
+    return measure(run, _min_per_bin(args), tuple(args.flank_window),
+                   fewer_if_needed=args.min_per_bin is None)
 
 
 def cmd_profile(args):
@@ -106,7 +111,7 @@ def cmd_study(args):
         print(f"redrew {plot_ensemble(ensemble, img / 'profiles.png')}")
         return
     runs = [read_run(p) for p in _run_dirs(args.runs)]
-    study = Study(12 if args.min_per_bin is None else args.min_per_bin, args.flank_window).compute(runs)
+    study = Study(_min_per_bin(args), args.flank_window).compute(runs)
     for path, status, why in study.left_out:
         print(f"{PROG}: leaving out {path}: status {status!r} ({why})", file=sys.stderr)
     if not study.measurements:

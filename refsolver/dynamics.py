@@ -40,13 +40,13 @@ def advance(n_steps, gear, pred, corr, vel, body, n_vert, radius, mass, inertia,
         predict(gear, n, pred)
         _velocities(pred, dt, n, vel)
         evaluate(pred[0], vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
-                 first_of, second_of, of_second, hist_area, hist_ft, base_area, base_ft, Y, mu, gamma_n, g, g_x, dt, force_point,
-                 verts, aabb, pair_out, base_out, acc, stats)
+                 first_of, second_of, of_second, hist_area, hist_ft, base_area, base_ft, Y, mu,
+                 gamma_n, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats)
         correct(pred, acc, dt, n, corr)
         _velocities(corr, dt, n, vel)
         evaluate(corr[0], vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
-                 first_of, second_of, of_second, hist_area, hist_ft, base_area, base_ft, Y, mu, gamma_n, g, g_x, dt, force_point,
-                 verts, aabb, pair_out, base_out, acc, stats)
+                 first_of, second_of, of_second, hist_area, hist_ft, base_area, base_ft, Y, mu,
+                 gamma_n, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats)
         correct(pred, acc, dt, n, gear)
         for p in range(m_pairs):
             hist_area[p] = pair_out[p, 0]

@@ -34,6 +34,8 @@ import numpy as np
 from refsolver.config import RunConfig
 
 FALLING_SPEED = 1.0  # m/s: particles moving down faster than this are in the falling stream
+HEAP_CLEARANCE = 4.0  # circumradii: a falling point is created this far above the heap's top
+STREAM_MARGIN = 0.25  # circumradii beyond touching, to a slowed particle of the stream
 
 
 def heap_top(sim, g: float) -> float:
@@ -131,8 +133,8 @@ def wedge(sim, cfg: RunConfig, check_every: float = 1e-3):
     """
     n_total = len(sim.particles)
     theta0 = sim.particles.theta0
-    clearance = 4.0 * float(sim.radius.max())
-    margin = 0.25 * float(sim.radius.max())  # beyond touching, to a slowed stream particle
+    clearance = HEAP_CLEARANCE * float(sim.radius.max())
+    margin = STREAM_MARGIN * float(sim.radius.max())
     v0, g, H = cfg.release_speed, cfg.g, cfg.drop_height
     k_next = sim.n_active  # next particle to leave the source (or, resumed, to be created)
     falling = []  # released, not yet created

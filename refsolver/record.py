@@ -11,6 +11,7 @@ import numpy as np
 
 from postprocess.contract import ContractError, write_run
 from refsolver.config import ConfigError, RunConfig, stable_dt
+from refsolver.protocols import HEAP_CLEARANCE, STREAM_MARGIN
 
 
 def refuse_existing(cfg: RunConfig) -> Path:
@@ -49,7 +50,8 @@ def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result
         # of "release", which names the configuration (postprocess.compare), since any such rule
         # gives the same physics
         "ballistic_shortcut_rule": (
-            {"clearance_circumradii": {"heap_top": 4, "slowed_stream_beyond_touching": 0.25}}
+            {"clearance_circumradii": {"heap_top": HEAP_CLEARANCE,
+                                       "slowed_stream_beyond_touching": STREAM_MARGIN}}
             if cfg.ballistic and cfg.protocol == "wedge" else None),
         "settle": result["settle"], "averaging_window": result["averaging_window"], "counts": {},
         "steps": sim.step, "simulated_time_s": sim.time,

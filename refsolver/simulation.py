@@ -99,7 +99,7 @@ class Simulation:
         self._base_out = np.zeros((n, 6))
         self._acc = np.zeros((n, 3))
         self._pair_out = np.zeros((0, PAIR_COLUMNS))
-        self._pair_index = pair_index(self.state.pi, self.state.pj, len(self.state.pi), n)
+        self._index_pairs()
         self.guard = BlowUpGuard()  # refsolver.blowup: what stops a run as failed
 
     # --- the engine interface of refsolver.protocols ------------------------------------
@@ -162,7 +162,7 @@ class Simulation:
         """Go on from a state saved by refsolver.checkpoint (the same particles and dt)."""
         self.state = state
         self._pair_out = np.zeros((int(1.5 * len(state.pi)) + 16, PAIR_COLUMNS))
-        self._pair_index = pair_index(state.pi, state.pj, len(state.pi), len(state.radius))
+        self._index_pairs()
 
     # --- neighbours ------------------------------------------------------------------------
     def rebuild(self):
@@ -173,13 +173,18 @@ class Simulation:
         area, ft = np.zeros(len(pi)), np.zeros(len(pi))
         carry_history(s.pi, s.pj, len(s.pi), s.hist_area, s.hist_ft, pi, pj, area, ft)
         s.pi, s.pj, s.hist_area, s.hist_ft = pi, pj, area, ft
-        self._pair_index = pair_index(pi, pj, len(pi), len(s.radius))
+        self._index_pairs()
         s.ref_x[:n], s.ref_y[:n] = x[:n], y[:n]
         if len(self._pair_out) < len(pi):
             self._pair_out = np.zeros((int(1.5 * len(pi)) + 16, PAIR_COLUMNS))
         else:  # the last evaluation's per-pair results belong to the old list
             self._pair_out[:] = 0.0
         s.rebuilds += 1
+
+    def _index_pairs(self):
+        """Where each particle's pairs are in the list (derived from it; forces.evaluate)."""
+        s = self.state
+        self._pair_index = pair_index(s.pi, s.pj, len(s.pi), len(s.radius))
 
     # --- time ------------------------------------------------------------------------------
     def run(self, n_steps: int):
