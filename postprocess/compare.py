@@ -30,10 +30,23 @@ def configuration(meta: dict) -> tuple[str, str]:
     """(label, key) of a run's configuration; the key ignores the seed."""
     parts = {k: v for k, v in meta["particles"].items() if k not in ("seed", "redrawn")}
     cfg = {"engine": meta["engine"], "protocol": meta["protocol"], "particles": parts,
-           "material": meta["material"], "g": meta["g"], "release": meta["release"]}
+           "material": meta["material"], "g": meta["g"], "release": meta["release"],
+           "time_step": _time_step(meta)}
     key = hashlib.sha1(json.dumps(cfg, sort_keys=True, default=str).encode()).hexdigest()[:8]
     label = f"{meta['engine']} {meta['protocol']} {parts.get('spec', parts['shape'])}"
     return label, key
+
+
+def _time_step(meta: dict):
+    """The time-step part of a configuration: an explicit dt (s), or the fraction of the paper's
+    rule (runs written before refsolver 0.2 all ran at the rule itself); None for an engine with
+    its own rule (LIGGGHTS)."""
+    rule = meta.get("dt_rule")
+    if rule is None:
+        return None
+    if meta.get("config", {}).get("dt") is not None:
+        return {"dt_s": meta["dt"]}
+    return {"fraction_of_paper_rule": rule.get("fraction_of_paper_rule", 1.0)}
 
 
 def compare(measurements: list[Measurement]) -> tuple[pd.DataFrame, list[dict]]:

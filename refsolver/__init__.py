@@ -7,4 +7,4 @@ integrator), ``neighbours`` (Verlet list on a cell grid), ``dynamics`` (the step
 Nothing here imports numba at package import time, so the YADE scripts can use
 ``refsolver.particles`` under Debian's Python.
 """
-__version__ = "0.1.0"
+__version__ = "0.2.0"

@@ -9,16 +9,45 @@ from __future__ import annotations
 import math
 import tomllib
 from dataclasses import asdict, dataclass, fields
+from typing import ClassVar
 from pathlib import Path
 
 from postprocess.errors import ConfigError  # noqa: F401  (one error type for every bad value)
 from refsolver.particles import ParticleSpec
 
 
+PAPER_DT_FACTOR = 0.1 * math.pi  # the paper's rule (A.6): dt = 0.1 pi sqrt(m_min / Y)
+GEAR_DT_FRACTION = 0.5  # refsolver's default and limit: this fraction of the paper's rule
+
+
+def paper_dt(m_min: float, Y: float) -> float:
+    """The paper's time step (A.6): dt = 0.1 pi sqrt(m_min / Y), s (m_min in kg, Y in N/m)."""
+    return PAPER_DT_FACTOR * math.sqrt(m_min / Y)
+
+
 def stable_dt(m_min: float, Y: float) -> float:
-    """The paper's time step for two corrector iterations and gamma_n = 0.5 (A.6):
-    dt = 0.1 pi sqrt(m_min / Y), s (m_min in kg, Y in N/m)."""
-    return 0.1 * math.pi * math.sqrt(m_min / Y)
+    """refsolver's time step: half the paper's rule, dt = 0.05 pi sqrt(m_min / Y), s.
+
+    At the paper's rule the Gear corrector (two iterations) is unstable for the velocity-damped
+    modes of a particle caged by several contacts (its rotation against the tangential springs
+    and dampers, damping ratio about 0.75 at omega dt about 0.6): a heap of monodisperse
+    heptagons never comes to rest and creeps, flattening by several degrees. At 1/1.5 of the
+    rule the same heap comes to rest; half the rule leaves a margin. docs/refsolver.md "The time
+    step" has the measurements."""
+    return GEAR_DT_FRACTION * paper_dt(m_min, Y)
+
+
+def time_step(cfg: "RunConfig", m_min: float) -> float:
+    """The run's dt, s: cfg.dt if given, else cfg.dt_fraction of the paper's rule."""
+    return cfg.dt or cfg.dt_fraction * paper_dt(m_min, cfg.Y)
+
+
+def dt_rule(cfg: "RunConfig", m_min: float) -> dict:
+    """run.json's record of the time-step rule (postprocess.compare keys configurations on it)."""
+    return {"formula": f"{cfg.dt_fraction * PAPER_DT_FACTOR / math.pi:g} pi sqrt(m_min / Y)",
+            "fraction_of_paper_rule": cfg.dt_fraction, "paper_rule_s": paper_dt(m_min, cfg.Y),
+            "value_s": cfg.dt_fraction * paper_dt(m_min, cfg.Y), "explicit_dt": cfg.dt is not None,
+            "forced": cfg.force_dt}
 
 
 @dataclass
@@ -32,8 +61,9 @@ class RunConfig:
     mu: float = 0.6
     gamma_n: float = 0.5
     g: float = 9.81  # m/s^2
-    dt: float | None = None  # s; None: 0.1 pi sqrt(m_min / Y)
-    force_dt: bool = False  # accept a dt above the paper's rule
+    dt: float | None = None  # s; None: dt_fraction of the paper's rule
+    dt_fraction: float = GEAR_DT_FRACTION  # of the paper's rule 0.1 pi sqrt(m_min / Y)
+    force_dt: bool = False  # accept a dt above the engine's limit (the paper's own rule, say)
     force_point: str = "chord"  # chord (paper) | centroid (the later book code)
     drop_height: float = 0.40  # m above the base
     release_speed: float = 0.2  # m/s downwards
@@ -54,6 +84,9 @@ class RunConfig:
     threads: int = 0  # numba threads; 0 = all cores
     out: str = ""
     overwrite: bool = False
+
+    # the largest dt_fraction this engine's integrator is stable at (stable_dt)
+    DT_LIMIT_FRACTION: ClassVar[float] = GEAR_DT_FRACTION
 
     @classmethod
     def from_toml(cls, path, base: "RunConfig | None" = None) -> "RunConfig":
@@ -113,9 +146,15 @@ def validate(cfg: RunConfig, m_min: float | None = None):
     need(0 < cfg.layer_angle_deg < 90, f"layer_angle_deg = {cfg.layer_angle_deg!r} must lie in (0, 90)")
     need(cfg.force_point in ("chord", "centroid"), f"force_point {cfg.force_point!r} is not chord or centroid")
     need(isinstance(cfg.threads, int) and cfg.threads >= 0, f"threads = {cfg.threads!r} must be >= 0")
+    need(cfg.dt_fraction > 0, f"dt_fraction = {cfg.dt_fraction!r} must be a positive number")
+    limit = cfg.DT_LIMIT_FRACTION
+    need(cfg.force_dt or cfg.dt is not None or cfg.dt_fraction <= limit * (1 + 1e-12),
+         f"dt_fraction = {cfg.dt_fraction:g} of the paper's rule exceeds the stability rule of this "
+         f"engine, {limit:g} of it (use --force-dt to run anyway)")
     if cfg.dt is not None:
         need(isinstance(cfg.dt, (int, float)) and cfg.dt > 0, f"dt = {cfg.dt!r} must be a positive number")
         if m_min is not None and not cfg.force_dt:
-            limit = stable_dt(m_min, cfg.Y)
-            need(cfg.dt <= limit * (1 + 1e-12), f"dt = {cfg.dt:g} s exceeds the stability rule 0.1 pi "
-                 f"sqrt(m_min / Y) = {limit:.4g} s (use --force-dt to run anyway)")
+            most = limit * paper_dt(m_min, cfg.Y)
+            need(cfg.dt <= most * (1 + 1e-12), f"dt = {cfg.dt:g} s exceeds the stability rule "
+                 f"{limit * PAPER_DT_FACTOR / math.pi:g} pi sqrt(m_min / Y) = {most:.4g} s "
+                 f"(use --force-dt to run anyway)")

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from postprocess.contract import ContractError, write_run
-from refsolver.config import ConfigError, RunConfig, stable_dt
+from refsolver.config import ConfigError, RunConfig, dt_rule
 from refsolver.protocols import HEAP_CLEARANCE, STREAM_MARGIN
 
 
@@ -39,8 +39,7 @@ def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result
         "material": {"rho2d": cfg.rho2d, "Y": cfg.Y, "mu": cfg.mu, "gamma_n": cfg.gamma_n,
                      "Y_t": 2.0 / 7.0 * cfg.Y, "force_point": cfg.force_point},
         "g": cfg.g, "dt": dt,
-        "dt_rule": {"formula": "0.1 pi sqrt(m_min / Y)", "value_s": stable_dt(m_min, cfg.Y),
-                    "forced": cfg.dt is not None and cfg.force_dt},
+        "dt_rule": dt_rule(cfg, m_min),
         "release": {"protocol": cfg.protocol, "drop_height_m": cfg.drop_height,
                     "release_speed_m_s": cfg.release_speed, "release_rate_per_s": cfg.release_rate,
                     "source_x_m": cfg.source_x, "ballistic_shortcut": cfg.ballistic,

@@ -20,14 +20,14 @@ import numpy as np
 from postprocess.contract import clear_cut_short_writes
 from refsolver import __version__, checkpoint
 from refsolver.blowup import BlowUpGuard
-from refsolver.config import ConfigError, RunConfig, validate
+from refsolver.config import ConfigError, RunConfig, validate, time_step
 from refsolver.forces import FORCE_POINT_CENTROID, FORCE_POINT_CHORD, STAT_MULTI_CROSS, STAT_NESTED
 from refsolver.numba_setup import busy_machine_note, set_threads
 from refsolver.particles import Particles, generate
 from refsolver.progress import Progress
 from refsolver.record import heap_metadata, refuse_existing, write_heap
 from refsolver.protocols import build_heap, plan_release
-from refsolver.simulation import Material, Simulation, stable_dt
+from refsolver.simulation import Material, Simulation
 
 CHECKPOINT_EVERY = 300.0  # s of wall time between checkpoints, by default
 
@@ -46,7 +46,7 @@ def _setup(cfg: RunConfig) -> _Setup:
     parts = generate(cfg.particles, cfg.n, cfg.seed)
     m_min = float(parts.mass(cfg.rho2d).min())
     validate(cfg, m_min)
-    dt = cfg.dt or stable_dt(m_min, cfg.Y)
+    dt = time_step(cfg, m_min)
     set_threads(cfg.threads or None)
     material = Material(cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g,
                         FORCE_POINT_CHORD if cfg.force_point == "chord" else FORCE_POINT_CENTROID)

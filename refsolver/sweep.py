@@ -37,6 +37,7 @@ import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 
+from refsolver import __version__
 from refsolver.config import ConfigError, RunConfig, validate
 from refsolver.progress import hms
 
@@ -56,13 +57,17 @@ class Job:
 
     def state(self) -> str:
         """new (no directory, or an empty one), interrupted (a checkpoint to resume from),
-        complete, failed, or foreign (files that are not a resumable run: left alone)."""
+        complete, failed, foreign (files that are not a resumable run: left alone), or
+        other-version (a run of another refsolver version, whose defaults may differ: left alone)."""
         if not self.out.exists() or not any(self.out.iterdir()):
             return "new"
         try:
-            status = json.loads((self.out / "run.json").read_text())["status"]
+            meta = json.loads((self.out / "run.json").read_text())
+            status, version = meta["status"], meta.get("engine_version")
         except (OSError, ValueError, KeyError, TypeError):
             return "foreign"
+        if version != __version__:
+            return "other-version"
         if status == "interrupted" and not (self.out / "checkpoint.npz").is_file():
             return "foreign"
         return status if status in ("complete", "failed", "interrupted") else "foreign"
@@ -86,8 +91,8 @@ class Job:
         layered sequence at about ten particles a layer), then all of settle_max_time."""
         c = self.cfg
         from refsolver.particles import generate
-        from refsolver.config import stable_dt
-        dt = c.dt or stable_dt(float(generate(c.particles, c.n, c.seed).mass(c.rho2d).min()), c.Y)
+        from refsolver.config import time_step
+        dt = time_step(c, float(generate(c.particles, c.n, c.seed).mass(c.rho2d).min()))
         release = c.n / c.release_rate if c.protocol == "wedge" else c.n * c.layer_settle_time / 10
         return (0.5 * release + c.settle_max_time + c.average_time) / dt * c.n
 
@@ -157,6 +162,9 @@ def run_sweep(path, workers: int | None = None, threads: int = 1, hours: float |
         elif j.state() == "foreign":
             print(f"sweep: skipping {j.out}: it holds files that are not a resumable run "
                   f"(move them away to run it)", file=sys.stderr)
+        elif j.state() == "other-version":
+            print(f"sweep: skipping {j.out}: a run of another refsolver version than {__version__} "
+                  f"(move it away to run it)", file=sys.stderr)
     total = sum(j.work for j in jobs)
     done_before = sum(j.work if j.state() == "complete" else j.work_done() for j in jobs)
     deadline = time.monotonic() + 3600 * hours if hours else math.inf

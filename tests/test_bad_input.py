@@ -23,6 +23,8 @@ FLAGS = [  # (flags, what the message must say)
     (["--gamma-n", "-1"], "gamma_n = -1.0 must lie in [0, 10]"),
     (["--g", "0"], "g = 0.0 must be a positive number"),
     (["--dt", "1"], "exceeds the stability rule"),
+    (["--dt-fraction", "1"], "dt_fraction = 1 of the paper's rule exceeds the stability rule of this engine, 0.5"),
+    (["--dt-fraction", "0"], "dt_fraction = 0.0 must be a positive number"),
     (["--drop-height", "0"], "drop_height = 0.0 must be a positive number"),
     (["--release-speed", "-1"], "release_speed = -1.0 must be >= 0"),
     (["--release-rate", "0"], "release_rate = 0.0 must be a positive number"),

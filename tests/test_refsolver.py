@@ -132,9 +132,9 @@ def test_restitution_falls_as_damping_rises_and_forces_stay_physical():
 def _flat_block(mu=0.6, tilt_deg=0.0):
     """A wide, flat heptagon (10 x 2.6 mm) resting on its long edge on a base tilted by tilt_deg.
 
-    Its time step is half the paper's rule: at the rule itself the rocking mode of this long
-    flat contact keeps a limit cycle of about 1e-8 J (measured; at dt/2 the block comes to rest
-    to 1e-30 J), see docs/refsolver.md.
+    Its time step is refsolver's default, half the paper's rule: at the rule itself the rocking
+    mode of this long flat contact keeps a limit cycle of about 1e-8 J (measured; at half of it
+    the block comes to rest to 1e-30 J), see docs/refsolver.md "The time step".
     """
     v = np.array([[-5.0, -1.0], [5.0, -1.0], [5.5, 0.0], [5.0, 1.0], [0.0, 1.6], [-5.0, 1.0], [-5.5, 0.0]]) * 1e-3
     area, c, j = polygon_properties(v)
@@ -142,7 +142,7 @@ def _flat_block(mu=0.6, tilt_deg=0.0):
                       np.array([0.0026]), np.zeros(1), np.zeros(1), np.array([area]), np.array([j]), 0)
     a = math.radians(tilt_deg)
     m = Material(mu=mu, force_point=FORCE_POINT_CENTROID, g=9.81 * math.cos(a), g_x=9.81 * math.sin(a))
-    sim = Simulation(parts, m, 0.5 * stable_dt(parts.mass(m.rho2d)[0], m.Y), skin=0.001)
+    sim = Simulation(parts, m, stable_dt(parts.mass(m.rho2d)[0], m.Y), skin=0.001)
     sim.activate(0.0, -(v - c)[:, 1].min() + 1e-7, 0.0, 0.0, 0.0, 0.0, 0.0)
     return sim
 

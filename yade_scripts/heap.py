@@ -24,9 +24,10 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))
 import argparse  # noqa: E402
 import time  # noqa: E402
 from dataclasses import dataclass, fields  # noqa: E402
+from typing import ClassVar  # noqa: E402
 
 from refsolver.cli import HELP, add_config_flags, config_from_args  # noqa: E402
-from refsolver.config import ConfigError, RunConfig, stable_dt, validate  # noqa: E402
+from refsolver.config import ConfigError, RunConfig, time_step, validate  # noqa: E402
 
 
 # --- parameters (flags, a TOML file via --config, or yade-batch table columns) ---------------
@@ -47,11 +48,17 @@ class YadeHeapConfig(RunConfig):
     settle_max_time: float = 1.0  # s
     average_time: float = 0.02  # s
     thickness: float = 0.005  # m: prism thickness t (the 2D results do not depend on it)
+    # the paper's own time step: YADE's leapfrog is stable there (refsolver's Gear corrector is
+    # not, refsolver.config.stable_dt; docs/yade.md)
+    dt_fraction: float = 1.0
+    DT_LIMIT_FRACTION: ClassVar[float] = 1.0
     out: str = "runs/yade-heap"
 
 
 YADE_HELP = dict(HELP, thickness="prism thickness t, m", threads="ignored (yade -j1 only, docs/yade.md)",
-                 force_point="centroid only (YADE's contact point)")
+                 force_point="centroid only (YADE's contact point)",
+                 dt_fraction="time step as a fraction of the paper's rule 0.1 pi sqrt(m_min / Y) "
+                             "(default 1: YADE's leapfrog is stable at the paper's rule)")
 
 
 def parse_config(argv):
@@ -110,7 +117,7 @@ def main(argv, yade_globals):
     parts = generate(cfg.particles, cfg.n, cfg.seed)
     m_min = float(parts.mass(cfg.rho2d).min())
     check(cfg, m_min)
-    dt = cfg.dt or stable_dt(m_min, cfg.Y)
+    dt = time_step(cfg, m_min)
     heap = YadeHeap(parts, cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, dt, cfg.thickness,
                     cfg.skin * parts.mean_diameter, yade_globals)
     events, layers, rate, after = plan_release(heap, cfg)

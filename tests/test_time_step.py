@@ -1,0 +1,81 @@
+"""refsolver's time step: half the paper's rule, because at the rule itself the Gear corrector is
+unstable for strongly damped modes (refsolver.config.stable_dt, docs/refsolver.md "The time step").
+"""
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from refsolver import run as R
+from refsolver.config import GEAR_DT_FRACTION, RunConfig, paper_dt, time_step
+from refsolver.gear import correct, predict
+from refsolver.progress import Progress
+from refsolver.protocols import build_heap, plan_release
+from refsolver.simulation import Simulation
+
+
+def _damped_oscillator_growth(omega_dt, zeta, steps=2000):
+    """Amplitude after/before of x'' = -w^2 x - 2 zeta w x' under the two-iteration Gear
+    corrector of refsolver.dynamics (the velocity, like the model's dampers, from r1 / dt)."""
+    dt, w = 1.0, omega_dt
+    r = np.zeros((6, 1, 3))
+    r[0, 0, 0] = 1.0
+    pred, corr, acc = np.zeros_like(r), np.zeros_like(r), np.zeros((1, 3))
+
+    def force(s):
+        acc[0, 0] = -w * w * s[0, 0, 0] - 2 * zeta * w * s[1, 0, 0] / dt
+
+    for _ in range(steps):
+        predict(r, 1, pred)
+        force(pred)
+        correct(pred, acc, dt, 1, corr)
+        force(corr)
+        correct(pred, acc, dt, 1, r)
+    return np.hypot(r[0, 0, 0], r[1, 0, 0] / w)
+
+
+def test_gear_corrector_is_unstable_for_a_strongly_damped_mode_at_the_papers_rule():
+    # a heptagon caged by several contacts turns against their tangential springs and dampers:
+    # damping ratio about 0.75 at omega dt about 0.6 at the paper's rule (config.stable_dt)
+    assert _damped_oscillator_growth(0.6, 0.75) > 1e3  # grows: at the paper's rule
+    assert _damped_oscillator_growth(0.3, 0.75) < 1e-50  # decays: at half of it
+    assert _damped_oscillator_growth(0.3, 0.0) == pytest.approx(1.0, abs=1e-2)  # undamped: kept
+
+
+def test_default_dt_is_half_the_papers_rule_and_above_it_is_refused():
+    cfg = RunConfig()
+    assert time_step(cfg, 0.05) == pytest.approx(GEAR_DT_FRACTION * paper_dt(0.05, cfg.Y))
+    assert GEAR_DT_FRACTION == 0.5
+    assert paper_dt(0.05, 1e7) == pytest.approx(0.1 * np.pi * np.sqrt(0.05 / 1e7))
+
+
+def _caged_heap():
+    """A layered heap of 60 monodisperse heptagons (most of them caged), built at the default dt."""
+    cfg = RunConfig(protocol="layered", particles="4x5", n=60, seed=1, drop_height=0.1,
+                    settle_max_time=0.3, threads=1)
+    s = R._setup(cfg)
+    s.sim.guard = None
+    events, _, rate, after = plan_release(s.sim, cfg)
+    build_heap(s.sim, cfg, events, Progress(s.sim, cfg.n, rate, after, None))
+    return s
+
+
+def _median_turn_deg(setup, fraction, seconds=0.5):
+    """Median |rotation| of the particles over ``seconds`` when the built heap goes on at
+    ``fraction`` of the paper's rule (the Gear state rescaled to the new dt)."""
+    sim, dt = setup.sim, fraction * paper_dt(setup.m_min, setup.cfg.Y)
+    state = sim.state
+    gear = np.stack([state.gear[k] * (dt / sim.dt) ** k for k in range(6)])
+    moved = Simulation(sim.particles, sim.material, dt, skin=sim.skin)
+    moved.restore(replace(state, gear=gear, hist_area=state.hist_area.copy(), hist_ft=state.hist_ft.copy(),
+                          base_area=state.base_area.copy(), base_ft=state.base_ft.copy()))
+    moved.guard = None
+    before = moved.positions()[:, 2].copy()
+    moved.run(round(seconds / dt))
+    return float(np.degrees(np.median(np.abs(moved.positions()[:, 2] - before))))
+
+
+def test_a_caged_heap_rests_at_the_default_dt_and_keeps_turning_at_the_papers_rule():
+    setup = _caged_heap()
+    assert _median_turn_deg(setup, GEAR_DT_FRACTION) < 0.02
+    assert _median_turn_deg(setup, 1.0) > 0.3
