@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from refsolver.config import RunConfig, stable_dt
+from refsolver.config import RunConfig, paper_dt, stable_dt
 from refsolver.forces import FORCE_POINT_CENTROID
 from refsolver.particles import generate
 from refsolver.protocols import EngineError
@@ -34,9 +34,9 @@ def test_particle_thrown_out_of_the_domain():
 
 
 def _run_layered_at(dt_over_rule, out):
-    """A layered heap of 20 with a time step dt_over_rule times the stability rule."""
+    """A layered heap of 20 with a time step dt_over_rule times the paper's rule."""
     parts = generate("4x4-5.5", 20, 1)
-    rule = stable_dt(float(parts.mass(5000.0).min()), 1e7)
+    rule = paper_dt(float(parts.mass(5000.0).min()), 1e7)
     cfg = RunConfig(protocol="layered", particles="4x4-5.5", n=20, seed=1, force_point="centroid",
                     dt=dt_over_rule * rule, force_dt=True, settle_max_time=0.5, out=str(out))
     path = run(cfg, progress_stream=None)
@@ -61,7 +61,7 @@ def test_energy_appearing_from_nowhere_is_caught():
 
 
 def test_rising_energy_fails_the_run_and_keeps_the_last_good_checkpoint(tmp_path):
-    """dt 8 times the rule: the energy grows before any overlap gets deep."""
+    """dt 8 times the paper's rule: the energy grows before any overlap gets deep."""
     path, meta = _run_layered_at(8, tmp_path / "run")
     assert meta["status"] == "failed"
     assert "more than the" in meta["status_reason"] and "brought in" in meta["status_reason"]
