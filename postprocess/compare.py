@@ -29,8 +29,10 @@ MEASURES = {  # column -> function of a summary dict
 def configuration(meta: dict) -> tuple[str, str]:
     """(label, key) of a run's configuration; the key ignores the seed."""
     parts = {k: v for k, v in meta["particles"].items() if k not in ("seed", "redrawn")}
+    # the layered sequence's layers follow from the rule and the particles drawn: not a parameter
+    release = {k: v for k, v in meta["release"].items() if k != "layers"}
     cfg = {"engine": meta["engine"], "protocol": meta["protocol"], "particles": parts,
-           "material": meta["material"], "g": meta["g"], "release": meta["release"],
+           "material": meta["material"], "g": meta["g"], "release": release,
            "time_step": _time_step(meta)}
     key = hashlib.sha1(json.dumps(cfg, sort_keys=True, default=str).encode()).hexdigest()[:8]
     label = f"{meta['engine']} {meta['protocol']} {parts.get('spec', parts['shape'])}"

@@ -60,3 +60,17 @@ def test_the_study_is_written_and_its_figure_redrawn_from_the_files_alone(runs, 
     r = subprocess.run([sys.executable, "-m", "postprocess", "study", "--out", str(out), "--img", str(img),
                         "--from-data"], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0 and (img / "profiles.png").stat().st_size > 10000, r.stderr[-2000:]
+
+
+def test_configuration_ignores_seed_and_layers_but_not_the_time_step(tmp_path):
+    from postprocess.compare import configuration
+    metas = [json.loads((synthetic_heap(tmp_path / f"s{k}", base_particles=40, seed=k) / "run.json").read_text())
+             for k in (1, 2)]
+    for k, m in enumerate(metas):  # a layered run's layers follow from the particles drawn
+        m["release"]["layers"] = [{"width_m": 0.3 - 0.01 * k, "n": 20 + k}]
+        m["dt_rule"] = {"fraction_of_paper_rule": 0.5}
+    assert configuration(metas[0])[1] == configuration(metas[1])[1]
+    metas[1]["dt_rule"] = {"fraction_of_paper_rule": 1.0}
+    assert configuration(metas[0])[1] != configuration(metas[1])[1]
+    metas[1]["dt_rule"] = {"formula": "0.1 pi sqrt(m_min / Y)"}  # written before refsolver 0.2
+    assert configuration(metas[1])[1] == configuration({**metas[1], "dt_rule": {"fraction_of_paper_rule": 1.0}})[1]
