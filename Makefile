@@ -4,11 +4,15 @@ PYTEST  := $(PY) -m pytest
 OUT     ?= runs/demo
 N       ?= 30
 NP      ?= 1
+WORKERS ?= 2
+# the paper study (docs/results.md): CONFIG=wedge-4x5 (a [[config]] of sweeps/paper.toml) runs one
+ONLY     = $(if $(CONFIG),--only $(CONFIG))
 # yade-heap and liggghts-heap write to OUT when it is given, else to runs/yade-N, runs/lig-N
 YADE_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/yade-$(N))
 LIG_OUT  = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/lig-$(N))
 
-.PHONY: setup test test-slow demo yade-heap liggghts-heap bench clean help
+.PHONY: setup test test-slow demo yade-heap liggghts-heap bench clean help \
+        paper paper-refsolver paper-liggghts paper-yade paper-study
 
 help:
 	@echo "make setup      install Debian's yade + liggghts and create .venv/"
@@ -18,6 +22,9 @@ help:
 	@echo "make yade-heap N=30 OUT=runs/yade-30 [ARGS='--seed 2']   a YADE heap of N prisms"
 	@echo "make liggghts-heap N=300 OUT=runs/lig-300 [NP=2] [VARS='-var mu_roll 0']   a LIGGGHTS sphere heap"
 	@echo "make bench [BENCH_ARGS='--n 200 1000']   the three engines' cost per particle-step -> docs/performance.md"
+	@echo "make paper-refsolver [CONFIG=wedge-4x5] [WORKERS=2]   the paper's heaps x 5 seeds, 2-h resumable chunks"
+	@echo "make paper-liggghts | paper-yade | paper-study   the sphere baseline, the YADE cross-check, the tables"
+	@echo "make paper      all of the paper study, resumable (hours to days on 2 cores; docs/results.md)"
 
 setup:
 	@bash tools/setup.sh
@@ -39,6 +46,23 @@ liggghts-heap: setup
 
 bench: setup
 	$(PY) bench/engines.py $(BENCH_ARGS)
+
+paper-refsolver: setup
+	tools/sweep_chunks.sh sweeps/paper.toml 100 2 -- --workers $(WORKERS) $(ONLY)
+
+paper-liggghts: setup
+	tools/liggghts_ensemble.sh 2600 runs/paper
+
+paper-yade: setup
+	$(PY) -m refsolver sweep sweeps/yade-crosscheck.toml --workers $(WORKERS)
+	SEEDS="1 2" tools/yade_ensemble.sh 150 runs/paper-small
+
+paper-study: setup
+	$(PY) -m postprocess study runs/paper --out docs/data/paper --img docs/img/paper --doc docs/results.md
+	$(PY) -m postprocess study runs/paper-small --min-per-bin 3 --out docs/data/paper-small \
+	    --img docs/img/paper-small --doc docs/results.md
+
+paper: paper-liggghts paper-refsolver paper-yade paper-study
 
 clean:
 	rm -rf runs/demo .pytest_cache

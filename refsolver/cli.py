@@ -93,6 +93,8 @@ def parser() -> argparse.ArgumentParser:
     w.add_argument("--threads", type=int, default=1, help="numba threads per heap (default 1)")
     w.add_argument("--hours", type=float, default=None, help="stop (checkpointed) after this wall time")
     w.add_argument("--scheduler", default=None, help="address of a Dask distributed scheduler")
+    w.add_argument("--only", action="append", metavar="NAME", default=None,
+                   help="only the [[config]] of this name (repeatable)")
     w.add_argument("--list", action="store_true", help="list the heaps and their states, run nothing")
     w.add_argument("--quiet", action="store_true", help="no progress line")
     return ap
@@ -101,7 +103,7 @@ def parser() -> argparse.ArgumentParser:
 def _sweep(args) -> int:
     from refsolver.sweep import expand, run_sweep
     if args.list:
-        for job in expand(args.file):
+        for job in expand(args.file, args.only):
             print(f"{job.state():<12} {job.out}")
         return 0
     for name in ("workers", "threads"):
@@ -111,7 +113,7 @@ def _sweep(args) -> int:
     if args.hours is not None and not args.hours > 0:
         raise ConfigError(f"hours = {args.hours!r} must be a positive number")
     counts = run_sweep(args.file, args.workers, args.threads, args.hours, args.scheduler,
-                       None if args.quiet else sys.stderr)
+                       None if args.quiet else sys.stderr, only=args.only)
     print("sweep: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
     if "stopped_by" in counts:
         return 130

@@ -103,8 +103,9 @@ class Job:
             return 0.0
 
 
-def expand(path) -> list[Job]:
-    """The jobs of a sweep file, every configuration and grid point, each seed."""
+def expand(path, only: list[str] | None = None) -> list[Job]:
+    """The jobs of a sweep file, every configuration and grid point, each seed; with ``only``,
+    those of the named [[config]] tables alone."""
     try:
         data = tomllib.loads(Path(path).read_text())
     except (OSError, tomllib.TOMLDecodeError) as e:
@@ -127,17 +128,25 @@ def expand(path) -> list[Job]:
             raise ConfigError(f"{path}: [grid] {key} must be a non-empty list")
     names = {f.name for f in fields(RunConfig)} - {"out", "seed", "overwrite", "threads"}
     points = []  # (label, keys) of every configuration and grid point
+    names_seen = []
     for config in configs:
         config = dict(config)
         name = config.pop("name", None)
         if not isinstance(name, str) or not name or "/" in name:
             raise ConfigError(f"{path}: every [[config]] needs a name (no '/')")
+        names_seen.append(name)
+        if only and name not in only:
+            continue
         for point in itertools.product(*grid.values()) if grid else [()]:
             keys = {**data.get("base", {}), **config, **dict(zip(grid, point))}
             bad = sorted(k for k in keys if k.replace("-", "_") not in names)
             if bad:
                 raise ConfigError(f"{path}: config {name!r}: unknown key(s) {', '.join(bad)}")
             points.append((name + "".join(f"-{k.replace('_', '-')}-{v}" for k, v in zip(grid, point)), keys))
+    unknown = sorted(set(only or ()) - set(names_seen))
+    if unknown:
+        raise ConfigError(f"{path}: no [[config]] named {', '.join(map(repr, unknown))} "
+                          f"(there are {', '.join(names_seen)})")
     jobs = []
     for seed in seeds:  # seed by seed: every configuration has a first heap early on
         for label, keys in points:
@@ -152,9 +161,11 @@ def expand(path) -> list[Job]:
 
 
 def run_sweep(path, workers: int | None = None, threads: int = 1, hours: float | None = None,
-              scheduler: str | None = None, stream=sys.stderr, poll: float = 2.0) -> dict:
-    """Run every job of the sweep that is not complete; return the count of each final state."""
-    jobs = expand(path)
+              scheduler: str | None = None, stream=sys.stderr, poll: float = 2.0,
+              only: list[str] | None = None) -> dict:
+    """Run every job of the sweep (of the configurations ``only`` names, if given) that is not
+    complete; return the count of each final state."""
+    jobs = expand(path, only)
     todo = [j for j in jobs if j.state() in ("new", "interrupted")]
     for j in jobs:
         if j.state() == "failed":

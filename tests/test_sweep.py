@@ -62,6 +62,10 @@ def test_grid_and_seeds_expand_into_named_runs(tmp_path):
     last = jobs[-1].cfg
     assert (last.particles, last.protocol, last.mu, last.drop_height, last.n, last.seed) == \
         ("2-5.5x2-5.5", "layered", 0.9, 0.1, 50, 4)
+    only_b = expand(f, only=["b"])  # one configuration of the file: `sweep --only b`
+    assert [str(j.out) for j in only_b] == [str(j.out) for j in jobs if j.name.startswith("b-")]
+    with pytest.raises(ConfigError, match=r"no \[\[config\]\] named 'c' \(there are a, b\)"):
+        expand(f, only=["c"])
 
 
 @pytest.mark.parametrize("text, message", [

@@ -14,7 +14,7 @@ PY=${PY:-.venv/bin/python}
 stop=0
 trap 'stop=1; kill -TERM "$child" 2>/dev/null' INT TERM
 for k in $(seq 1 "$chunks"); do
-    left=$($PY -m refsolver sweep "$file" --list | grep -cE '^(new|interrupted) ')
+    left=$($PY -m refsolver sweep "$file" --list "$@" | grep -cE '^(new|interrupted) ')
     [ "$left" -gt 0 ] || { echo "nothing left to run"; exit 0; }
     echo "chunk $k/$chunks, $left heaps to go: $(date -u +%FT%TZ)"
     $PY -m refsolver sweep "$file" --hours "$hours" "$@" &
