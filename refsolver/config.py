@@ -1,5 +1,5 @@
-"""Run configuration: every MODEL.md parameter, its default (the paper's), its check; the
-time-step rule. No numba here (YADE's scripts use it too).
+"""Run configuration: every MODEL.md parameter, its default (the paper's, but for the time step:
+``stable_dt``), its check; the time-step rules. No numba here (YADE's scripts use it too).
 
 A configuration comes from defaults, then a TOML file, then command-line flags. ``validate``
 checks every value before any work starts and raises ConfigError with one line naming it.
