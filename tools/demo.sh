@@ -41,7 +41,9 @@ for r in "$OUT/layered-20-refsolver" "$OUT/layered-20-yade"; do
 done
 # a heap a few particles high: flanks fitted between 0.1 and 0.9 of its height
 $PY -m postprocess compare "$OUT/layered-20-refsolver" "$OUT/layered-20-yade" --min-per-bin 1 --flank-window 0.1 0.9 \
-    --out "$OUT/layered-20-compare" || true
+    --out "$OUT/layered-20-compare" \
+    || echo "demo: no comparison of the layered heaps: 20 particles make a heap a few particles high, and" \
+            "one of them did not form two flanks this time (the line above says which; docs/yade.md, finding 4)"
 
 echo "== LIGGGHTS: the round-particle baseline, 300 spheres poured into a slab (about 20 s)"
 if [ -f "$OUT/lig-300/run.json" ]; then
@@ -63,6 +65,9 @@ fi
 $PY -m postprocess profile "$OUT/synthetic" | head -6
 $PY -m postprocess plot "$OUT/synthetic"
 echo
-echo "pictures: $OUT/wedge-150/heap.png, $OUT/wedge-150/profile.png, $OUT/layered-20-*/heap.png,"
-echo "          $OUT/layered-20-compare/compare.png, $OUT/lig-300/heap.png, $OUT/wedge-compare/compare.png,"
-echo "          $OUT/synthetic/*.png"
+echo "pictures:"
+for f in "$OUT"/wedge-150/heap.png "$OUT"/wedge-150/profile.png "$OUT"/layered-20-*/heap.png \
+         "$OUT"/layered-20-compare/compare.png "$OUT"/lig-300/heap.png "$OUT"/wedge-compare/compare.png \
+         "$OUT"/synthetic/*.png; do
+    if [ -e "$f" ]; then echo "  $f"; fi
+done
