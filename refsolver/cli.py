@@ -117,7 +117,8 @@ def _sweep(args) -> int:
     print("sweep: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
     if "stopped_by" in counts:
         return 130
-    return 1 if counts.get("failed") or counts.get("foreign") else 0  # heaps left undone
+    undone = ("failed", "foreign", "other-version")
+    return 1 if any(counts.get(k) for k in undone) else 0  # heaps left undone
 
 
 def _add_run_flags(p):

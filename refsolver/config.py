@@ -42,12 +42,17 @@ def time_step(cfg: "RunConfig", m_min: float) -> float:
     return cfg.dt or cfg.dt_fraction * paper_dt(m_min, cfg.Y)
 
 
+def _formula(fraction: float) -> str:
+    """The rule at ``fraction`` of the paper's, as text: 'f pi sqrt(m_min / Y)'."""
+    return f"{fraction * PAPER_DT_FACTOR / math.pi:g} pi sqrt(m_min / Y)"
+
+
 def dt_rule(cfg: "RunConfig", m_min: float) -> dict:
     """run.json's record of the time-step rule (postprocess.compare keys configurations on it)."""
-    return {"formula": f"{cfg.dt_fraction * PAPER_DT_FACTOR / math.pi:g} pi sqrt(m_min / Y)",
-            "fraction_of_paper_rule": cfg.dt_fraction, "paper_rule_s": paper_dt(m_min, cfg.Y),
-            "value_s": cfg.dt_fraction * paper_dt(m_min, cfg.Y), "explicit_dt": cfg.dt is not None,
-            "forced": cfg.force_dt}
+    paper = paper_dt(m_min, cfg.Y)
+    return {"formula": _formula(cfg.dt_fraction), "fraction_of_paper_rule": cfg.dt_fraction,
+            "paper_rule_s": paper, "value_s": cfg.dt_fraction * paper,
+            "explicit_dt": cfg.dt is not None, "forced": cfg.force_dt}
 
 
 @dataclass
@@ -156,5 +161,4 @@ def validate(cfg: RunConfig, m_min: float | None = None):
         if m_min is not None and not cfg.force_dt:
             most = limit * paper_dt(m_min, cfg.Y)
             need(cfg.dt <= most * (1 + 1e-12), f"dt = {cfg.dt:g} s exceeds the stability rule "
-                 f"{limit * PAPER_DT_FACTOR / math.pi:g} pi sqrt(m_min / Y) = {most:.4g} s "
-                 f"(use --force-dt to run anyway)")
+                 f"{_formula(limit)} = {most:.4g} s (use --force-dt to run anyway)")

@@ -42,7 +42,7 @@ def test_gear_corrector_is_unstable_for_a_strongly_damped_mode_at_the_papers_rul
     assert _damped_oscillator_growth(0.3, 0.0) == pytest.approx(1.0, abs=1e-2)  # undamped: kept
 
 
-def test_default_dt_is_half_the_papers_rule_and_above_it_is_refused():
+def test_default_dt_is_half_the_papers_rule():
     cfg = RunConfig()
     assert time_step(cfg, 0.05) == pytest.approx(GEAR_DT_FRACTION * paper_dt(0.05, cfg.Y))
     assert GEAR_DT_FRACTION == 0.5
