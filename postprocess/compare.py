@@ -29,8 +29,12 @@ MEASURES = {  # column -> function of a summary dict
 def configuration(meta: dict) -> tuple[str, str]:
     """(label, key) of a run's configuration; the key ignores the seed."""
     parts = {k: v for k, v in meta["particles"].items() if k not in ("seed", "redrawn")}
-    # the layered sequence's layers follow from the rule and the particles drawn: not a parameter
+    # the layered sequence's layers follow from its rule and the particles drawn: the rule is
+    # part of the configuration, the widths are not
     release = {k: v for k, v in meta["release"].items() if k != "layers"}
+    layers = meta["release"].get("layers")
+    if layers:
+        release["layer_rule"] = layers["rule"] if isinstance(layers, dict) else layers
     cfg = {"engine": meta["engine"], "protocol": meta["protocol"], "particles": parts,
            "material": meta["material"], "g": meta["g"], "release": release,
            "time_step": _time_step(meta)}

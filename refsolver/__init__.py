@@ -7,4 +7,14 @@ integrator), ``neighbours`` (Verlet list on a cell grid), ``dynamics`` (the step
 Nothing here imports numba at package import time, so the YADE scripts can use
 ``refsolver.particles`` under Debian's Python.
 """
-__version__ = "0.2.0"
+__version__ = "0.2.1"
+
+# Earlier versions whose runs of a protocol are the same heaps as this version's: 0.2.1 changed
+# the layered rule alone (every particle now goes into a layer), so 0.2.0's wedges still count.
+SAME_HEAPS = {"0.2.0": ("wedge",)}
+
+
+def same_heaps(version: str, protocol: str) -> bool:
+    """Whether a run (or checkpoint) of ``protocol`` written by refsolver ``version`` is built
+    exactly as this version builds it, so that it may be kept, resumed and compared."""
+    return version == __version__ or protocol in SAME_HEAPS.get(version, ())

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from refsolver import __version__
+from refsolver import __version__, same_heaps
 from refsolver.config import ConfigError
 from refsolver.simulation import State
 
@@ -43,8 +43,9 @@ def save(path: Path, sim, phase: dict, wall_time_s: float):
         os.fsync(fh.fileno())
 
 
-def load(path: Path, sim) -> tuple[dict, float]:
-    """Restore ``sim`` (built from the run's own config) from the checkpoint at path; return the
+def load(path: Path, sim, protocol: str) -> tuple[dict, float]:
+    """Restore ``sim`` (built from the run's own config, of this protocol) from the checkpoint
+    at path; return the
     phase record and the wall time spent before it (s). Raises ConfigError in one line when the
     file is missing, broken, of another format or heapdip version, or of other particles."""
     path = Path(path)
@@ -59,7 +60,7 @@ def load(path: Path, sim) -> tuple[dict, float]:
     if header.get("format") != FORMAT:
         raise ConfigError(f"{path}: checkpoint format {header.get('format')!r} is unknown to this heapdip "
                           f"(it reads format {FORMAT})")
-    if header.get("heapdip_version") != __version__:
+    if not same_heaps(header.get("heapdip_version"), protocol):
         raise ConfigError(f"{path}: checkpoint of heapdip {header.get('heapdip_version')!r}, this is "
                           f"{__version__}; a resumed run would not repeat the old one")
     if header["n"] != len(sim.particles) or header["dt"] != sim.dt:

@@ -183,20 +183,36 @@ def _create(sim, cfg, k, y, v, t_release, theta0):
     sim.activate(cfg.source_x, y, theta0[k], 0.0, -v, 0.0, t_release)
 
 
-def layer_widths(cfg: RunConfig, d_mean: float, mean_area: float, packing: float = 0.8):
-    """The layered rule: layer k is W_k = W_0 - 2 k h / tan(layer_angle) wide, with
-    h = 0.85 d_mean the thickness of a layer and W_0 the base of a triangle of that angle
-    holding all n particles at the given packing fraction (m)."""
+def layer_widths(cfg: RunConfig, d_mean: float, spacing: float):
+    """The layered rule: layer k is W_k = W_0 - 2 k h / tan(layer_angle) wide and holds
+    int(W_k / spacing) particles (at least one), with h = 0.85 d_mean the thickness of a layer.
+    W_0 is the narrowest base whose layers hold all n particles: about sqrt(4 n h spacing /
+    tan(layer_angle)), the same rule as the LIGGGHTS deck's (docs/liggghts.md). The top layer
+    takes what is left. Returns the widths (m), one per layer, and the record for run.json."""
     tan_a = math.tan(math.radians(cfg.layer_angle_deg))
-    w0 = 2.0 * math.sqrt(cfg.n * mean_area / (packing * tan_a))
     h = 0.85 * d_mean
-    widths = []
-    w = w0
-    while w > d_mean:
-        widths.append(w)
-        w -= 2.0 * h / tan_a
-    return widths, {"rule": "W_k = W_0 - 2 k h / tan(layer_angle)", "W_0_m": w0, "h_m": h,
-                    "layer_angle_deg": cfg.layer_angle_deg, "packing_assumed": packing}
+    step = 2.0 * h / tan_a  # how much narrower each layer is than the one below, m
+    w0 = math.sqrt(4.0 * cfg.n * h * spacing / tan_a)
+    while True:
+        widths = []
+        held = 0
+        w = w0
+        while held < cfg.n and w > 0.0:
+            widths.append(w)
+            held += layer_count(w, spacing)
+            w -= step
+        if held >= cfg.n:
+            break
+        w0 += 0.1 * spacing
+    return widths, {"rule": "W_k = W_0 - 2 k h / tan(layer_angle), int(W_k / spacing) particles "
+                            "each, W_0 the narrowest that holds all",
+                    "W_0_m": w0, "h_m": h, "spacing_m": spacing, "layers": len(widths),
+                    "layer_angle_deg": cfg.layer_angle_deg}
+
+
+def layer_count(width: float, spacing: float) -> int:
+    """How many particles a layer of this width (m) holds at this spacing (m): at least one."""
+    return max(1, int(width / spacing))
 
 
 def surface_height(sim, x: float, r: float) -> float:
@@ -218,27 +234,30 @@ def plan_release(sim, cfg: RunConfig):
     if cfg.protocol == "wedge":
         after = math.sqrt(2 * cfg.drop_height / cfg.g) + cfg.settle_max_time + cfg.average_time
         return wedge(sim, cfg), None, cfg.release_rate, after
-    parts = sim.particles
-    widths, layers = layer_widths(cfg, parts.mean_diameter, float(parts.area.mean()))
+    widths, layers = layer_widths(cfg, sim.particles.mean_diameter, layer_spacing(sim))
     rate = cfg.n / (len(widths) * cfg.layer_settle_time)  # particles per second, on average
     return layered(sim, cfg, widths), layers, rate, cfg.settle_max_time + cfg.average_time
 
 
+def layer_spacing(sim) -> float:
+    """Centre-to-centre distance of the particles within a layer: 2.3 of the largest
+    circumradii, so that neighbours of a layer never touch when they are released (m)."""
+    return 2.3 * float(sim.radius.max())
+
+
 def layered(sim, cfg: RunConfig, widths: list[float], check_every: float = 0.01):
-    """Horizontal layers, narrower upwards; each particle released at rest less than one
-    particle diameter (``layer_gap`` mean diameters) above the surface already there; each
-    layer settles for ``layer_settle_time`` before the next (yielding every ``check_every`` s,
-    safe points: on a resumed engine the layers already placed are skipped, and the wait of the
-    last one ends ``layer_settle_time`` after its release)."""
+    """Horizontal layers, narrower upwards (``layer_widths``); each particle released at rest
+    less than one particle diameter (``layer_gap`` mean diameters) above the surface already
+    there; each layer settles for ``layer_settle_time`` before the next (yielding every
+    ``check_every`` s, safe points: on a resumed engine the layers already placed are skipped,
+    and the wait of the last one ends ``layer_settle_time`` after its release)."""
     n_total = len(sim.particles)
     theta0 = sim.particles.theta0
-    spacing = 2.3 * float(sim.radius.max())
+    spacing = layer_spacing(sim)
     d_mean = sim.particles.mean_diameter
     k = 0
     for w in widths:
-        if k >= n_total:
-            break
-        count = min(max(1, int(w / spacing)), n_total - k)
+        count = min(layer_count(w, spacing), n_total - k)
         if k >= sim.n_active:  # not placed yet
             xs = cfg.source_x + (np.arange(count) - 0.5 * (count - 1)) * spacing
             for x in xs:
@@ -246,11 +265,6 @@ def layered(sim, cfg: RunConfig, widths: list[float], check_every: float = 0.01)
                 k += 1
         else:
             k += count
-        yield from wait_until(sim, sim.t_release[k - 1] + cfg.layer_settle_time, check_every)
-    while k < n_total:  # the rule ran out of layers: put the rest on the apex, one by one
-        if k >= sim.n_active:
-            _place_on_surface(sim, cfg, k, cfg.source_x, d_mean, theta0)
-        k += 1
         yield from wait_until(sim, sim.t_release[k - 1] + cfg.layer_settle_time, check_every)
 
 

@@ -89,7 +89,7 @@ def resume(path, progress_stream=sys.stderr, checkpoint_every: float = CHECKPOIN
         cfg.threads = threads
     validate(cfg)
     setup = _setup(cfg)
-    phase, wall_before = checkpoint.load(path / checkpoint.NAME, setup.sim)
+    phase, wall_before = checkpoint.load(path / checkpoint.NAME, setup.sim, cfg.protocol)
     clear_cut_short_writes(path)
     return _build(setup, path, phase, t_wall - wall_before, progress_stream, checkpoint_every)
 

@@ -37,7 +37,7 @@ import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from refsolver import __version__
+from refsolver import __version__, same_heaps
 from refsolver.config import ConfigError, RunConfig, validate
 from refsolver.progress import hms
 
@@ -66,7 +66,7 @@ class Job:
             status, version = meta["status"], meta.get("engine_version")
         except (OSError, ValueError, KeyError, TypeError):
             return "foreign"
-        if version != __version__:
+        if not same_heaps(version, meta.get("protocol")):
             return "other-version"
         if status == "interrupted" and not (self.out / "checkpoint.npz").is_file():
             return "foreign"

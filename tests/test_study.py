@@ -62,14 +62,18 @@ def test_the_study_is_written_and_its_figure_redrawn_from_the_files_alone(runs, 
     assert r.returncode == 0 and (img / "profiles.png").stat().st_size > 10000, r.stderr[-2000:]
 
 
-def test_configuration_ignores_seed_and_layers_but_not_the_time_step(tmp_path):
+def test_configuration_ignores_seed_and_layer_widths_but_not_the_layer_rule_or_time_step(tmp_path):
     from postprocess.compare import configuration
     metas = [json.loads((synthetic_heap(tmp_path / f"s{k}", base_particles=40, seed=k) / "run.json").read_text())
              for k in (1, 2)]
     for k, m in enumerate(metas):  # a layered run's layers follow from the particles drawn
-        m["release"]["layers"] = [{"width_m": 0.3 - 0.01 * k, "n": 20 + k}]
+        m["release"]["layers"] = {"rule": "W_k = W_0 - 2 k h / tan(layer_angle)", "W_0_m": 0.3 + 0.01 * k,
+                                  "layers": 20 + k}
         m["dt_rule"] = {"fraction_of_paper_rule": 0.5}
     assert configuration(metas[0])[1] == configuration(metas[1])[1]
+    other_rule = {**metas[1]["release"]["layers"], "rule": "another"}
+    assert configuration(metas[0])[1] != configuration({**metas[1], "release": {**metas[1]["release"],
+                                                                               "layers": other_rule}})[1]
     metas[1]["dt_rule"] = {"fraction_of_paper_rule": 1.0}
     assert configuration(metas[0])[1] != configuration(metas[1])[1]
     metas[1]["dt_rule"] = {"formula": "0.1 pi sqrt(m_min / Y)"}  # written before refsolver 0.2
