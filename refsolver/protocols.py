@@ -206,7 +206,7 @@ def layer_widths(cfg: RunConfig, d_mean: float, spacing: float):
         w0 += 0.1 * spacing
     return widths, {"rule": "W_k = W_0 - 2 k h / tan(layer_angle), int(W_k / spacing) particles "
                             "each, W_0 the narrowest that holds all",
-                    "W_0_m": w0, "h_m": h, "spacing_m": spacing, "layers": len(widths),
+                    "W_0_m": w0, "h_m": h, "spacing_m": spacing, "n_layers": len(widths),
                     "layer_angle_deg": cfg.layer_angle_deg}
 
 

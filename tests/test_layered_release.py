@@ -27,7 +27,7 @@ def test_the_layers_hold_every_particle_on_the_narrowest_base(n, spec):
     tan_a = math.tan(math.radians(cfg.layer_angle_deg))
     assert record["W_0_m"] < math.sqrt(4 * n * record["h_m"] * spacing / tan_a) + 2 * spacing
     assert np.allclose(np.diff(widths), -2 * record["h_m"] / tan_a)
-    assert record["layers"] == len(widths) and record["spacing_m"] == spacing
+    assert record["n_layers"] == len(widths) and record["spacing_m"] == spacing
     # the stack of layers rises at about the layer angle: 45 degrees
     stack = math.degrees(math.atan(len(widths) * record["h_m"] / (0.5 * widths[0])))
     assert stack == pytest.approx(cfg.layer_angle_deg, abs=7)
@@ -43,7 +43,7 @@ def test_a_layered_heap_releases_one_batch_per_layer():
     build_heap(s.sim, cfg, events, Progress(s.sim, cfg.n, rate, after, None))
     t, per_layer = np.unique(np.round(s.sim.t_release, 9), return_counts=True)
     assert s.sim.n_active == cfg.n
-    assert len(t) == layers["layers"]  # one release time per layer, none left over
+    assert len(t) == layers["n_layers"]  # one release time per layer, none left over
     assert list(per_layer) == sorted(per_layer, reverse=True)  # narrower upwards
     assert np.allclose(np.diff(t), cfg.layer_settle_time, atol=0.011)  # each layer settles first
 

@@ -68,7 +68,7 @@ def test_configuration_ignores_seed_and_layer_widths_but_not_the_layer_rule_or_t
              for k in (1, 2)]
     for k, m in enumerate(metas):  # a layered run's layers follow from the particles drawn
         m["release"]["layers"] = {"rule": "W_k = W_0 - 2 k h / tan(layer_angle)", "W_0_m": 0.3 + 0.01 * k,
-                                  "layers": 20 + k}
+                                  "n_layers": 20 + k}
         m["dt_rule"] = {"fraction_of_paper_rule": 0.5}
     assert configuration(metas[0])[1] == configuration(metas[1])[1]
     other_rule = {**metas[1]["release"]["layers"], "rule": "another"}
