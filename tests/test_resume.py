@@ -58,15 +58,27 @@ def reference(tmp_path_factory):
     return d / "wedge"
 
 
+def _steps_written(out):
+    """The steps of the last checkpoint's run.json (-1 while it is being replaced)."""
+    try:
+        return _meta(out)["steps"]
+    except (OSError, ValueError, KeyError):
+        return -1
+
+
 def test_runs_killed_at_random_moments_resume_to_the_same_files(reference, tmp_path):
     rng = random.Random(6)
-    wall = _meta(reference)["wall_time_s"]
     steps = _meta(reference)["steps"]
     killed_at = []
     for k in range(KILL_POINTS):
         out = tmp_path / f"kill{k}"
         p = _start(WEDGE, out)
-        time.sleep(wall * (k + rng.uniform(0.2, 0.9)) / KILL_POINTS)  # one in each fifth of the run
+        # one kill in each fifth of the run, by its progress rather than by the clock (a loaded
+        # machine is slower), and at a random moment between two checkpoints (0.1 s apart)
+        target = steps * (k + rng.uniform(0.2, 0.9)) / KILL_POINTS
+        while _steps_written(out) < target and p.poll() is None:
+            time.sleep(0.002)
+        time.sleep(rng.uniform(0.0, 0.1))
         p.send_signal(signal.SIGKILL)
         p.communicate()
         meta = _meta(out)
