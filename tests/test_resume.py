@@ -103,7 +103,8 @@ def test_sigterm_checkpoints_at_a_safe_point_and_resume_finishes_it(tmp_path):
     assert _refsolver("run", *LAYERED, "--out", ref).returncode == 0
     out = tmp_path / "stopped"
     p = _start(LAYERED, out)
-    time.sleep(0.4 * _meta(ref)["wall_time_s"])
+    while _steps_written(out) < 0.4 * _meta(ref)["steps"] and p.poll() is None:
+        time.sleep(0.002)
     p.send_signal(signal.SIGTERM)
     _, err = p.communicate()
     assert p.returncode == 130, err[-2000:]
