@@ -103,24 +103,31 @@ def cmd_study(args):
     import shlex
     from postprocess.compare import format_table
     from postprocess.plot import plot_ensemble, plot_heap
-    from postprocess.study import Study, read_study
+    from postprocess.study import Study, has_study, read_study
     out, img = Path(args.out), Path(args.img or args.out)
-    img.mkdir(parents=True, exist_ok=True)
     if args.from_data:
+        img.mkdir(parents=True, exist_ok=True)
         ensemble = read_study(out)["ensemble"]
         print(f"redrew {plot_ensemble(ensemble, img / 'profiles.png')}")
         return
     runs = [read_run(p) for p in _run_dirs(args.runs)]
-    study = Study(_min_per_bin(args), args.flank_window).compute(runs)
+    earlier = read_study(out) if has_study(out) and not args.fresh else None
+    study = Study(_min_per_bin(args), args.flank_window).compute(runs, earlier)
     for path, status, why in study.left_out:
         print(f"{PROG}: leaving out {path}: status {status!r} ({why})", file=sys.stderr)
-    if not study.measurements:
+    if study.per_run.empty:
         raise SystemExit(f"{PROG}: error: no complete run among {len(runs)}")
+    if study.carried:
+        print(f"{PROG}: carrying {len(study.carried)} heaps measured before from {out} "
+              "(their run directories are not here)", file=sys.stderr)
+    img.mkdir(parents=True, exist_ok=True)
     study.write(out, command="heapdip-post " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
     plot_ensemble(study.ensemble, img / "profiles.png")
     for g in study.groups:  # one heap per configuration, its lowest seed, shaded by release time
-        m = min(g["measurements"], key=lambda m: m.run.meta["particles"].get("seed", 0))
-        plot_heap(m.run, img / f"heap-{_slug(g['label'])}.png", m)
+        lowest = g["runs"].loc[g["runs"]["seed"].idxmin(), "run"]
+        m = next((m for m in g["measurements"] if str(m.run.path) == lowest), None)
+        if m is not None:  # a carried heap keeps the figure drawn when it was measured
+            plot_heap(m.run, img / f"heap-{_slug(g['label'])}.png", m)
     print(format_table(study.table))
     if args.doc:
         _fill_doc(Path(args.doc), out.name, format_table(study.table) + "\n\n" + _left_out_text(study))
@@ -128,11 +135,13 @@ def cmd_study(args):
 
 
 def _left_out_text(study) -> str:
-    n = len(study.measurements)
+    n = len(study.measurements) + len(study.carried)
+    text = f"{n} complete runs"
+    if study.carried:
+        text += f" ({len(study.carried)} of them measured before, on machines whose run directories are gone)"
     if not study.left_out:
-        return f"{n} complete runs; none left out."
-    return f"{n} complete runs; left out (not complete): " + ", ".join(
-        f"`{p}` ({st})" for p, st, _ in study.left_out) + "."
+        return text + "; none left out."
+    return text + "; left out (not complete): " + ", ".join(f"`{p}` ({st})" for p, st, _ in study.left_out) + "."
 
 
 def _fill_doc(doc: Path, name: str, text: str):
@@ -208,6 +217,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--img", help="directory for the figures (default: OUT)")
     p.add_argument("--from-data", action="store_true", help="only redraw the profile figure from OUT's files")
     p.add_argument("--doc", help="a Markdown file whose study:NAME markers (NAME = OUT's name) get the table")
+    p.add_argument("--fresh", action="store_true",
+                   help="measure only the runs given; drop the heaps of OUT's earlier study that are not among them")
     _measure_args(p)
     p.set_defaults(func=cmd_study)
     p = sub.add_parser("check", help="check run directories against the data contract")

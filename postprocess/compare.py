@@ -61,16 +61,35 @@ def compare(measurements: list[Measurement]) -> tuple[pd.DataFrame, list[dict]]:
     for m in measurements:
         label, key = configuration(m.run.meta)
         s = summary(m)
-        rows.append({"label": label, "key": key, "run": str(m.run.path),
-                     **{c: f(s) for c, f in MEASURES.items()}})
-    per_run = pd.DataFrame(rows)
-    # two configurations with the same label get their key appended
+        rows.append({"label": label, "key": key, "run": str(m.run.path), "protocol": m.run.meta["protocol"],
+                     "spec": m.run.meta["particles"].get("spec"), **{c: f(s) for c, f in MEASURES.items()}})
+    per_run = label_configurations(pd.DataFrame(rows))
+    table, groups = table_of(per_run), []
+    for row in table.itertuples():
+        runs = set(per_run.loc[per_run["label"] == row.configuration, "run"])
+        groups.append({"label": row.configuration, "paper": paper_heap(*_paper_key(per_run, row.configuration)),
+                       "angle": row.angle_deg, "angle_se": row.angle_deg_se, "dip_fit": row.dip_fit,
+                       "dip_fit_se": row.dip_fit_se,
+                       "measurements": [m for m in measurements if str(m.run.path) in runs]})
+    return table, groups
+
+
+def label_configurations(per_run: pd.DataFrame) -> pd.DataFrame:
+    """per_run with its label column made unique per configuration: two configurations with the
+    same label get their key appended (" #1a2b3c4d")."""
+    per_run = per_run.copy()
     n_keys = per_run.groupby("label")["key"].transform("nunique")
     per_run.loc[n_keys > 1, "label"] = per_run["label"] + " #" + per_run["key"]
-    table, groups = [], []
+    return per_run
+
+
+def table_of(per_run: pd.DataFrame) -> pd.DataFrame:
+    """The comparison table from one row per run (columns label, protocol, spec and MEASURES):
+    per configuration, each measure's mean over the runs and its standard error, beside the
+    paper's values."""
+    table = []
     for label, g in per_run.groupby("label", sort=False):
-        meta = next(m.run.meta for m in measurements if str(m.run.path) == g["run"].iloc[0])
-        paper = paper_heap(meta["protocol"], meta["particles"].get("spec"))
+        paper = paper_heap(*_paper_key(per_run, label))
         row = {"configuration": label, "runs": len(g)}
         for c in MEASURES:
             row[c] = g[c].mean()
@@ -81,11 +100,13 @@ def compare(measurements: list[Measurement]) -> tuple[pd.DataFrame, list[dict]]:
                     "paper_particles_per_bin": paper["particles_per_bin"] if paper else np.nan,
                     "paper_dip": paper["dip"] if paper else ""})
         table.append(row)
-        groups.append({"label": label, "paper": paper, "angle": row["angle_deg"],
-                       "angle_se": row["angle_deg_se"], "dip_fit": row["dip_fit"],
-                       "dip_fit_se": row["dip_fit_se"],
-                       "measurements": [m for m in measurements if str(m.run.path) in set(g["run"])]})
-    return pd.DataFrame(table), groups
+    return pd.DataFrame(table)
+
+
+def _paper_key(per_run: pd.DataFrame, label: str) -> tuple[str, str | None]:
+    first = per_run.loc[per_run["label"] == label].iloc[0]
+    spec = first["spec"]
+    return first["protocol"], (None if pd.isna(spec) else spec)
 
 
 def _pm(v, se, fmt):

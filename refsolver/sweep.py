@@ -12,6 +12,8 @@ SWEEP.toml::
     [sweep]
     out = "runs/paper"            # run directories: OUT/<config name>[-<key>-<value>...]/seed-<seed>
     seeds = [1, 2, 3, 4, 5]
+    measured = "docs/data/paper/runs.csv"   # optional: a study's runs.csv (postprocess.study);
+                                  # a heap listed there whose directory is gone is done ("measured")
     [base]                        # RunConfig keys shared by all configurations
     settle_max_time = 5.0
     [grid]                        # optional: every combination, applied to every configuration
@@ -24,6 +26,7 @@ SWEEP.toml::
 """
 from __future__ import annotations
 
+import csv
 import functools
 import itertools
 import json
@@ -50,17 +53,19 @@ class Job:
     name: str  # configuration label, e.g. wedge-4x5 or wedge-4x5-mu-0.3
     seed: int
     cfg: RunConfig
+    measured: bool = False  # listed in the sweep's ``measured`` study: built on another machine
 
     @property
     def out(self) -> Path:
         return Path(self.cfg.out)
 
     def state(self) -> str:
-        """new (no directory, or an empty one), interrupted (a checkpoint to resume from),
-        complete, failed, foreign (files that are not a resumable run: left alone), or
-        other-version (a run of another refsolver version, whose defaults may differ: left alone)."""
+        """new (no directory, or an empty one), measured (no directory, but the heap is in the
+        sweep's committed study), interrupted (a checkpoint to resume from), complete, failed,
+        foreign (files that are not a resumable run: left alone), or other-version (a run of
+        another refsolver version, whose defaults may differ: left alone)."""
         if not self.out.exists() or not any(self.out.iterdir()):
-            return "new"
+            return "measured" if self.measured else "new"
         try:
             meta = json.loads((self.out / "run.json").read_text())
             status, version = meta["status"], meta.get("engine_version")
@@ -147,6 +152,7 @@ def expand(path, only: list[str] | None = None) -> list[Job]:
     if unknown:
         raise ConfigError(f"{path}: no [[config]] named {', '.join(map(repr, unknown))} "
                           f"(there are {', '.join(names_seen)})")
+    measured = _measured_runs(path, sweep.get("measured"))
     jobs = []
     for seed in seeds:  # seed by seed: every configuration has a first heap early on
         for label, keys in points:
@@ -156,8 +162,24 @@ def expand(path, only: list[str] | None = None) -> list[Job]:
                 validate(cfg)
             except ConfigError as e:
                 raise ConfigError(f"{path}: config {label!r}: {e}") from None
-            jobs.append(Job(label, seed, cfg))
+            jobs.append(Job(label, seed, cfg, measured=str(Path(cfg.out)) in measured))
     return jobs
+
+
+def _measured_runs(path, study_csv) -> set[str]:
+    """The run directories that the study table ``study_csv`` (a runs.csv) lists."""
+    if study_csv is None:
+        return set()
+    if not isinstance(study_csv, str):
+        raise ConfigError(f"{path}: [sweep] measured must be the path of a study's runs.csv")
+    try:
+        with open(study_csv, newline="") as f:
+            rows = csv.DictReader(f)
+            if "run" not in (rows.fieldnames or ()):
+                raise csv.Error("no column 'run'")
+            return {str(Path(row["run"])) for row in rows}
+    except (OSError, csv.Error) as e:
+        raise ConfigError(f"{path}: [sweep] measured = {study_csv!r}: not a study's runs.csv ({e})") from None
 
 
 def run_sweep(path, workers: int | None = None, threads: int = 1, hours: float | None = None,
@@ -177,7 +199,7 @@ def run_sweep(path, workers: int | None = None, threads: int = 1, hours: float |
             print(f"sweep: skipping {j.out}: a run of another refsolver version than {__version__} "
                   f"(move it away to run it)", file=sys.stderr)
     total = sum(j.work for j in jobs)
-    done_before = sum(j.work if j.state() == "complete" else j.work_done() for j in jobs)
+    done_before = sum(j.work if j.state() in ("complete", "measured") else j.work_done() for j in jobs)
     deadline = time.monotonic() + 3600 * hours if hours else math.inf
     executor = _DaskPool(scheduler) if scheduler else _LocalPool(workers or os.cpu_count() or 1)
     stop = {"why": None}
@@ -223,11 +245,12 @@ def _progress(stream, jobs, total, done_before, t0, executor):
     if stream is None:
         return
     states = [j.state() for j in jobs]
-    done = sum(j.work if s == "complete" else j.work_done() for j, s in zip(jobs, states))
+    done = sum(j.work if s in ("complete", "measured") else j.work_done() for j, s in zip(jobs, states))
     rate = (done - done_before) / max(time.monotonic() - t0, 1e-9)  # particle-steps per second
     eta = (total - done) / rate if rate > 0 else math.nan
     eta_txt = hms(eta)
-    stream.write(f"\rsweep: {states.count('complete')}/{len(jobs)} complete, {states.count('failed')} failed, "
+    finished = states.count("complete") + states.count("measured")
+    stream.write(f"\rsweep: {finished}/{len(jobs)} complete, {states.count('failed')} failed, "
                  f"{executor.running()} running; {100 * min(done / total, 1):5.1f} % of the estimated work, "
                  f"ETA ~{eta_txt}   ")
     stream.flush()

@@ -78,3 +78,30 @@ def test_configuration_ignores_seed_and_layer_widths_but_not_the_layer_rule_or_t
     assert configuration(metas[0])[1] != configuration(metas[1])[1]
     metas[1]["dt_rule"] = {"formula": "0.1 pi sqrt(m_min / Y)"}  # written before refsolver 0.2
     assert configuration(metas[1])[1] == configuration({**metas[1], "dt_rule": {"fraction_of_paper_rule": 1.0}})[1]
+
+
+def test_a_study_carries_the_heaps_whose_run_directories_are_gone(runs, tmp_path):
+    """A run directory lives on one machine; the study's files are committed. Rewriting the study
+    from the runs at hand keeps the heaps measured before, replaces a heap measured again, refuses
+    other measurement parameters, and drops the earlier heaps only when asked (--fresh)."""
+    out = tmp_path / "data"
+
+    def study(*args):
+        return subprocess.run([sys.executable, "-m", "postprocess", "study", *map(str, args), "--out", str(out),
+                               "--img", str(tmp_path / "img")], cwd=ROOT, capture_output=True, text=True)
+
+    assert study(runs, "--min-per-bin", "6").returncode == 0
+    before = read_study(out)
+    r = study(runs / "dip" / "seed-1", "--min-per-bin", "6")  # the other five heaps are "gone"
+    assert r.returncode == 0 and "carrying 5 heaps" in r.stderr, r.stderr[-2000:]
+    after = read_study(out)
+    assert len(after["runs"]) == 6 and len(after["profiles"]) == len(before["profiles"])
+    cols = ["angle_deg", "dip_bins", "dip_fit", "mass_balance", "runs"]
+    assert np.allclose(after["table"][cols].to_numpy(float), before["table"][cols].to_numpy(float))
+    assert np.allclose(after["ensemble"]["p_norm_mean"], before["ensemble"]["p_norm_mean"])
+    assert json.loads((out / "study.json").read_text())["measured_here"] == [str(runs / "dip" / "seed-1")]
+    r = study(runs / "dip" / "seed-1", "--min-per-bin", "4")
+    assert r.returncode != 0 and "measured with min_per_bin 6" in r.stderr.strip().splitlines()[-1]
+    assert len(read_study(out)["runs"]) == 6  # nothing written
+    assert study(runs / "dip" / "seed-1", "--min-per-bin", "6", "--fresh").returncode == 0
+    assert len(read_study(out)["runs"]) == 1

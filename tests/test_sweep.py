@@ -151,3 +151,22 @@ def test_a_directory_that_is_not_a_resumable_run_is_left_alone(tmp_path):
     assert r.returncode == 1 and "it holds files that are not a resumable run" in r.stderr
     assert (first / "notes.txt").read_text() == "mine" and not (first / "run.json").exists()
     assert "complete 3" in r.stdout and "foreign 1" in r.stdout
+
+
+def test_a_heap_of_the_committed_study_is_not_built_again(tmp_path):
+    """A run directory lives on one machine, the study's runs.csv is committed: a sweep that
+    names it (``measured``) counts its heaps as done and builds only the others."""
+    f = _sweep_file(tmp_path)
+    first = expand(f)[0].out
+    study = tmp_path / "runs.csv"
+    study.write_text(f"configuration,seed,run,angle_deg\nrefsolver layered 4x4-5.5,1,{first},30.0\n")
+    f.write_text(f.read_text().replace("seeds = [1, 2]", f'seeds = [1, 2]\nmeasured = "{study}"'))
+    r = _refsolver("sweep", f, "--list")
+    assert r.stdout.splitlines()[0].split() == ["measured", str(first)]
+    assert [line.split()[0] for line in r.stdout.splitlines()[1:]] == ["new"] * 3
+    r = _refsolver("sweep", f, "--workers", 2, "--quiet")
+    assert r.returncode == 0 and "measured 1" in r.stdout and "complete 3" in r.stdout, r.stderr[-2000:]
+    assert not first.exists()
+    study.write_text("configuration,seed\n")
+    r = _refsolver("sweep", f, "--list")
+    assert r.returncode == 2 and "not a study's runs.csv" in r.stderr and "Traceback" not in r.stderr

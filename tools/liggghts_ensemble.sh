@@ -9,12 +9,18 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 N=$1; ROOT=$2; shift 2
+# a heap in the committed study of ROOT (its runs.csv) whose directory is gone was built on
+# another machine: it is kept, not built again
+MEASURED=${MEASURED:-docs/data/$(basename "$ROOT")/runs.csv}
 SEEDS=${SEEDS:-"10007 10009 10037 10039 10061"}
 WEDGE=(-var protocol wedge -var drop 0.30 -var v0 1.42 -var rate 150)
 LAYERED=(-var protocol layered -var drop 0.30)  # drop sets the box top: the layers reach 0.2 m
 for seed in $SEEDS; do
     for protocol in wedge layered; do
         out="$ROOT/lig-$protocol-$N/seed-$seed"
+        if [ ! -e "$out" ] && [ -f "$MEASURED" ] && grep -qF ",$out," "$MEASURED"; then
+            echo "keeping $out (measured before, in $MEASURED)"; continue
+        fi
         if [ -f "$out/run.json" ]; then echo "keeping $out"; continue; fi
         rm -rf "$out.liggghts"  # the raw output of a run that did not finish is not a result
         mkdir -p "$(dirname "$out")"

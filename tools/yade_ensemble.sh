@@ -9,12 +9,18 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 N=$1; ROOT=$2; shift 2
+# a heap in the committed study of ROOT (its runs.csv) whose directory is gone was built on
+# another machine: it is kept, not built again
+MEASURED=${MEASURED:-docs/data/$(basename "$ROOT")/runs.csv}
 SEEDS=${SEEDS:-"1 2"}
 CONFIGS=${CONFIGS:-"wedge:4x5 wedge:4x4-5.5 wedge:2-5.5x2-5.5 layered:4x4-5.5"}
 for seed in $SEEDS; do
     for c in $CONFIGS; do
         protocol=${c%%:*}; spec=${c#*:}
         out="$ROOT/yade-$protocol-$spec-$N/seed-$seed"
+        if [ ! -e "$out" ] && [ -f "$MEASURED" ] && grep -qF ",$out," "$MEASURED"; then
+            echo "keeping $out (measured before, in $MEASURED)"; continue
+        fi
         if [ -f "$out/run.json" ]; then
             if grep -q '"status": "interrupted"' "$out/run.json"; then
                 echo "restarting $out (interrupted; YADE heaps have no checkpoint)"
