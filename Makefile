@@ -58,6 +58,7 @@ paper-yade: setup
 	SEEDS="1 2" tools/yade_ensemble.sh 150 runs/paper-small
 
 paper-study: setup
+	@mkdir -p runs/paper runs/paper-small  # a new machine has none: the committed heaps are carried
 	$(PY) -m postprocess study runs/paper --out docs/data/paper --img docs/img/paper --doc docs/results.md
 	$(PY) -m postprocess study runs/paper-small --min-per-bin 3 --out docs/data/paper-small \
 	    --img docs/img/paper-small --doc docs/results.md
