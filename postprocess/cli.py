@@ -138,7 +138,7 @@ def _left_out_text(study) -> str:
     n = len(study.measurements) + len(study.carried)
     text = f"{n} complete runs"
     if study.carried:
-        text += f" ({len(study.carried)} of them measured before, on machines whose run directories are gone)"
+        text += f" ({len(study.carried)} of them carried from the committed study: measured on an earlier machine)"
     if not study.left_out:
         return text + "; none left out."
     return text + "; left out (not complete): " + ", ".join(f"`{p}` ({st})" for p, st, _ in study.left_out) + "."

@@ -103,24 +103,35 @@ def plot_compare(groups: list[dict], path: Path) -> Path:
 
 def plot_ensemble(ensemble, path: Path, title: str = "") -> Path:
     """Base-pressure profiles averaged over seeds, one band (mean +- standard error) per
-    configuration, against x/R: the form of the paper's Figs. 6 and 7. ``ensemble`` is the
-    DataFrame of ``postprocess.study.ensemble_profiles``."""
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
-    for k, (label, g) in enumerate(ensemble.groupby("configuration", sort=False)):
-        color = f"C{k % 10}"
-        se = np.nan_to_num(g["p_norm_se"].to_numpy())
-        x, y = g["x_over_R"].to_numpy(), g["p_norm_mean"].to_numpy()
-        seeds = int(g["seeds"].max())
-        ax.plot(x, y, "o-", color=color, ms=3, label=f"{label} ({seeds} seed{'s' if seeds > 1 else ''})")
-        ax.fill_between(x, y - se, y + se, color=color, alpha=0.25, lw=0)
-    ax.set_xlabel("x / R")
-    ax.set_ylabel(r"p / (g $\rho$ h)")
-    ax.set_xlim(0.0, 1.2)
-    ax.set_ylim(bottom=0.0)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7)
+    configuration, against x/R: the paper's Fig. 6 (wedge sequence) and Fig. 7 (layered) side by
+    side, one panel per protocol when ``ensemble`` (``postprocess.study.ensemble_profiles``) has
+    a protocol column."""
+    order = {"wedge": 0, "layered": 1}
+    panels = (sorted(dict.fromkeys(ensemble["protocol"]), key=lambda p: order.get(p, 2))
+              if "protocol" in ensemble else [None])
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels) + 1.0, 4.4), sharey=True, squeeze=False)
+    colors = {label: f"C{k % 10}" for k, label in enumerate(dict.fromkeys(ensemble["configuration"]))}
+    figure_of = {"wedge": "wedge sequence (the paper's Fig. 6)", "layered": "layered sequence (Fig. 7)"}
+    for ax, protocol in zip(axes[0], panels):
+        part = ensemble if protocol is None else ensemble[ensemble["protocol"] == protocol]
+        for label, g in part.groupby("configuration", sort=False):
+            se = np.nan_to_num(g["p_norm_se"].to_numpy())
+            x, y = g["x_over_R"].to_numpy(), g["p_norm_mean"].to_numpy()
+            seeds = int(g["seeds"].max())
+            ax.plot(x, y, "-", color=colors[label], lw=1.5,
+                    label=f"{label} ({seeds} seed{'s' if seeds > 1 else ''})")
+            ax.fill_between(x, y - se, y + se, color=colors[label], alpha=0.25, lw=0)
+        ax.set_xlabel("x / R")
+        ax.set_xlim(0.0, 1.2)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="lower left")
+        if protocol is not None:
+            ax.set_title(figure_of.get(protocol, protocol), fontsize=10)
+    axes[0][0].set_ylabel(r"p / (g $\rho$ h)")
+    top = (ensemble["p_norm_mean"] + ensemble["p_norm_se"].fillna(0.0)).max()
+    axes[0][0].set_ylim(0.0, 1.08 * top)
     if title:
-        ax.set_title(title, fontsize=10)
+        fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)

@@ -4,7 +4,7 @@
 groups them by configuration (``postprocess.compare``), and keeps
 - ``per_run``: one row per run (configuration, seed, angles, dips, mass balance, height, ...);
 - ``profiles``: every run's folded, normalised base-pressure profile (x/R, p / (g rho h));
-- ``ensemble``: per configuration, the profiles averaged over seeds on common x/R bins, with
+- ``ensemble``: per configuration, the profiles averaged over seeds at common x/R points, with
   the standard error over seeds (ddof 1), for figures like the paper's Figs. 6 and 7;
 - ``table``: the comparison beside the paper (``compare.format_table``).
 ``write(out)`` puts them in OUT as CSV and Markdown with a study.json and a PROVENANCE.md, so
@@ -32,11 +32,11 @@ from postprocess.summary import measure, summary
 
 class Study:
     """Parameters: min_per_bin and flank_window of each run's measurement (``summary.measure``);
-    s_edges, the x/R bin edges on which the profiles of a configuration are averaged."""
+    s_grid, the x/R points at which the profiles of a configuration are averaged."""
 
-    def __init__(self, min_per_bin: int = 12, flank_window=(0.2, 0.8), s_edges=None):
+    def __init__(self, min_per_bin: int = 12, flank_window=(0.2, 0.8), s_grid=None):
         self.min_per_bin, self.flank_window = min_per_bin, tuple(flank_window)
-        self.s_edges = np.linspace(0.0, 1.2, 13) if s_edges is None else np.asarray(s_edges)
+        self.s_grid = np.round(np.arange(0.0, 1.201, 0.05), 4) if s_grid is None else np.asarray(s_grid)
 
     def compute(self, runs, earlier: dict | None = None) -> "Study":
         """Measure the complete runs among ``runs``. ``earlier``, a written study
@@ -74,10 +74,13 @@ class Study:
         self.per_run = per_run.rename(columns={"label": "configuration"})[RUN_COLUMNS]
         self.table = table_of(per_run)
         by_run = self.per_run.set_index("run")
-        prof = pd.concat([prof, carried_prof], ignore_index=True) if len(carried_prof) else prof
+        prof = (pd.concat([prof, carried_prof], ignore_index=True) if len(carried_prof) else prof).astype(
+            {"x_over_R": float, "p_norm": float})
         self.profiles = prof.assign(configuration=prof["run"].map(by_run["configuration"]),
                                     seed=prof["run"].map(by_run["seed"]))[PROFILE_COLUMNS]
-        self.ensemble = ensemble_profiles(self.profiles, self.s_edges)
+        protocol = self.per_run.groupby("configuration")["protocol"].first()
+        ensemble = ensemble_profiles(self.profiles, self.s_grid)
+        self.ensemble = ensemble.assign(protocol=ensemble["configuration"].map(protocol))
         self.groups = [{"label": label, "runs": g, "measurements": [
             m for m in self.measurements if str(m.run.path) in set(g["run"])]}
             for label, g in self.per_run.groupby("configuration", sort=False)]
@@ -116,7 +119,7 @@ class Study:
         self.table.to_csv(out / "table.csv", index=False)
         (out / "table.md").write_text((format_table(self.table) if len(self.table) else "(no complete run)") + "\n")
         measurement = {"min_per_bin": self.min_per_bin, "flank_window": list(self.flank_window),
-                       "s_edges": [round(float(e), 4) for e in self.s_edges]}
+                       "s_grid": [round(float(e), 4) for e in self.s_grid]}
         (out / "study.json").write_text(json.dumps({"heapdip_version": __version__, "measurement": measurement,
                                                     "measured_here": [str(m.run.path) for m in self.measurements],
                                                     "carried": self.carried}, indent=1) + "\n")
@@ -124,7 +127,8 @@ class Study:
                  f"Written {datetime.date.today().isoformat()} by heapdip {__version__}"
                  + (f" with `{command}`" if command else "") + ".",
                  f"Measurement: min_per_bin {self.min_per_bin}, flank window {list(self.flank_window)}; "
-                 f"ensemble bins x/R = {json.dumps(measurement['s_edges'])}.", "",
+                 f"ensemble: each run's profile interpolated linearly at x/R = "
+                 f"{json.dumps(measurement['s_grid'])}, then averaged over seeds.", "",
                  f"{len(self.measurements)} complete runs measured from their run directories, "
                  f"{len(self.carried)} carried from the earlier study in this directory (their run "
                  "directories were not at hand; each row is as it was measured then):"]
@@ -141,24 +145,37 @@ RUN_COLUMNS = ["configuration", "key", "seed", "run", "engine", "protocol", "spe
 PROFILE_COLUMNS = ["configuration", "seed", "run", "x_over_R", "p_norm"]
 
 
-def ensemble_profiles(profiles: pd.DataFrame, s_edges) -> pd.DataFrame:
-    """Mean and standard error over seeds of p_norm in x/R bins, per configuration. Each run's
-    profile is first averaged within a bin, so every seed counts once."""
-    s_edges = np.asarray(s_edges)
+MAX_GAP = 0.3  # x/R: the widest step between two bins of a run that the ensemble interpolates across
+
+
+def ensemble_profiles(profiles: pd.DataFrame, s_grid) -> pd.DataFrame:
+    """Mean and standard error over seeds (ddof 1) of p_norm at the points s_grid (x/R), per
+    configuration. Each run's binned profile is interpolated linearly at the points within its
+    range, and held at its innermost bin's value nearer the centre, so that every seed counts
+    once at every point it reaches; ``seeds`` says how many did. (Averaging the bins as they
+    fall would mix different subsets of seeds in neighbouring points, and draw a zigzag.) Two
+    bins more than MAX_GAP apart (the wide outermost bin of a heap's sparse foot) are not
+    bridged."""
+    s_grid = np.asarray(s_grid, float)
+    columns = ["configuration", "x_over_R", "p_norm_mean", "p_norm_se", "seeds"]
     rows = []
-    if profiles.empty:
-        return pd.DataFrame(columns=["configuration", "x_lo", "x_hi", "x_over_R", "p_norm_mean",
-                                     "p_norm_se", "seeds"])
-    df = profiles.assign(bin=np.digitize(profiles["x_over_R"], s_edges) - 1)
-    df = df[(df["bin"] >= 0) & (df["bin"] < len(s_edges) - 1)]
-    per_seed = df.groupby(["configuration", "seed", "bin"], sort=False)["p_norm"].mean().reset_index()
-    for (label, b), g in per_seed.groupby(["configuration", "bin"], sort=False):
-        v = g["p_norm"].to_numpy()
-        rows.append({"configuration": label, "x_lo": s_edges[b], "x_hi": s_edges[b + 1],
-                     "x_over_R": 0.5 * (s_edges[b] + s_edges[b + 1]), "p_norm_mean": float(v.mean()),
-                     "p_norm_se": float(v.std(ddof=1) / np.sqrt(len(v))) if len(v) > 1 else np.nan,
-                     "seeds": int(len(v))})
-    return pd.DataFrame(rows).sort_values(["configuration", "x_over_R"], kind="stable").reset_index(drop=True)
+    for label, conf in profiles.groupby("configuration", sort=False):
+        curves = []
+        for _, run in conf.groupby("seed", sort=False):
+            run = run.sort_values("x_over_R")
+            x, p = run["x_over_R"].to_numpy(), run["p_norm"].to_numpy()
+            hi = np.clip(np.searchsorted(x, s_grid), 1, max(len(x) - 1, 1))
+            gap = x[hi] - x[hi - 1] if len(x) > 1 else np.zeros_like(s_grid)
+            reached = (s_grid <= x[-1]) & ((s_grid <= x[0]) | (gap <= MAX_GAP))
+            curves.append(np.where(reached, np.interp(s_grid, x, p), np.nan))
+        curves = np.array(curves)
+        for k, x in enumerate(s_grid):
+            v = curves[:, k][np.isfinite(curves[:, k])]
+            if len(v):
+                rows.append({"configuration": label, "x_over_R": float(x), "p_norm_mean": float(v.mean()),
+                             "p_norm_se": float(v.std(ddof=1) / np.sqrt(len(v))) if len(v) > 1 else np.nan,
+                             "seeds": int(len(v))})
+    return pd.DataFrame(rows, columns=columns)
 
 
 def read_study(path) -> dict:

@@ -105,3 +105,22 @@ def test_a_study_carries_the_heaps_whose_run_directories_are_gone(runs, tmp_path
     assert len(read_study(out)["runs"]) == 6  # nothing written
     assert study(runs / "dip" / "seed-1", "--min-per-bin", "6", "--fresh").returncode == 0
     assert len(read_study(out)["runs"]) == 1
+
+
+def test_every_seed_counts_at_every_point_it_reaches():
+    """Two seeds whose bins fall at different x/R: the ensemble interpolates each, so both count
+    at every common point (no zigzag of alternating subsets), the innermost bin is held to the
+    centre, and a run's wide outermost bin is not bridged."""
+    from postprocess.study import ensemble_profiles
+    import pandas as pd
+    a = {"x": [0.08, 0.26, 0.44, 0.62], "p": [0.8, 0.9, 0.7, 0.5]}
+    b = {"x": [0.10, 0.30, 0.50, 0.70, 1.40], "p": [0.6, 0.7, 0.5, 0.3, 0.05]}
+    rows = [{"configuration": "c", "seed": s, "x_over_R": x, "p_norm": p}
+            for s, r in ((1, a), (2, b)) for x, p in zip(r["x"], r["p"])]
+    e = ensemble_profiles(pd.DataFrame(rows), np.round(np.arange(0.0, 1.201, 0.05), 4)).set_index("x_over_R")
+    assert e.loc[0.0, "p_norm_mean"] == pytest.approx((0.8 + 0.6) / 2) and e.loc[0.0, "seeds"] == 2
+    assert (e.loc[0.0:0.6, "seeds"] == 2).all()
+    at_02 = (0.8 + 0.1 * (0.2 - 0.08) / 0.18, 0.6 + 0.1 * (0.2 - 0.1) / 0.2)  # each seed, linearly
+    assert e.loc[0.2, "p_norm_mean"] == pytest.approx(np.mean(at_02))
+    assert e.loc[0.2, "p_norm_se"] == pytest.approx(np.std(at_02, ddof=1) / np.sqrt(2))
+    assert e.loc[0.65:0.7, "seeds"].tolist() == [1, 1] and 0.75 not in e.index  # 0.70 -> 1.40 not bridged
