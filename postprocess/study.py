@@ -59,7 +59,8 @@ class Study:
                          "dip_fit": s["dip_ratio_fit"], "mass_balance": s["mass_balance"],
                          "height_m": s["height_m"], "radius_m": s["radius_m"],
                          "particles_per_bin": s["particles_per_bin"],
-                         "settled": bool(m.run.meta.get("settle", {}).get("reached", False))})
+                         "settled": bool(m.run.meta.get("settle", {}).get("reached", False)),
+                         "engine_version": m.run.meta.get("engine_version")})
             prof += [{"run": str(m.run.path), "x_over_R": float(x), "p_norm": float(p)}
                      for x, p in zip(m.profile.s, m.profile.p_norm)]
         fresh = pd.DataFrame(rows, columns=["label", *RUN_COLUMNS[1:]])
@@ -106,6 +107,8 @@ class Study:
         if "run" not in p:  # studies written before 0.2 name a profile by configuration and seed
             run_of = {(c, s): r for c, s, r in zip(old["configuration"], old["seed"], old["run"])}
             p = p.assign(run=[run_of.get((c, s)) for c, s in zip(p["configuration"], p["seed"])])
+        if "engine_version" not in old:  # studies written before it was recorded
+            old = old.assign(engine_version=None)
         return old.drop(columns="configuration"), p[p["run"].isin(set(old["run"]))][["run", "x_over_R", "p_norm"]]
 
     def write(self, out, command: str = "") -> Path:
@@ -141,7 +144,7 @@ class Study:
 
 RUN_COLUMNS = ["configuration", "key", "seed", "run", "engine", "protocol", "spec", "n_particles",
                "angle_left_deg", "angle_right_deg", "angle_deg", "dip_bins", "dip_fit", "mass_balance",
-               "height_m", "radius_m", "particles_per_bin", "settled"]
+               "height_m", "radius_m", "particles_per_bin", "settled", "engine_version"]
 PROFILE_COLUMNS = ["configuration", "seed", "run", "x_over_R", "p_norm"]
 
 

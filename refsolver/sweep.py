@@ -167,7 +167,9 @@ def expand(path, only: list[str] | None = None) -> list[Job]:
 
 
 def _measured_runs(path, study_csv) -> set[str]:
-    """The run directories that the study table ``study_csv`` (a runs.csv) lists."""
+    """The run directories that the study table ``study_csv`` (a runs.csv) lists, less those
+    that a refsolver version named in its engine_version column built otherwise than this one
+    (``refsolver.same_heaps``; rows without a version, written before it was recorded, count)."""
     if study_csv is None:
         return set()
     if not isinstance(study_csv, str):
@@ -177,7 +179,9 @@ def _measured_runs(path, study_csv) -> set[str]:
             rows = csv.DictReader(f)
             if "run" not in (rows.fieldnames or ()):
                 raise csv.Error("no column 'run'")
-            return {str(Path(row["run"])) for row in rows}
+            return {str(Path(row["run"])) for row in rows
+                    if row.get("engine") != "refsolver" or not row.get("engine_version")
+                    or same_heaps(row["engine_version"], row.get("protocol"))}
     except (OSError, csv.Error) as e:
         raise ConfigError(f"{path}: [sweep] measured = {study_csv!r}: not a study's runs.csv ({e})") from None
 

@@ -159,7 +159,10 @@ def test_a_heap_of_the_committed_study_is_not_built_again(tmp_path):
     f = _sweep_file(tmp_path)
     first = expand(f)[0].out
     study = tmp_path / "runs.csv"
-    study.write_text(f"configuration,seed,run,angle_deg\nrefsolver layered 4x4-5.5,1,{first},30.0\n")
+    second = expand(f)[1].out  # measured by a refsolver that built its heaps otherwise: built again
+    study.write_text(f"configuration,seed,run,engine,protocol,engine_version\n"
+                     f"refsolver layered 4x4-5.5,1,{first},refsolver,layered,\n"
+                     f"refsolver layered 4x4-5.5,1,{second},refsolver,layered,0.1.0\n")
     f.write_text(f.read_text().replace("seeds = [1, 2]", f'seeds = [1, 2]\nmeasured = "{study}"'))
     r = _refsolver("sweep", f, "--list")
     assert r.stdout.splitlines()[0].split() == ["measured", str(first)]
