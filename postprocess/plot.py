@@ -40,15 +40,23 @@ def plot_profile(m: Measurement, path: Path) -> Path:
     return path
 
 
-def plot_heap(run, path: Path, m: Measurement | None = None) -> Path:
-    """Every particle as its polygon (or disc), shaded by release time; with a measurement, the
-    flank fits too (without one, e.g. a run that is not a heap, the particles alone)."""
-    t = run.particles["t_release"]
-    fig, ax = plt.subplots(figsize=(8.0, 3.6))
-    coll = PolyCollection(run.world_outlines(), array=np.nan_to_num(t), cmap="viridis",
-                          edgecolors="k", linewidths=0.1)
-    ax.add_collection(coll)
-    fig.colorbar(coll, ax=ax, label="release time [s]", shrink=0.8)
+def plot_heap(run, path: Path, m: Measurement | None = None, bands: int = 10) -> Path:
+    """Every particle as its polygon (or disc), shaded by release time in ``bands`` strata of
+    equal particle count, alternately lighter and darker, so that the strata show as in the
+    paper's Fig. 8; with a measurement, the flank fits too (without one, e.g. a run that is not
+    a heap, the particles alone)."""
+    t = np.nan_to_num(run.particles["t_release"])
+    edges = np.unique(np.quantile(t, np.linspace(0.0, 1.0, bands + 1)))
+    band = np.clip(np.searchsorted(edges, t, side="right") - 1, 0, len(edges) - 2)
+    base = plt.get_cmap("viridis")(np.linspace(0.0, 1.0, len(edges) - 1))
+    shade = np.where((np.arange(len(base)) % 2 == 1)[:, None], 0.55 * base + 0.45, base)  # odd bands lighter
+    shade[:, 3] = 1.0
+    outlines = run.world_outlines()
+    xy = np.concatenate(outlines)
+    x0, x1, y1 = xy[:, 0].min(), xy[:, 0].max(), xy[:, 1].max()
+    width = 9.0
+    fig, ax = plt.subplots(figsize=(width, 1.6 + 0.8 * width * max(y1, 1e-9) / max(x1 - x0, 1e-9)))
+    ax.add_collection(PolyCollection(outlines, facecolors=shade[band], edgecolors="k", linewidths=0.1))
     if m is not None:
         xs = np.r_[m.repose.foot_left, m.surface.centre, m.repose.foot_right]
         ax.plot(xs[:2], np.polyval(m.repose.fits["left"], xs[:2]), "r--", lw=0.8)
@@ -61,8 +69,9 @@ def plot_heap(run, path: Path, m: Measurement | None = None) -> Path:
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     meta = run.meta
-    ax.set_title(f"{meta['engine']} {meta['protocol']} {meta['particles'].get('spec', '')}: "
-                 f"{len(t)} particles", fontsize=10)
+    ax.set_title(f"{meta['engine']} {meta['protocol']} {meta['particles'].get('spec', '')}: {len(t)} particles, "
+                 f"{len(edges) - 1} strata of equal count by release time, {edges[0]:.1f}-{edges[-1]:.1f} s",
+                 fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)
