@@ -68,6 +68,7 @@ class Study:
         carried, carried_prof = self._carried(earlier, fresh)
         self.carried = carried["run"].tolist()
         per_run = label_configurations(pd.concat([fresh, carried], ignore_index=True) if len(carried) else fresh)
+        per_run = per_run.sort_values(["label", "seed"], kind="stable", ignore_index=True)  # a stable order
         if per_run.empty:
             self.per_run = self.profiles = self.ensemble = self.table = pd.DataFrame()
             self.groups = []
