@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import datetime
 import json
-import re
 from pathlib import Path
 
 import numpy as np
@@ -95,6 +94,9 @@ class Study:
         if earlier is None or earlier["runs"].empty:
             return empty
         theirs = earlier["measurement"]
+        if theirs is None:
+            raise ConfigError(f"{earlier['path']}: a study written before study.json, whose rows cannot be "
+                             "carried: rebuild it (--fresh) with every run directory at hand")
         if (theirs["min_per_bin"], tuple(theirs["flank_window"])) != (self.min_per_bin, self.flank_window):
             raise ConfigError(f"{earlier['path']}: its runs were measured with min_per_bin "
                              f"{theirs['min_per_bin']}, flank window {list(theirs['flank_window'])}, not "
@@ -105,11 +107,6 @@ class Study:
         old = old[[(k, s) not in here for k, s in zip(old["key"], old["seed"])]]
         old = old.assign(label=old["configuration"].str.replace(r" #[0-9a-f]{8}$", "", regex=True))
         p = earlier["profiles"]
-        if "run" not in p:  # studies written before 0.2 name a profile by configuration and seed
-            run_of = {(c, s): r for c, s, r in zip(old["configuration"], old["seed"], old["run"])}
-            p = p.assign(run=[run_of.get((c, s)) for c, s in zip(p["configuration"], p["seed"])])
-        if "engine_version" not in old:  # studies written before it was recorded
-            old = old.assign(engine_version=None)
         return old.drop(columns="configuration"), p[p["run"].isin(set(old["run"]))][["run", "x_over_R", "p_norm"]]
 
     def write(self, out, command: str = "") -> Path:
@@ -184,18 +181,14 @@ def ensemble_profiles(profiles: pd.DataFrame, s_grid) -> pd.DataFrame:
 
 def read_study(path) -> dict:
     """The tables of a written study (runs, profiles, ensemble, table as DataFrames), its
-    measurement parameters (``measurement``) and its ``path``, for redrawing its figures and for
+    measurement parameters (``measurement``, from study.json; None for a study written before
+    it) and its ``path``, for redrawing its figures and for
     carrying its rows into the next study without the runs."""
     path = Path(path)
     study = {name: pd.read_csv(path / f"{name}.csv") for name in ("runs", "profiles", "ensemble", "table")}
     study["path"] = path
-    if (path / "study.json").is_file():
-        study["measurement"] = json.loads((path / "study.json").read_text())["measurement"]
-    else:  # written before study.json: the parameters are in PROVENANCE.md's measurement line
-        m = re.search(r"min_per_bin (\d+), flank window \[([\d.]+), ([\d.]+)\]", (path / "PROVENANCE.md").read_text())
-        if not m:
-            raise ConfigError(f"{path}: neither study.json nor a measurement line in PROVENANCE.md")
-        study["measurement"] = {"min_per_bin": int(m[1]), "flank_window": [float(m[2]), float(m[3])]}
+    meta = path / "study.json"
+    study["measurement"] = json.loads(meta.read_text())["measurement"] if meta.is_file() else None
     return study
 
 
