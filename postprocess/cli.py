@@ -103,6 +103,7 @@ def cmd_study(args):
     import shlex
     from postprocess.compare import format_table
     from postprocess.plot import plot_ensemble, plot_heap
+    from postprocess.heap_shape import TriangleCheck, format_triangle_table
     from postprocess.study import Study, has_study, read_study
     out, img = Path(args.out), Path(args.img or args.out)
     if args.from_data:
@@ -129,9 +130,14 @@ def cmd_study(args):
         if m is not None:  # a carried heap keeps the figure drawn when it was measured
             plot_heap(m.run, img / f"heap-{_slug(g['label'])}.png", m)
     print(format_table(study.table))
+    shape = TriangleCheck().compute(study.per_run).table
+    shape.to_csv(out / "triangle.csv", index=False)
     if args.doc:
-        _fill_doc(Path(args.doc), out.name, format_table(study.table) + "\n\n" + _left_out_text(study))
-    print(f"\nwrote {out}/runs.csv, profiles.csv, ensemble.csv, table.md; figures in {img}")
+        doc = Path(args.doc)
+        _fill_doc(doc, out.name, format_table(study.table) + "\n\n" + _left_out_text(study))
+        if _has_block(doc, f"triangle:{out.name}"):
+            _fill_doc(doc, out.name, format_triangle_table(shape), block="triangle")
+    print(f"\nwrote {out}/runs.csv, profiles.csv, ensemble.csv, table.md, triangle.csv; figures in {img}")
 
 
 def _left_out_text(study) -> str:
@@ -144,9 +150,13 @@ def _left_out_text(study) -> str:
     return text + "; left out (not complete): " + ", ".join(f"`{p}` ({st})" for p, st, _ in study.left_out) + "."
 
 
-def _fill_doc(doc: Path, name: str, text: str):
-    """Put text between the markers <!-- study:NAME:start --> and <!-- study:NAME:end --> of doc."""
-    start, end = f"<!-- study:{name}:start -->", f"<!-- study:{name}:end -->"
+def _has_block(doc: Path, block: str) -> bool:
+    return f"<!-- {block}:start -->" in doc.read_text()
+
+
+def _fill_doc(doc: Path, name: str, text: str, block: str = "study"):
+    """Put text between the markers <!-- BLOCK:NAME:start --> and <!-- BLOCK:NAME:end --> of doc."""
+    start, end = f"<!-- {block}:{name}:start -->", f"<!-- {block}:{name}:end -->"
     body = doc.read_text()
     if start not in body or end not in body:
         raise ConfigError(f"{doc}: no markers {start} ... {end} to fill")

@@ -55,6 +55,7 @@ def test_the_study_is_written_and_its_figure_redrawn_from_the_files_alone(runs, 
     files = read_study(out)
     assert len(files["runs"]) == 6 and set(files["ensemble"]["seeds"]) == {3}
     assert "interrupted (SIGTERM at step 10)" in (out / "PROVENANCE.md").read_text()
+    assert (out / "triangle.csv").read_text().startswith("configuration,runs,fill,")  # no paper heap: no rows
     assert len(list(img.glob("heap-*.png"))) == 2
     (img / "profiles.png").unlink()
     r = subprocess.run([sys.executable, "-m", "postprocess", "study", "--out", str(out), "--img", str(img),
