@@ -103,7 +103,7 @@ def cmd_study(args):
     import shlex
     from postprocess.compare import format_table
     from postprocess.plot import plot_ensemble, plot_heap
-    from postprocess.heap_shape import TriangleCheck, format_triangle_table
+    from postprocess.heap_shape import format_triangle_table
     from postprocess.study import Study, has_study, read_study
     out, img = Path(args.out), Path(args.img or args.out)
     if args.from_data:
@@ -130,13 +130,10 @@ def cmd_study(args):
         if m is not None:  # a carried heap keeps the figure drawn when it was measured
             plot_heap(m.run, img / f"heap-{_slug(g['label'])}.png", m)
     print(format_table(study.table))
-    shape = TriangleCheck().compute(study.per_run).table
-    shape.to_csv(out / "triangle.csv", index=False)
     if args.doc:
         doc = Path(args.doc)
         _fill_doc(doc, out.name, format_table(study.table) + "\n\n" + _left_out_text(study))
-        if _has_block(doc, f"triangle:{out.name}"):
-            _fill_doc(doc, out.name, format_triangle_table(shape), block="triangle")
+        _fill_doc(doc, out.name, format_triangle_table(study.triangle), block="triangle", required=False)
     print(f"\nwrote {out}/runs.csv, profiles.csv, ensemble.csv, table.md, triangle.csv; figures in {img}")
 
 
@@ -150,14 +147,13 @@ def _left_out_text(study) -> str:
     return text + "; left out (not complete): " + ", ".join(f"`{p}` ({st})" for p, st, _ in study.left_out) + "."
 
 
-def _has_block(doc: Path, block: str) -> bool:
-    return f"<!-- {block}:start -->" in doc.read_text()
-
-
-def _fill_doc(doc: Path, name: str, text: str, block: str = "study"):
-    """Put text between the markers <!-- BLOCK:NAME:start --> and <!-- BLOCK:NAME:end --> of doc."""
+def _fill_doc(doc: Path, name: str, text: str, block: str = "study", required: bool = True):
+    """Put text between the markers <!-- BLOCK:NAME:start --> and <!-- BLOCK:NAME:end --> of doc
+    (a doc without them is an error, unless not ``required``)."""
     start, end = f"<!-- {block}:{name}:start -->", f"<!-- {block}:{name}:end -->"
     body = doc.read_text()
+    if not required and start not in body:
+        return
     if start not in body or end not in body:
         raise ConfigError(f"{doc}: no markers {start} ... {end} to fill")
     head, rest = body.split(start, 1)

@@ -6,7 +6,9 @@ groups them by configuration (``postprocess.compare``), and keeps
 - ``profiles``: every run's folded, normalised base-pressure profile (x/R, p / (g rho h));
 - ``ensemble``: per configuration, the profiles averaged over seeds at common x/R points, with
   the standard error over seeds (ddof 1), for figures like the paper's Figs. 6 and 7;
-- ``table``: the comparison beside the paper (``compare.format_table``).
+- ``table``: the comparison beside the paper (``compare.format_table``);
+- ``triangle``: whether the heaps' and the paper's heights, angles and counts fit triangles
+  (``heap_shape.TriangleCheck``).
 ``write(out)`` puts them in OUT as CSV and Markdown with a study.json and a PROVENANCE.md, so
 that the figures (``postprocess.plot.plot_ensemble``) can be redrawn from these files without the
 run directories (``read_study``). These files are also the study's memory: a run directory lives
@@ -26,6 +28,7 @@ import pandas as pd
 from postprocess import __version__
 from postprocess.compare import configuration, format_table, label_configurations, table_of
 from postprocess.errors import ConfigError
+from postprocess.heap_shape import TriangleCheck
 from postprocess.summary import measure, summary
 
 
@@ -69,11 +72,12 @@ class Study:
         per_run = label_configurations(pd.concat([fresh, carried], ignore_index=True) if len(carried) else fresh)
         per_run = per_run.sort_values(["label", "seed"], kind="stable", ignore_index=True)  # a stable order
         if per_run.empty:
-            self.per_run = self.profiles = self.ensemble = self.table = pd.DataFrame()
+            self.per_run = self.profiles = self.ensemble = self.table = self.triangle = pd.DataFrame()
             self.groups = []
             return self
         self.per_run = per_run.rename(columns={"label": "configuration"})[RUN_COLUMNS]
         self.table = table_of(per_run)
+        self.triangle = TriangleCheck().compute(self.per_run).table
         by_run = self.per_run.set_index("run")
         prof = (pd.concat([prof, carried_prof], ignore_index=True) if len(carried_prof) else prof).astype(
             {"x_over_R": float, "p_norm": float})
@@ -110,14 +114,15 @@ class Study:
         return old.drop(columns="configuration"), p[p["run"].isin(set(old["run"]))][["run", "x_over_R", "p_norm"]]
 
     def write(self, out, command: str = "") -> Path:
-        """runs.csv, profiles.csv, ensemble.csv, table.csv, table.md, study.json and
-        PROVENANCE.md in out."""
+        """runs.csv, profiles.csv, ensemble.csv, table.csv, table.md, triangle.csv, study.json
+        and PROVENANCE.md in out."""
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         self.per_run.to_csv(out / "runs.csv", index=False)
         self.profiles.to_csv(out / "profiles.csv", index=False)
         self.ensemble.to_csv(out / "ensemble.csv", index=False)
         self.table.to_csv(out / "table.csv", index=False)
+        self.triangle.to_csv(out / "triangle.csv", index=False)
         (out / "table.md").write_text((format_table(self.table) if len(self.table) else "(no complete run)") + "\n")
         measurement = {"min_per_bin": self.min_per_bin, "flank_window": list(self.flank_window),
                        "s_grid": [round(float(e), 4) for e in self.s_grid]}
