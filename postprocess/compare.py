@@ -26,20 +26,31 @@ MEASURES = {  # column -> function of a summary dict
 }
 
 
+DEFAULT_LAYER_ANGLE_DEG = 45.0  # the layered rule's default slope in every engine (MODEL.md)
+
+
 def configuration(meta: dict) -> tuple[str, str]:
-    """(label, key) of a run's configuration; the key ignores the seed."""
+    """(label, key) of a run's configuration; the key ignores the seed.
+
+    The layered sequence's layers follow from its rule and the particles drawn: the rule and
+    its slope are part of the configuration, the widths are not. A slope other than the default
+    45 degrees enters the key and the label ("layers at 32 deg"); the default does not, so the
+    keys of the heaps measured before the slope was recorded still match.
+    """
     parts = {k: v for k, v in meta["particles"].items() if k not in ("seed", "redrawn")}
-    # the layered sequence's layers follow from its rule and the particles drawn: the rule is
-    # part of the configuration, the widths are not
     release = {k: v for k, v in meta["release"].items() if k != "layers"}
     layers = meta["release"].get("layers")
+    label = f"{meta['engine']} {meta['protocol']} {parts.get('spec', parts['shape'])}"
     if layers:
         release["layer_rule"] = layers["rule"] if isinstance(layers, dict) else layers
+        angle = (layers if isinstance(layers, dict) else meta["release"]).get("layer_angle_deg")
+        if angle is not None and float(angle) != DEFAULT_LAYER_ANGLE_DEG:
+            release["layer_angle_deg"] = float(angle)
+            label += f", layers at {float(angle):g} deg"
     cfg = {"engine": meta["engine"], "protocol": meta["protocol"], "particles": parts,
            "material": meta["material"], "g": meta["g"], "release": release,
            "time_step": _time_step(meta)}
     key = hashlib.sha1(json.dumps(cfg, sort_keys=True, default=str).encode()).hexdigest()[:8]
-    label = f"{meta['engine']} {meta['protocol']} {parts.get('spec', parts['shape'])}"
     return label, key
 
 

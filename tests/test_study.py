@@ -63,7 +63,7 @@ def test_the_study_is_written_and_its_figure_redrawn_from_the_files_alone(runs, 
     assert r.returncode == 0 and (img / "profiles.png").stat().st_size > 10000, r.stderr[-2000:]
 
 
-def test_configuration_ignores_seed_and_layer_widths_but_not_the_layer_rule_or_time_step(tmp_path):
+def test_configuration_ignores_seed_and_layer_widths_but_not_the_layer_rule_its_slope_or_time_step(tmp_path):
     from postprocess.compare import configuration
     metas = [json.loads((synthetic_heap(tmp_path / f"s{k}", base_particles=40, seed=k) / "run.json").read_text())
              for k in (1, 2)]
@@ -75,6 +75,14 @@ def test_configuration_ignores_seed_and_layer_widths_but_not_the_layer_rule_or_t
     other_rule = {**metas[1]["release"]["layers"], "rule": "another"}
     assert configuration(metas[0])[1] != configuration({**metas[1], "release": {**metas[1]["release"],
                                                                                "layers": other_rule}})[1]
+    # the rule's slope: the default 45 degrees as if unrecorded (heaps measured before it was),
+    # another slope a configuration of its own, named in the label
+    def at(angle, m=metas[1]):
+        return configuration({**m, "release": {**m["release"], "layers": {**m["release"]["layers"],
+                                                                        "layer_angle_deg": angle}}})
+    assert at(45.0) == configuration(metas[0])
+    assert at(32.0)[1] != at(45.0)[1] != at(40.0)[1] != at(32.0)[1]
+    assert at(32.0)[0] == configuration(metas[0])[0] + ", layers at 32 deg"
     metas[1]["dt_rule"] = {"fraction_of_paper_rule": 1.0}
     assert configuration(metas[0])[1] != configuration(metas[1])[1]
     metas[1]["dt_rule"] = {"formula": "0.1 pi sqrt(m_min / Y)"}  # written before refsolver 0.2
