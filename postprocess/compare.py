@@ -26,7 +26,9 @@ MEASURES = {  # column -> function of a summary dict
 }
 
 
-DEFAULT_LAYER_ANGLE_DEG = 45.0  # the layered rule's default slope in every engine (MODEL.md)
+# the slope at which every layered heap was laid before the slope could be chosen; a fact about
+# the heaps already measured, so not taken from refsolver's current default, which may change
+DEFAULT_LAYER_ANGLE_DEG = 45.0
 
 
 def configuration(meta: dict) -> tuple[str, str]:
