@@ -86,7 +86,7 @@ class RunConfig:
     max_overlap: float = 0.5  # blow-up: an overlap deeper than this fraction of the smaller area
     domain_half_width: float = 10.0  # m: blow-up when a particle goes farther from x = 0
     max_energy_gain: float = 0.1  # blow-up: kinetic + potential energy above (1 + this) x the input
-    threads: int = 0  # numba threads; 0 = all cores
+    threads: int = 0  # numba threads; 0 = the idle cores (numba_setup.idle_cores)
     out: str = ""
     overwrite: bool = False
 

@@ -8,7 +8,10 @@ a steady 0.0033 s with OpenMP). NUMBA_THREADING_LAYER in the environment still w
 OpenMP's threads keep libgomp's default wait (they spin a while): on an idle machine that is
 2.9 times faster than OMP_WAIT_POLICY=PASSIVE at N = 1000 (0.66 against 1.9 us per
 particle-step), but on a machine busy with other work spinning threads make two threads far
-slower than one (a 20-particle heap: more than 120 s against 5 s). ``busy_machine_note`` says so.
+slower than one (a 20-particle heap: more than 120 s against 5 s; a 30-particle heap beside two
+single-thread heaps: 102 s, and 166 s with OMP_WAIT_POLICY=PASSIVE, against 13 s on one thread).
+So the default thread count is the cores left idle by the load average (``idle_cores``), and
+``busy_machine_note`` warns when more threads than that are asked for.
 
 The compiled-kernel cache: numba keys a cached kernel on its own file only, so a kernel that
 inlines one from another file (evaluate inlines the overlap of geometry.py) kept its old code
@@ -39,9 +42,16 @@ numba.config.CACHE_DIR = os.path.join(
     f"numba-{_sources_hash()}")
 
 
+def idle_cores() -> int:
+    """The cores the last minute's load average leaves idle (at least 1, at most numba's threads)."""
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else 0.0
+    cores = min(os.cpu_count() or 1, numba.config.NUMBA_NUM_THREADS)
+    return max(1, cores - int(load + 0.5))
+
+
 def set_threads(n: int | None):
-    """Use n numba threads (None: all cores)."""
-    numba.set_num_threads(n or numba.config.NUMBA_NUM_THREADS)
+    """Use n numba threads (None: the idle cores, ``idle_cores``)."""
+    numba.set_num_threads(n or idle_cores())
 
 
 def busy_machine_note() -> str:

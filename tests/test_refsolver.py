@@ -190,3 +190,13 @@ def test_gear_error_on_a_harmonic_oscillator_falls_at_high_order():
     order = math.log2(e1 / e2)
     assert e1 < 1e-6
     assert order > 2.5
+
+
+@pytest.mark.parametrize("load, cores, idle", [(0.2, 2, 2), (1.6, 2, 1), (5.0, 2, 1), (0.6, 1, 1)])
+def test_default_threads_are_the_cores_the_load_leaves_idle(monkeypatch, load, cores, idle):
+    import numba
+    from refsolver import numba_setup
+    monkeypatch.setattr(numba_setup.os, "getloadavg", lambda: (load, load, load))
+    monkeypatch.setattr(numba_setup.os, "cpu_count", lambda: cores)
+    monkeypatch.setattr(numba.config, "NUMBA_NUM_THREADS", 2)
+    assert numba_setup.idle_cores() == idle

@@ -21,15 +21,29 @@ def refsolver(*args):
                           capture_output=True, text=True, timeout=900)
 
 
+# one thread against two on a smaller heap: beside other work two threads run many times slower
+# than one (docs/performance.md), and 80 particles keep that within minutes
+PAIR = ["--protocol", "wedge", "--particles", "4x4-5.5", "--n", "80", "--seed", "3",
+        "--drop-height", "0.1", "--release-speed", "1.0", "--release-rate", "100",
+        "--force-point", "centroid", "--settle-max-time", "0.5", "--quiet"]
+
+
+def _build(args, out):
+    r = refsolver(*args, "--out", out)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return out
+
+
 @pytest.fixture(scope="module")
 def heaps(tmp_path_factory):
-    d = tmp_path_factory.mktemp("heap")
-    out = {}
-    for threads in (1, 2):
-        r = refsolver(*HEAP, "--threads", threads, "--out", d / f"t{threads}")
-        assert r.returncode == 0, r.stderr[-3000:]
-        out[threads] = d / f"t{threads}"
-    return out
+    """The 150-particle heap on one thread, as heaps[1]."""
+    return {1: _build([*HEAP, "--threads", 1], tmp_path_factory.mktemp("heap") / "t1")}
+
+
+@pytest.fixture(scope="module")
+def thread_pair(tmp_path_factory):
+    d = tmp_path_factory.mktemp("pair")
+    return {t: _build([*PAIR, "--threads", t], d / f"t{t}") for t in (1, 2)}
 
 
 def test_heap_settles_and_its_base_carries_its_weight(heaps):
@@ -42,11 +56,13 @@ def test_heap_settles_and_its_base_carries_its_weight(heaps):
     assert 10.0 < m.repose.mean_deg < 40.0  # a heap with flanks, not a carpet
 
 
-def test_two_threads_give_the_same_files_as_one(heaps):
+def test_two_threads_give_the_same_files_as_one(thread_pair):
     for name in ("particles.csv", "shapes.csv", "base_contacts.csv", "contacts.csv"):
-        assert filecmp.cmp(heaps[1] / name, heaps[2] / name, shallow=False), name
-    a, b = (json.loads((heaps[k] / "run.json").read_text()) for k in (1, 2))
+        assert filecmp.cmp(thread_pair[1] / name, thread_pair[2] / name, shallow=False), name
+    a, b = (json.loads((thread_pair[k] / "run.json").read_text()) for k in (1, 2))
     assert a["steps"] == b["steps"] and a["events"] == b["events"]
+    assert a["counts"]["particles"] == 80 and a["counts"]["contacts"] > 40
+    assert (a["performance"]["threads"], b["performance"]["threads"]) == (1, 2)
 
 
 def test_contacts_obey_coulomb_and_never_pull(heaps):
