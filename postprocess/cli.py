@@ -128,7 +128,7 @@ def cmd_study(args):
         lowest = g["runs"].loc[g["runs"]["seed"].idxmin(), "run"]
         m = next((m for m in g["measurements"] if str(m.run.path) == lowest), None)
         if m is not None:  # a carried heap keeps the figure drawn when it was measured
-            plot_heap(m.run, img / f"heap-{_slug(g['label'])}.png", m)
+            plot_heap(m.run, img / f"heap-{_slug(g['label'])}.png", m, label=g["label"])
     print(format_table(study.table))
     if args.doc:
         doc = Path(args.doc)

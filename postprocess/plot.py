@@ -40,11 +40,12 @@ def plot_profile(m: Measurement, path: Path) -> Path:
     return path
 
 
-def plot_heap(run, path: Path, m: Measurement | None = None, bands: int = 10) -> Path:
+def plot_heap(run, path: Path, m: Measurement | None = None, bands: int = 10, label: str = "") -> Path:
     """Every particle as its polygon (or disc), shaded by release time in ``bands`` strata of
     equal particle count, alternately lighter and darker, so that the strata show as in the
     paper's Fig. 8; with a measurement, the flank fits too (without one, e.g. a run that is not
-    a heap, the particles alone)."""
+    a heap, the particles alone). ``label`` names the heap in the title (a study passes its
+    configuration's label); by default engine, protocol and particles."""
     t = np.nan_to_num(run.particles["t_release"])
     edges = np.unique(np.quantile(t, np.linspace(0.0, 1.0, bands + 1)))
     band = np.clip(np.searchsorted(edges, t, side="right") - 1, 0, len(edges) - 2)
@@ -69,7 +70,10 @@ def plot_heap(run, path: Path, m: Measurement | None = None, bands: int = 10) ->
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     meta = run.meta
-    ax.set_title(f"{meta['engine']} {meta['protocol']} {meta['particles'].get('spec', '')}: {len(t)} particles, "
+    label = label or f"{meta['engine']} {meta['protocol']} {meta['particles'].get('spec', '')}"
+    if meta["particles"].get("seed") is not None:
+        label += f", seed {meta['particles']['seed']}"
+    ax.set_title(f"{label}: {len(t)} particles, "
                  f"{len(edges) - 1} strata of equal count by release time, {edges[0]:.1f}-{edges[-1]:.1f} s",
                  fontsize=9)
     fig.tight_layout()
