@@ -7,7 +7,6 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-import numba
 import numpy as np
 
 from postprocess.contract import ContractError, write_run
@@ -74,7 +73,6 @@ def write_heap(out: Path, cfg: RunConfig, sim, meta: dict, base: dict, contacts:
     meta["wall_time_s"] = time.perf_counter() - t_wall
     perf = meta.setdefault("performance", {})
     perf["particle_steps"] = sim.particle_steps  # sum over steps of the particles in play
-    perf["threads"] = numba.get_num_threads()  # of the session that wrote this (a resumed run may have used others)
     if sim.particle_steps:
         perf["us_per_particle_step"] = 1e6 * meta["wall_time_s"] / sim.particle_steps
     try:

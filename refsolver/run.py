@@ -15,6 +15,7 @@ import time
 from dataclasses import dataclass, fields
 from pathlib import Path
 
+import numba
 import numpy as np
 
 from postprocess.contract import clear_cut_short_writes
@@ -138,6 +139,8 @@ def _metadata(setup: _Setup, layers, result: dict) -> dict:
         "events": {"multi_crossing_overlaps": int(sim.state.stats[STAT_MULTI_CROSS]),
                    "nested_overlaps": int(sim.state.stats[STAT_NESTED]),
                    "neighbour_rebuilds": sim.state.rebuilds},
+        # the numba threads of the session that wrote this (a resumed run may have used others)
+        "performance": {"threads": numba.get_num_threads()},
     })
     return meta
 
