@@ -37,7 +37,7 @@ HELP = {
     "max_overlap": "blow-up: overlap deeper than this fraction of the smaller particle's area",
     "domain_half_width": "blow-up: a particle farther than this from x = 0, m",
     "max_energy_gain": "blow-up: energy above (1 + this) times what the particles brought in",
-    "threads": "numba threads (0 = the cores the load average leaves idle)",
+    "threads": "numba threads (0 = the cores that the tasks running now leave idle)",
     "out": "output run directory", "overwrite": "replace an existing run directory",
 }
 

@@ -10,7 +10,7 @@ OpenMP's threads keep libgomp's default wait (they spin a while): on an idle mac
 particle-step), but on a machine busy with other work spinning threads make two threads far
 slower than one (a 20-particle heap: more than 120 s against 5 s; a 30-particle heap beside two
 single-thread heaps: 102 s, and 166 s with OMP_WAIT_POLICY=PASSIVE, against 13 s on one thread).
-So the default thread count is the cores left idle by the load average (``idle_cores``), and
+So the default thread count is the cores that the tasks running now leave idle (``idle_cores``), and
 ``busy_machine_note`` warns when more threads than that are asked for.
 
 The compiled-kernel cache: numba keys a cached kernel on its own file only, so a kernel that
@@ -42,11 +42,21 @@ numba.config.CACHE_DIR = os.path.join(
     f"numba-{_sources_hash()}")
 
 
-def idle_cores() -> int:
-    """The cores the last minute's load average leaves idle (at least 1, at most numba's threads)."""
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else 0.0
+def other_runnable(proc_loadavg=Path("/proc/loadavg")) -> float:
+    """Tasks (threads) runnable right now besides the caller: /proc/loadavg's running count less
+    one; where there is no /proc, the last minute's load average."""
+    try:
+        return float(int(Path(proc_loadavg).read_text().split()[3].split("/")[0]) - 1)
+    except (OSError, IndexError, ValueError):
+        return os.getloadavg()[0] if hasattr(os, "getloadavg") else 0.0
+
+
+def idle_cores(busy: float | None = None) -> int:
+    """The cores that ``busy`` runnable tasks (default: ``other_runnable()``) leave idle, at least
+    1 and at most numba's threads."""
+    busy = other_runnable() if busy is None else busy
     cores = min(os.cpu_count() or 1, numba.config.NUMBA_NUM_THREADS)
-    return max(1, cores - int(load + 0.5))
+    return max(1, cores - int(busy + 0.5))
 
 
 def set_threads(n: int | None):
@@ -55,10 +65,9 @@ def set_threads(n: int | None):
 
 
 def busy_machine_note() -> str:
-    """A one-line note when more than one thread will run on a machine already busy, else ''."""
-    threads, cores = numba.get_num_threads(), os.cpu_count() or 1
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else 0.0
-    if threads > 1 and load > cores - 0.5:
-        return (f"refsolver: note: load average {load:.1f} on {cores} cores; {threads} OpenMP threads on a "
-                f"busy machine can be many times slower than one (--threads 1; docs/performance.md)")
+    """A one-line note when more threads will run than other tasks leave cores for, else ''."""
+    threads, busy = numba.get_num_threads(), other_runnable()
+    if threads > 1 and threads > idle_cores(busy):
+        return (f"refsolver: note: {busy:.0f} other tasks running on {os.cpu_count()} cores; {threads} OpenMP "
+                f"threads on a busy machine can be many times slower than one (--threads 1; docs/performance.md)")
     return ""

@@ -192,11 +192,16 @@ def test_gear_error_on_a_harmonic_oscillator_falls_at_high_order():
     assert order > 2.5
 
 
-@pytest.mark.parametrize("load, cores, idle", [(0.2, 2, 2), (1.6, 2, 1), (5.0, 2, 1), (0.6, 1, 1)])
-def test_default_threads_are_the_cores_the_load_leaves_idle(monkeypatch, load, cores, idle):
+@pytest.mark.parametrize("busy, cores, idle", [(0, 2, 2), (1, 2, 1), (5, 2, 1), (0, 1, 1), (1, 4, 3)])
+def test_default_threads_are_the_cores_other_tasks_leave_idle(monkeypatch, busy, cores, idle):
     import numba
     from refsolver import numba_setup
-    monkeypatch.setattr(numba_setup.os, "getloadavg", lambda: (load, load, load))
     monkeypatch.setattr(numba_setup.os, "cpu_count", lambda: cores)
-    monkeypatch.setattr(numba.config, "NUMBA_NUM_THREADS", 2)
-    assert numba_setup.idle_cores() == idle
+    monkeypatch.setattr(numba.config, "NUMBA_NUM_THREADS", 4)
+    assert numba_setup.idle_cores(busy) == idle
+
+
+def test_runnable_tasks_are_read_from_proc_loadavg(tmp_path):
+    from refsolver.numba_setup import other_runnable
+    (tmp_path / "loadavg").write_text("0.50 0.40 0.30 3/250 1234\n")
+    assert other_runnable(tmp_path / "loadavg") == 2.0  # two besides the reader

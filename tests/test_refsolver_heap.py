@@ -1,6 +1,7 @@
 """A small wedge heap built by the reference solver, end to end (integration tier: ~1 minute)."""
 import filecmp
 import json
+import os
 import subprocess
 import sys
 
@@ -9,6 +10,7 @@ import pytest
 
 from postprocess.contract import read_run
 from postprocess.summary import measure
+from refsolver.numba_setup import idle_cores, other_runnable
 
 # a heap, not a carpet: 150 particles from 10 cm at 1 m/s (from the paper's 40 cm they scatter)
 HEAP = ["--protocol", "wedge", "--particles", "4x4-5.5", "--n", "150", "--seed", "3",
@@ -21,8 +23,8 @@ def refsolver(*args):
                           capture_output=True, text=True, timeout=900)
 
 
-# one thread against two on a smaller heap: beside other work two threads run many times slower
-# than one (docs/performance.md), and 80 particles keep that within minutes
+# one thread against two on a smaller heap (80 particles: seconds on an idle machine); beside other
+# work two threads run many times slower than one (docs/performance.md), so then it skips
 PAIR = ["--protocol", "wedge", "--particles", "4x4-5.5", "--n", "80", "--seed", "3",
         "--drop-height", "0.1", "--release-speed", "1.0", "--release-rate", "100",
         "--force-point", "centroid", "--settle-max-time", "0.5", "--quiet"]
@@ -42,6 +44,10 @@ def heaps(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def thread_pair(tmp_path_factory):
+    busy = other_runnable()
+    if idle_cores(busy) < 2:
+        pytest.skip(f"{busy:.0f} other tasks running on {os.cpu_count()} cores: two threads would wait "
+                    "for a core at every parallel region (docs/performance.md); run it on an idle machine")
     d = tmp_path_factory.mktemp("pair")
     return {t: _build([*PAIR, "--threads", t], d / f"t{t}") for t in (1, 2)}
 
