@@ -12,10 +12,14 @@ from postprocess.contract import read_run
 from postprocess.summary import measure
 from refsolver.numba_setup import idle_cores, other_runnable
 
-# a heap, not a carpet: 150 particles from 10 cm at 1 m/s (from the paper's 40 cm they scatter)
-HEAP = ["--protocol", "wedge", "--particles", "4x4-5.5", "--n", "150", "--seed", "3",
-        "--drop-height", "0.1", "--release-speed", "1.0", "--release-rate", "100",
-        "--force-point", "centroid", "--settle-max-time", "2", "--quiet"]
+def wedge(n, settle_max_time):
+    """Flags of a small wedge heap: from 10 cm at 1 m/s (from the paper's 40 cm they scatter)."""
+    return ["--protocol", "wedge", "--particles", "4x4-5.5", "--n", n, "--seed", "3",
+            "--drop-height", "0.1", "--release-speed", "1.0", "--release-rate", "100",
+            "--force-point", "centroid", "--settle-max-time", settle_max_time, "--quiet"]
+
+
+HEAP = wedge(150, 2)  # a heap, not a carpet
 
 
 def refsolver(*args):
@@ -25,9 +29,7 @@ def refsolver(*args):
 
 # one thread against two on a smaller heap (80 particles: seconds on an idle machine); beside other
 # work two threads run many times slower than one (docs/performance.md), so then it skips
-PAIR = ["--protocol", "wedge", "--particles", "4x4-5.5", "--n", "80", "--seed", "3",
-        "--drop-height", "0.1", "--release-speed", "1.0", "--release-rate", "100",
-        "--force-point", "centroid", "--settle-max-time", "0.5", "--quiet"]
+PAIR = wedge(80, 0.5)
 
 
 def _build(args, out):
