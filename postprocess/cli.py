@@ -103,6 +103,7 @@ def cmd_study(args):
     import shlex
     from postprocess.compare import format_table
     from postprocess.plot import plot_ensemble, plot_heap
+    from postprocess.centre_shape import format_centre_table
     from postprocess.heap_shape import format_triangle_table
     from postprocess.study import Study, has_study, read_study
     out, img = Path(args.out), Path(args.img or args.out)
@@ -134,7 +135,9 @@ def cmd_study(args):
         doc = Path(args.doc)
         _fill_doc(doc, out.name, format_table(study.table) + "\n\n" + _left_out_text(study))
         _fill_doc(doc, out.name, format_triangle_table(study.triangle), block="triangle", required=False)
-    print(f"\nwrote {out}/runs.csv, profiles.csv, ensemble.csv, table.md, triangle.csv; figures in {img}")
+        _fill_doc(doc, out.name, format_centre_table(study.centre), block="centre", required=False)
+    print(f"\nwrote {out}/runs.csv, profiles.csv, ensemble.csv, table.md, triangle.csv, centre.csv; "
+          f"figures in {img}")
 
 
 def _left_out_text(study) -> str:

@@ -8,7 +8,9 @@ groups them by configuration (``postprocess.compare``), and keeps
   the standard error over seeds (ddof 1), for figures like the paper's Figs. 6 and 7;
 - ``table``: the comparison beside the paper (``compare.format_table``);
 - ``triangle``: whether the heaps' and the paper's heights, angles and counts fit triangles
-  (``heap_shape.TriangleCheck``).
+  (``heap_shape.TriangleCheck``);
+- ``centre``: the profiles' innermost bin over the next, per configuration and per protocol
+  (``centre_shape.CentreShape``).
 ``write(out)`` puts them in OUT as CSV and Markdown with a study.json and a PROVENANCE.md, so
 that the figures (``postprocess.plot.plot_ensemble``) can be redrawn from these files without the
 run directories (``read_study``). These files are also the study's memory: a run directory lives
@@ -28,6 +30,7 @@ import pandas as pd
 from postprocess import __version__
 from postprocess.compare import configuration, format_table, label_configurations, table_of
 from postprocess.errors import ConfigError
+from postprocess.centre_shape import CentreShape
 from postprocess.heap_shape import TriangleCheck
 from postprocess.summary import measure, summary
 
@@ -73,6 +76,7 @@ class Study:
         per_run = per_run.sort_values(["label", "seed"], kind="stable", ignore_index=True)  # a stable order
         if per_run.empty:
             self.per_run = self.profiles = self.ensemble = self.table = self.triangle = pd.DataFrame()
+            self.centre = CentreShape().compute(pd.DataFrame(columns=RUN_COLUMNS), pd.DataFrame(columns=PROFILE_COLUMNS))
             self.groups = []
             return self
         self.per_run = per_run.rename(columns={"label": "configuration"})[RUN_COLUMNS]
@@ -83,6 +87,7 @@ class Study:
             {"x_over_R": float, "p_norm": float})
         self.profiles = prof.assign(configuration=prof["run"].map(by_run["configuration"]),
                                     seed=prof["run"].map(by_run["seed"]))[PROFILE_COLUMNS]
+        self.centre = CentreShape().compute(self.per_run, self.profiles)
         protocol = self.per_run.groupby("configuration")["protocol"].first()
         ensemble = ensemble_profiles(self.profiles, self.s_grid)
         self.ensemble = ensemble.assign(protocol=ensemble["configuration"].map(protocol))
@@ -114,8 +119,8 @@ class Study:
         return old.drop(columns="configuration"), p[p["run"].isin(set(old["run"]))][["run", "x_over_R", "p_norm"]]
 
     def write(self, out, command: str = "") -> Path:
-        """runs.csv, profiles.csv, ensemble.csv, table.csv, table.md, triangle.csv, study.json
-        and PROVENANCE.md in out."""
+        """runs.csv, profiles.csv, ensemble.csv, table.csv, table.md, triangle.csv, centre.csv,
+        centre_contrast.csv, study.json and PROVENANCE.md in out."""
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         self.per_run.to_csv(out / "runs.csv", index=False)
@@ -123,6 +128,8 @@ class Study:
         self.ensemble.to_csv(out / "ensemble.csv", index=False)
         self.table.to_csv(out / "table.csv", index=False)
         self.triangle.to_csv(out / "triangle.csv", index=False)
+        self.centre.table.to_csv(out / "centre.csv", index=False)
+        self.centre.contrast.to_csv(out / "centre_contrast.csv", index=False)
         (out / "table.md").write_text((format_table(self.table) if len(self.table) else "(no complete run)") + "\n")
         measurement = {"min_per_bin": self.min_per_bin, "flank_window": list(self.flank_window),
                        "s_grid": [round(float(e), 4) for e in self.s_grid]}

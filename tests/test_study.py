@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from postprocess.contract import read_run
@@ -43,13 +44,14 @@ def test_profiles_average_over_seeds_and_keep_the_dip(runs):
 
 def test_the_study_is_written_and_its_figure_redrawn_from_the_files_alone(runs, tmp_path):
     out, img, doc = tmp_path / "data", tmp_path / "img", tmp_path / "results.md"
-    doc.write_text("# Results\n<!-- study:data:start -->\nold\n<!-- study:data:end -->\nkept\n")
+    doc.write_text("# Results\n<!-- study:data:start -->\nold\n<!-- study:data:end -->\nkept\n"
+                   "<!-- centre:data:start -->\n<!-- centre:data:end -->\n")
     r = subprocess.run([sys.executable, "-m", "postprocess", "study", str(runs), "--out", str(out),
                         "--img", str(img), "--min-per-bin", "6", "--doc", str(doc)], cwd=ROOT,
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-2000:]
     text = doc.read_text()
-    assert "old" not in text and text.endswith("kept\n") and text.count("| synthetic") == 2
+    assert "old" not in text and "kept\n" in text and text.count("| synthetic") == 4  # the table, the centre's
     assert "6 complete runs; left out (not complete): " in text
     assert "leaving out" in r.stderr and "stopped" in r.stderr
     files = read_study(out)
@@ -57,6 +59,9 @@ def test_the_study_is_written_and_its_figure_redrawn_from_the_files_alone(runs, 
     assert "interrupted (SIGTERM at step 10)" in (out / "PROVENANCE.md").read_text()
     assert (out / "triangle.csv").read_text().startswith("configuration,runs,fill,")  # no paper heap: no rows
     assert len(list(img.glob("heap-*.png"))) == 2
+    centre = pd.read_csv(out / "centre.csv").set_index("configuration")["centre_over_next"]
+    assert len(centre) == 2  # the dip of 0.3 (4x5) lowers the centre below the flat heap's (4x4-5.5)
+    assert centre["synthetic wedge 4x5"] < 1 and centre["synthetic wedge 4x5"] < centre["synthetic wedge 4x4-5.5"]
     (img / "profiles.png").unlink()
     r = subprocess.run([sys.executable, "-m", "postprocess", "study", "--out", str(out), "--img", str(img),
                         "--from-data"], cwd=ROOT, capture_output=True, text=True)
