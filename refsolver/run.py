@@ -27,6 +27,7 @@ from refsolver.numba_setup import busy_machine_note, set_threads
 from refsolver.particles import Particles, generate
 from refsolver.progress import Progress
 from refsolver.record import heap_metadata, refuse_existing, write_heap
+from refsolver.run_lock import hold
 from refsolver.protocols import build_heap, plan_release
 from refsolver.simulation import Material, Simulation
 
@@ -62,7 +63,10 @@ def run(cfg: RunConfig, progress_stream=sys.stderr, checkpoint_every: float = CH
     t_wall = time.perf_counter()
     validate(cfg)
     out = refuse_existing(cfg)
-    return _build(_setup(cfg), out, None, t_wall, progress_stream, checkpoint_every, first=True)
+    setup = _setup(cfg)
+    with hold(out):  # held until the heap is built: no other process writes here meanwhile
+        refuse_existing(cfg)  # again, now that no other process can start here
+        return _build(setup, out, None, t_wall, progress_stream, checkpoint_every, first=True)
 
 
 def resume(path, progress_stream=sys.stderr, checkpoint_every: float = CHECKPOINT_EVERY,
@@ -70,6 +74,13 @@ def resume(path, progress_stream=sys.stderr, checkpoint_every: float = CHECKPOIN
     """Go on with the interrupted run in ``path`` from its checkpoint; return its path."""
     t_wall = time.perf_counter()
     path = Path(path)
+    if not path.is_dir():
+        raise ConfigError(f"{path}: no such run directory")
+    with hold(path):  # held until the heap is built: no other process resumes it meanwhile
+        return _resume(path, t_wall, progress_stream, checkpoint_every, threads)
+
+
+def _resume(path: Path, t_wall: float, progress_stream, checkpoint_every: float, threads) -> Path:
     try:
         meta = json.loads((path / "run.json").read_text())
     except (OSError, ValueError) as e:

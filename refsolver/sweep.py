@@ -43,6 +43,7 @@ from pathlib import Path
 from refsolver import __version__, same_heaps
 from refsolver.config import ConfigError, RunConfig, validate
 from refsolver.progress import hms
+from refsolver.run_lock import is_held
 
 CHECKPOINT_EVERY = 60.0  # s: sweeps checkpoint often, so that the progress line moves
 
@@ -221,7 +222,11 @@ def run_sweep(path, workers: int | None = None, threads: int = 1, hours: float |
                 executor.stop_all()
                 pending = []
             while pending and executor.has_room():
-                executor.start(pending.pop(0), threads)
+                job = pending.pop(0)
+                if job.state() in ("new", "interrupted") and not is_held(job.out):
+                    executor.start(job, threads)
+                else:  # another sweep took it up since this one began
+                    print(f"sweep: skipping {job.out}: another process builds it or has built it", file=sys.stderr)
             executor.reap()
             _progress(stream, jobs, total, done_before, t0, executor)
             time.sleep(poll)

@@ -173,3 +173,26 @@ def test_a_heap_of_the_committed_study_is_not_built_again(tmp_path):
     study.write_text("configuration,seed\n")
     r = _refsolver("sweep", f, "--list")
     assert r.returncode == 2 and "not a study's runs.csv" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_a_heap_that_another_process_builds_is_neither_resumed_nor_started_again(tmp_path):
+    """Two sweeps over one runs directory: the one that finds a heap held leaves it alone, and a
+    resume of a held heap is one error line that writes nothing (refsolver.run_lock)."""
+    from refsolver.run_lock import hold, is_held, lock_file
+    f = _sweep_file(tmp_path)
+    jobs = expand(f)
+    held, free = jobs[0].out, jobs[1].out
+    held.mkdir(parents=True)
+    with hold(held):
+        assert is_held(held) and not is_held(free) and lock_file(held).parent == held.parent
+        with pytest.raises(ConfigError, match="another process is building this heap"):
+            with hold(held):
+                pass
+        r = _refsolver("resume", held)
+        assert r.returncode == 2 and "another process is building this heap" in r.stderr
+        assert len(r.stderr.strip().splitlines()) == 1 and list(held.iterdir()) == []
+        r = _refsolver("sweep", f, "--workers", 1, "--quiet")
+        assert r.returncode == 0, r.stderr[-2000:]
+        assert f"skipping {held}: another process builds it" in r.stderr
+        assert list(held.iterdir()) == [] and all(_status(j.out) == "complete" for j in jobs[1:])
+    assert not is_held(held)
