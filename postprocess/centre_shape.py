@@ -18,6 +18,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from postprocess.compare import plus_minus, standard_error
+
 
 def centre_over_next(x_over_R, p_norm) -> float:
     """Innermost bin over the next of one folded profile (x/R, p / (g rho h)); nan if it has
@@ -28,7 +30,7 @@ def centre_over_next(x_over_R, p_norm) -> float:
 
 
 def _mean_se(c: np.ndarray) -> tuple[float, float]:
-    return float(c.mean()), float(c.std(ddof=1) / np.sqrt(len(c))) if len(c) > 1 else float("nan")
+    return float(c.mean()), standard_error(c)
 
 
 class CentreShape:
@@ -70,15 +72,13 @@ CONTRAST_COLUMNS = ["engine", "wedge_runs", "wedge", "wedge_se", "layered_runs",
 
 def format_centre_table(shape: CentreShape) -> str:
     """Markdown: the configurations' c, then the wedge-minus-layered contrast of each engine."""
-    def pm(m, s):
-        return f"{m:.3f}" if not np.isfinite(s) else f"{m:.3f} ± {s:.3f}"
     lines = ["| configuration | runs | innermost bin / next | heaps with it below 1 |", "|---|---|---|---|"]
-    lines += [f"| {r.configuration} | {r.runs} | {pm(r.centre_over_next, r.centre_over_next_se)} | "
+    lines += [f"| {r.configuration} | {r.runs} | {plus_minus(r.centre_over_next, r.centre_over_next_se)} | "
               f"{r.below_next} |" for r in shape.table.itertuples()]
     if len(shape.contrast):
         lines += ["", "| engine | wedge (heaps) | layered (heaps) | wedge - layered | in standard errors |",
                   "|---|---|---|---|---|"]
-        lines += [f"| {r.engine} | {pm(r.wedge, r.wedge_se)} ({r.wedge_runs}) | "
-                  f"{pm(r.layered, r.layered_se)} ({r.layered_runs}) | {pm(r.difference, r.difference_se)} | "
-                  f"{r.in_se:.1f} |" for r in shape.contrast.itertuples()]
+        lines += [f"| {r.engine} | {plus_minus(r.wedge, r.wedge_se)} ({r.wedge_runs}) | "
+                  f"{plus_minus(r.layered, r.layered_se)} ({r.layered_runs}) | "
+                  f"{plus_minus(r.difference, r.difference_se)} | {r.in_se:.1f} |" for r in shape.contrast.itertuples()]
     return "\n".join(lines)

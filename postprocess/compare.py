@@ -106,7 +106,7 @@ def table_of(per_run: pd.DataFrame) -> pd.DataFrame:
         row = {"configuration": label, "runs": len(g)}
         for c in MEASURES:
             row[c] = g[c].mean()
-            row[c + "_se"] = g[c].std(ddof=1) / np.sqrt(len(g)) if len(g) > 1 else np.nan
+            row[c + "_se"] = standard_error(g[c])
         row.update({"paper_angle_deg": paper["angle_deg"] if paper else np.nan,
                     "paper_height_m": paper["height_m"] if paper else np.nan,
                     "paper_n_particles": paper["n_particles"] if paper else np.nan,
@@ -122,7 +122,14 @@ def _paper_key(per_run: pd.DataFrame, label: str) -> tuple[str, str | None]:
     return first["protocol"], (None if pd.isna(spec) else spec)
 
 
-def _pm(v, se, fmt):
+def standard_error(values) -> float:
+    """Standard error of the mean over runs (ddof 1); nan for fewer than two."""
+    values = np.asarray(values, dtype=float)
+    return float(values.std(ddof=1) / np.sqrt(len(values))) if len(values) > 1 else np.nan
+
+
+def plus_minus(v, se, fmt="%.3f") -> str:
+    """'v ± se' in fmt, or v alone when se is not finite (one run)."""
     return (fmt % v) if not np.isfinite(se) else f"{fmt % v} ± {fmt % se}"
 
 
@@ -133,10 +140,10 @@ def format_table(table: pd.DataFrame) -> str:
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in table.itertuples():
         lines.append("| " + " | ".join([
-            r.configuration, str(r.runs), _pm(r.angle_deg, r.angle_deg_se, "%.2f"),
+            r.configuration, str(r.runs), plus_minus(r.angle_deg, r.angle_deg_se, "%.2f"),
             "" if np.isnan(r.paper_angle_deg) else f"{r.paper_angle_deg:g}",
-            _pm(r.dip_bins, r.dip_bins_se, "%.3f"), _pm(r.dip_fit, r.dip_fit_se, "%.3f"), r.paper_dip,
-            _pm(r.mass_balance, r.mass_balance_se, "%.4f"), _pm(r.height_m, r.height_m_se, "%.3f"),
+            plus_minus(r.dip_bins, r.dip_bins_se, "%.3f"), plus_minus(r.dip_fit, r.dip_fit_se, "%.3f"), r.paper_dip,
+            plus_minus(r.mass_balance, r.mass_balance_se, "%.4f"), plus_minus(r.height_m, r.height_m_se, "%.3f"),
             "" if np.isnan(r.paper_height_m) else f"{r.paper_height_m:g}",
             f"{r.n_particles:.0f}", f"{r.particles_per_bin:.1f}"]) + " |")
     return "\n".join(lines)
