@@ -35,7 +35,8 @@ def configuration(meta: dict) -> tuple[str, str]:
     """(label, key) of a run's configuration; the key ignores the seed.
 
     The layered sequence's layers follow from its rule and the particles drawn: the rule and
-    its slope are part of the configuration, the widths are not. A slope other than the default
+    its slope are part of the configuration, the widths are not. refsolver's integrator is part
+    of it when it is not Gear ("..., leapfrog"). A slope other than the default
     45 degrees enters the key and the label ("layers at 32 deg"); the default does not, so the
     keys of the heaps measured before the slope was recorded still match.
     """
@@ -52,8 +53,22 @@ def configuration(meta: dict) -> tuple[str, str]:
     cfg = {"engine": meta["engine"], "protocol": meta["protocol"], "particles": parts,
            "material": meta["material"], "g": meta["g"], "release": release,
            "time_step": _time_step(meta)}
+    integrator = _chosen_integrator(meta)
+    if integrator is not None:
+        cfg["integrator"] = integrator
+        label += f", {integrator}"
     key = hashlib.sha1(json.dumps(cfg, sort_keys=True, default=str).encode()).hexdigest()[:8]
     return label, key
+
+
+def _chosen_integrator(meta: dict) -> str | None:
+    """refsolver's integrator when it is not the paper's Gear (refsolver 0.3 and later choose
+    one); None for Gear, for runs written before the choice, and for engines with only their own
+    (YADE's and LIGGGHTS' leapfrog), so that the keys of the heaps measured before still match."""
+    if meta["engine"] != "refsolver":
+        return None
+    integrator = meta.get("config", {}).get("integrator", "gear")
+    return None if integrator == "gear" else integrator
 
 
 def _time_step(meta: dict):

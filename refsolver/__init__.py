@@ -1,17 +1,19 @@
 """heapdip's reference polygon solver: the model of Matuttis (1998), Appendix A, as MODEL.md states it.
 
 Modules, one physical concept each: ``particles`` (the heptagon generator, numpy only),
-``geometry`` (overlap of convex polygons), ``forces`` (the contact law), ``gear`` (the
-integrator), ``neighbours`` (Verlet list on a cell grid), ``dynamics`` (the step), ``simulation``
+``geometry`` (overlap of convex polygons), ``forces`` (the contact law), ``gear`` and
+``leapfrog`` (the integrators), ``neighbours`` (Verlet list on a cell grid), ``dynamics`` (the step), ``simulation``
 (state and loop), ``protocols`` (wedge and layered), ``config``, ``run``, ``cli``.
 Nothing here imports numba at package import time, so the YADE scripts can use
 ``refsolver.particles`` under Debian's Python.
 """
-__version__ = "0.2.1"
+__version__ = "0.3.0"
 
 # Earlier versions whose runs of a protocol are the same heaps as this version's: 0.2.1 changed
-# the layered rule alone (every particle now goes into a layer), so 0.2.0's wedges still count.
-SAME_HEAPS = {"0.2.0": ("wedge",)}
+# the layered rule alone (every particle now goes into a layer), so 0.2.0's wedges still count;
+# 0.3.0 added the leapfrog integrator and made the overlap kernel faster, building Gear's heaps
+# bit for bit as 0.2.1 did (tests/test_kernel_identity.py).
+SAME_HEAPS = {"0.2.1": ("wedge", "layered"), "0.2.0": ("wedge",)}
 
 
 def same_heaps(version: str, protocol: str) -> bool:

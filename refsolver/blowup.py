@@ -46,7 +46,7 @@ class BlowUpGuard:
         if n == 0:
             return
         where = f"at step {s.step}, t = {s.step * sim.dt:.5f} s"
-        pos, vel = s.gear[0, :n], s.gear[1, :n]
+        pos, vel = s.motion[0, :n], s.motion[1, :n]
         bad = ~(np.isfinite(pos).all(axis=1) & np.isfinite(vel).all(axis=1))
         if bad.any():
             raise EngineError(f"blow-up {where}: particle {int(np.argmax(bad))} has a non-finite "
@@ -83,7 +83,7 @@ class BlowUpGuard:
     def check_created(self, sim, k):
         """Particle k, just created: its overlap with every particle within reach."""
         s = sim.state
-        pos = s.gear[0]
+        pos = s.motion[0]
         area = sim.particles.area
         mine = _world(s.body[k], *pos[k])
         scratch = new_scratch()

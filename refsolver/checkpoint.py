@@ -9,7 +9,8 @@ atomic directory exchange), every ``every_s`` seconds of wall time and when a si
 run to stop.
 
 File: ``checkpoint.npz`` (numpy, no pickles): ``header`` (JSON: format, heapdip version, N, dt,
-phase, wall time so far) and one array ``state.<field>`` per field of State.
+integrator, phase, wall time so far) and one array ``state.<field>`` per field of State. (Before
+0.3 the integrator's state was called ``gear`` and the integrator was always Gear.)
 """
 from __future__ import annotations
 
@@ -35,7 +36,7 @@ _SCALARS = {"int": int, "float": float, "bool": bool}
 def save(path: Path, sim, phase: dict, wall_time_s: float):
     """Write the checkpoint of ``sim`` at a safe point of ``phase`` to path, fsynced."""
     header = {"format": FORMAT, "heapdip_version": __version__, "n": len(sim.particles),
-              "dt": sim.dt, "phase": phase, "wall_time_s": wall_time_s}
+              "dt": sim.dt, "integrator": sim.integrator, "phase": phase, "wall_time_s": wall_time_s}
     arrays = {f"state.{f.name}": np.asarray(getattr(sim.state, f.name)) for f in fields(State)}
     with open(path, "wb") as fh:
         np.savez(fh, header=np.array(json.dumps(header)), **arrays)
@@ -63,6 +64,11 @@ def load(path: Path, sim, protocol: str) -> tuple[dict, float]:
     if not same_heaps(header.get("heapdip_version"), protocol):
         raise ConfigError(f"{path}: checkpoint of heapdip {header.get('heapdip_version')!r}, this is "
                           f"{__version__}; a resumed run would not repeat the old one")
+    if header.get("integrator", "gear") != sim.integrator:
+        raise ConfigError(f"{path}: checkpoint of the {header.get('integrator', 'gear')} integrator, the run's "
+                          f"config gives {sim.integrator}")
+    if "motion" not in data and "gear" in data:  # written before 0.3
+        data["motion"] = data.pop("gear")
     if header["n"] != len(sim.particles) or header["dt"] != sim.dt:
         raise ConfigError(f"{path}: checkpoint of {header['n']} particles at dt = {header['dt']:g} s, "
                           f"the run's config gives {len(sim.particles)} at dt = {sim.dt:g} s")

@@ -21,8 +21,10 @@ HELP = {
     "rho2d": "2D density, kg/m^2", "Y": "2D modulus, N/m", "mu": "friction coefficient",
     "gamma_n": "normal damping constant", "g": "gravity, m/s^2",
     "dt": "time step, s (default: dt_fraction of the paper's rule)",
-    "dt_fraction": "time step as a fraction of the paper's rule 0.1 pi sqrt(m_min / Y) (default 0.5: "
-                   "refsolver's Gear corrector is unstable above, docs/refsolver.md)",
+    "integrator": "gear (the paper's 5th-order Gear predictor-corrector, two force evaluations a step) "
+                  "or leapfrog (YADE's and LIGGGHTS' velocity Verlet, one)",
+    "dt_fraction": "time step as a fraction of the paper's rule 0.1 pi sqrt(m_min / Y) (default: the "
+                   "integrator's limit, 0.5 for gear, 1 for leapfrog; docs/refsolver.md)",
     "force_dt": "accept a time step above the engine's stability limit",
     "force_point": "chord (paper) or centroid", "drop_height": "release height above the base, m",
     "release_speed": "initial downward speed, m/s", "release_rate": "wedge: particles per second",

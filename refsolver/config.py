@@ -17,7 +17,11 @@ from refsolver.particles import ParticleSpec
 
 
 PAPER_DT_FACTOR = 0.1 * math.pi  # the paper's rule (A.6): dt = 0.1 pi sqrt(m_min / Y)
-GEAR_DT_FRACTION = 0.5  # refsolver's default and limit: this fraction of the paper's rule
+GEAR_DT_FRACTION = 0.5  # Gear's default and limit: this fraction of the paper's rule
+LEAPFROG_DT_FRACTION = 1.0  # leapfrog's: the paper's rule itself
+# refsolver's integrators, each with the largest fraction of the paper's rule it is stable at,
+# which is also its default time step (docs/refsolver.md, "The time step")
+DT_LIMIT_FRACTION = {"gear": GEAR_DT_FRACTION, "leapfrog": LEAPFROG_DT_FRACTION}
 
 
 def paper_dt(m_min: float, Y: float) -> float:
@@ -25,21 +29,29 @@ def paper_dt(m_min: float, Y: float) -> float:
     return PAPER_DT_FACTOR * math.sqrt(m_min / Y)
 
 
-def stable_dt(m_min: float, Y: float) -> float:
-    """refsolver's time step: half the paper's rule, dt = 0.05 pi sqrt(m_min / Y), s.
+def stable_dt(m_min: float, Y: float, integrator: str = "gear") -> float:
+    """refsolver's default time step for the integrator, s: for Gear half the paper's rule,
+    dt = 0.05 pi sqrt(m_min / Y); for leapfrog the rule itself.
 
     At the paper's rule the Gear corrector (two iterations) is unstable for the velocity-damped
     modes of a particle caged by several contacts (its rotation against the tangential springs
     and dampers, damping ratio about 0.75 at omega dt about 0.6): a heap of monodisperse
     heptagons never comes to rest and creeps, flattening by several degrees. At 1/1.5 of the
     rule the same heap comes to rest; half the rule leaves a margin. docs/refsolver.md "The time
-    step" has the measurements."""
-    return GEAR_DT_FRACTION * paper_dt(m_min, Y)
+    step" has the measurements. Leapfrog, with one force evaluation per step, is stable
+    there: at a damping ratio of 0.75 its limit is omega dt of about 1.0."""
+    return DT_LIMIT_FRACTION[integrator] * paper_dt(m_min, Y)
+
+
+def dt_fraction(cfg: "RunConfig") -> float:
+    """The run's time step as a fraction of the paper's rule: cfg.dt_fraction if given, else
+    the default of its integrator (DT_LIMIT_FRACTION)."""
+    return cfg.dt_fraction if cfg.dt_fraction is not None else DT_LIMIT_FRACTION[cfg.integrator]
 
 
 def time_step(cfg: "RunConfig", m_min: float) -> float:
-    """The run's dt, s: cfg.dt if given, else cfg.dt_fraction of the paper's rule."""
-    return cfg.dt or cfg.dt_fraction * paper_dt(m_min, cfg.Y)
+    """The run's dt, s: cfg.dt if given, else ``dt_fraction(cfg)`` of the paper's rule."""
+    return cfg.dt or dt_fraction(cfg) * paper_dt(m_min, cfg.Y)
 
 
 def _formula(fraction: float) -> str:
@@ -49,9 +61,9 @@ def _formula(fraction: float) -> str:
 
 def dt_rule(cfg: "RunConfig", m_min: float) -> dict:
     """run.json's record of the time-step rule (postprocess.compare keys configurations on it)."""
-    paper = paper_dt(m_min, cfg.Y)
-    return {"formula": _formula(cfg.dt_fraction), "fraction_of_paper_rule": cfg.dt_fraction,
-            "paper_rule_s": paper, "value_s": cfg.dt_fraction * paper,
+    paper, fraction = paper_dt(m_min, cfg.Y), dt_fraction(cfg)
+    return {"formula": _formula(fraction), "fraction_of_paper_rule": fraction,
+            "paper_rule_s": paper, "value_s": fraction * paper,
             "explicit_dt": cfg.dt is not None, "forced": cfg.force_dt}
 
 
@@ -66,8 +78,9 @@ class RunConfig:
     mu: float = 0.6
     gamma_n: float = 0.5
     g: float = 9.81  # m/s^2
+    integrator: str = "gear"  # gear (the paper's) | leapfrog (YADE's and LIGGGHTS')
     dt: float | None = None  # s; None: dt_fraction of the paper's rule
-    dt_fraction: float = GEAR_DT_FRACTION  # of the paper's rule 0.1 pi sqrt(m_min / Y)
+    dt_fraction: float | None = None  # of the paper's rule 0.1 pi sqrt(m_min / Y); None: the integrator's
     force_dt: bool = False  # accept a dt above the engine's limit (the paper's own rule, say)
     force_point: str = "chord"  # chord (paper) | centroid (the later book code)
     drop_height: float = 0.40  # m above the base
@@ -90,8 +103,8 @@ class RunConfig:
     out: str = ""
     overwrite: bool = False
 
-    # the largest dt_fraction this engine's integrator is stable at (stable_dt)
-    DT_LIMIT_FRACTION: ClassVar[float] = GEAR_DT_FRACTION
+    # the integrators this engine has (a subclass for another engine narrows it)
+    INTEGRATORS: ClassVar[tuple] = tuple(DT_LIMIT_FRACTION)
 
     @classmethod
     def from_toml(cls, path, base: "RunConfig | None" = None) -> "RunConfig":
@@ -151,14 +164,16 @@ def validate(cfg: RunConfig, m_min: float | None = None):
     need(0 < cfg.layer_angle_deg < 90, f"layer_angle_deg = {cfg.layer_angle_deg!r} must lie in (0, 90)")
     need(cfg.force_point in ("chord", "centroid"), f"force_point {cfg.force_point!r} is not chord or centroid")
     need(isinstance(cfg.threads, int) and cfg.threads >= 0, f"threads = {cfg.threads!r} must be >= 0")
-    need(cfg.dt_fraction > 0, f"dt_fraction = {cfg.dt_fraction!r} must be a positive number")
-    limit = cfg.DT_LIMIT_FRACTION
-    need(cfg.force_dt or cfg.dt is not None or cfg.dt_fraction <= limit * (1 + 1e-12),
-         f"dt_fraction = {cfg.dt_fraction:g} of the paper's rule exceeds the stability rule of this "
-         f"engine, {limit:g} of it (use --force-dt to run anyway)")
+    need(cfg.integrator in cfg.INTEGRATORS,
+         f"integrator {cfg.integrator!r} is not one of this engine's: {', '.join(cfg.INTEGRATORS)}")
+    need(cfg.dt_fraction is None or cfg.dt_fraction > 0, f"dt_fraction = {cfg.dt_fraction!r} must be a positive number")
+    limit = DT_LIMIT_FRACTION[cfg.integrator]
+    need(cfg.force_dt or cfg.dt is not None or dt_fraction(cfg) <= limit * (1 + 1e-12),
+         f"dt_fraction = {dt_fraction(cfg):g} of the paper's rule exceeds the stability rule of the "
+         f"{cfg.integrator} integrator, {limit:g} of it (use --force-dt to run anyway)")
     if cfg.dt is not None:
         need(isinstance(cfg.dt, (int, float)) and cfg.dt > 0, f"dt = {cfg.dt!r} must be a positive number")
         if m_min is not None and not cfg.force_dt:
             most = limit * paper_dt(m_min, cfg.Y)
             need(cfg.dt <= most * (1 + 1e-12), f"dt = {cfg.dt:g} s exceeds the stability rule "
-                 f"{_formula(limit)} = {most:.4g} s (use --force-dt to run anyway)")
+                 f"{_formula(limit)} = {most:.4g} s of the {cfg.integrator} integrator (use --force-dt to run anyway)")

@@ -8,8 +8,10 @@ inside Q and the pieces of Q's edges that lie inside P, all still counter-clockw
 and centroid are boundary integrals (Green's theorem), so the pieces can be summed in any order
 and the overlap polygon itself is never assembled. Each piece is found by clipping one edge
 against the other polygon's half-planes (Cyrus-Beck), starting with the half-plane that faces
-the other body, so that most edges are rejected after one or two tests: the paper's "cheap
-rejection first" (A.2) at the level of single edges.
+the other body, so that most edges are rejected after one test: the paper's "cheap rejection
+first" (A.2) at the level of single edges. Before any clipping, the facing edge of each polygon
+is tried as a separating line: it rejects nearly every pair whose boxes overlap but which do not
+touch (966 of 976 on a settled lattice heap).
 
 The points where the two boundaries cross, the ends of the chord, are the ends of P's pieces
 that do not continue into the next or previous edge of P. Normally there are two; where a deep
@@ -52,9 +54,11 @@ def world_vertices(pos, body, n_vert, out):
 
 @njit(cache=True, error_model="numpy")
 def new_scratch():
-    """Scratch buffers for one thread: the crossing points of one overlap (x, y) and the
-    parameters of P's pieces (t_lo, t_hi)."""
-    return np.empty(2 * MAX_VERT), np.empty(2 * MAX_VERT), np.empty(MAX_VERT), np.empty(MAX_VERT)
+    """Scratch buffers for one thread: the crossing points of one overlap (x, y), the parameters
+    of P's pieces (t_lo, t_hi) and the signed distances of each polygon's vertices from the
+    other's facing edge."""
+    return (np.empty(2 * MAX_VERT), np.empty(2 * MAX_VERT), np.empty(MAX_VERT), np.empty(MAX_VERT),
+            np.empty(MAX_VERT), np.empty(MAX_VERT))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -66,7 +70,7 @@ def _vertex_mean(P, n):
     return x / n, y / n
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _facing_edge(Q, n_q, x, y):
     """The edge of Q beyond which the point (x, y) lies farthest (most negative side)."""
     best, e0 = np.inf, 0
@@ -78,12 +82,35 @@ def _facing_edge(Q, n_q, x, y):
     return e0
 
 
-@njit(cache=True, error_model="numpy")
-def _piece_inside(ax, ay, bx, by, Q, n_q, e0):
+@njit(cache=True, error_model="numpy", inline="always")
+def _beyond_edge(P, n_p, Q, n_q, e, out):
+    """out[k]: the signed distance (times the edge's length, positive on Q's side) of P's vertex
+    k from the line of Q's edge e. Returns whether every vertex lies beyond it: then that line
+    separates P from Q and they do not overlap."""
+    f = e + 1 if e + 1 < n_q else 0
+    ex, ey = Q[f, 0] - Q[e, 0], Q[f, 1] - Q[e, 1]
+    apart = True
+    for k in range(n_p):
+        d = ex * (P[k, 1] - Q[e, 1]) - ey * (P[k, 0] - Q[e, 0])
+        out[k] = d
+        apart = apart and d < 0.0
+    return apart
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _piece_inside(ax, ay, bx, by, da, db, Q, n_q, e0):
     """Parameters (t_lo, t_hi) of the piece of the segment a + t (b - a), 0 <= t <= 1, that lies
-    inside the convex polygon Q (t_lo >= t_hi: none). Q's half-planes are tried from edge e0 on."""
+    inside the convex polygon Q (t_lo >= t_hi: none). da, db: the ends' distances from Q's edge
+    e0, which is tried first; then Q's other half-planes in turn. t_lo and t_hi are a max and a
+    min, so they do not depend on the order in which the half-planes are tried."""
     t_lo, t_hi = 0.0, 1.0
-    for r in range(n_q):
+    if da < 0.0:
+        if db < 0.0:
+            return 1.0, 0.0
+        t_lo = da / (da - db)
+    elif db < 0.0:
+        t_hi = da / (da - db)
+    for r in range(1, n_q):
         e = e0 + r
         if e >= n_q:
             e -= n_q
@@ -103,14 +130,15 @@ def _piece_inside(ax, ay, bx, by, Q, n_q, e0):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _pieces_inside(P, n_p, Q, n_q, e0, ox, oy, lo, hi):  # inlined: 315 -> 240 ns per overlap
-    """Clip every edge of P to Q (half-planes from Q's edge e0 on); writes each edge's piece
-    (lo[k], hi[k]) and returns its boundary sums (2 A, 6 A c_x, 6 A c_y) about (ox, oy)."""
+def _pieces_inside(P, n_p, Q, n_q, e0, d0, ox, oy, lo, hi):
+    """Clip every edge of P to Q, the half-plane of Q's edge e0 first (d0: the distances of P's
+    vertices from it, ``_beyond_edge``); writes each edge's piece (lo[k], hi[k]) and returns the
+    pieces' boundary sums (2 A, 6 A c_x, 6 A c_y) about (ox, oy)."""
     a2 = cx = cy = 0.0
     for k in range(n_p):
         f = k + 1 if k + 1 < n_p else 0
         ax, ay, bx, by = P[k, 0], P[k, 1], P[f, 0], P[f, 1]
-        t_lo, t_hi = _piece_inside(ax, ay, bx, by, Q, n_q, e0)
+        t_lo, t_hi = _piece_inside(ax, ay, bx, by, d0[k], d0[f], Q, n_q, e0)
         lo[k], hi[k] = t_lo, t_hi
         if t_lo >= t_hi:
             continue
@@ -143,17 +171,25 @@ def _chord(n_cross, xs, ys):
 
 @njit(cache=True, error_model="numpy")
 def polygon_overlap(P, n_p, Q, n_q, scratch):
-    """Overlap of convex counter-clockwise polygons P (n_p, 2) and Q (n_q, 2), m.
+    """Overlap of convex counter-clockwise polygons P (n_p, 2) and Q (n_q, 2), m; scratch from
+    ``new_scratch``.
 
     Returns (area m^2, centroid x, y, chord end 1 x, y, chord end 2 x, y, n_cross); all zero
-    when they do not overlap.
+    when they do not overlap. The cheap rejection first: the edge of each polygon that faces
+    the other's vertex mean is tried as a separating line before anything is clipped.
     """
-    xs, ys, lo, hi = scratch
+    xs, ys, lo, hi, dp, dq = scratch
     ox, oy = _vertex_mean(P, n_p)  # the local origin: keeps the sums free of cancellation
     qx, qy = _vertex_mean(Q, n_q)
+    e_q = _facing_edge(Q, n_q, ox, oy)
+    if _beyond_edge(P, n_p, Q, n_q, e_q, dp):
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
+    e_p = _facing_edge(P, n_p, qx, qy)
+    if _beyond_edge(Q, n_q, P, n_p, e_p, dq):
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
     # P's pieces inside Q, then their ends that are crossings: an end is one unless P's
     # boundary runs on inside Q through the vertex there
-    a2, cx, cy = _pieces_inside(P, n_p, Q, n_q, _facing_edge(Q, n_q, ox, oy), ox, oy, lo, hi)
+    a2, cx, cy = _pieces_inside(P, n_p, Q, n_q, e_q, dp, ox, oy, lo, hi)
     n_cross = 0
     for k in range(n_p):
         if lo[k] >= hi[k]:
@@ -168,7 +204,7 @@ def polygon_overlap(P, n_p, Q, n_q, scratch):
             xs[n_cross], ys[n_cross] = P[k, 0] + hi[k] * ux, P[k, 1] + hi[k] * uy
             n_cross += 1
     # Q's pieces inside P (lo, hi are free again)
-    b2, bx, by = _pieces_inside(Q, n_q, P, n_p, _facing_edge(P, n_p, qx, qy), ox, oy, lo, hi)
+    b2, bx, by = _pieces_inside(Q, n_q, P, n_p, e_p, dq, ox, oy, lo, hi)
     a2 += b2
     cx += bx
     cy += by

@@ -32,6 +32,10 @@ from refsolver.protocols import build_heap, plan_release
 from refsolver.simulation import Material, Simulation
 
 CHECKPOINT_EVERY = 300.0  # s of wall time between checkpoints, by default
+INTEGRATOR_NAMES = {  # run.json's "integrator"; config.integrator names it in a word
+    "gear": "Gear predictor-corrector, 5th order, two corrector iterations",
+    "leapfrog": "leapfrog (velocity Verlet), one force evaluation per step",
+}
 
 
 @dataclass
@@ -52,7 +56,7 @@ def _setup(cfg: RunConfig) -> _Setup:
     set_threads(cfg.threads or None)
     material = Material(cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g,
                         FORCE_POINT_CHORD if cfg.force_point == "chord" else FORCE_POINT_CENTROID)
-    sim = Simulation(parts, material, dt, skin=cfg.skin * parts.mean_diameter)
+    sim = Simulation(parts, material, dt, skin=cfg.skin * parts.mean_diameter, integrator=cfg.integrator)
     sim.guard = BlowUpGuard(cfg.domain_half_width, 2.0 * cfg.drop_height + 1.0, cfg.max_overlap,
                             cfg.max_energy_gain)
     return _Setup(cfg, parts, m_min, dt, sim)
@@ -146,7 +150,7 @@ def _metadata(setup: _Setup, layers, result: dict) -> dict:
     meta = heap_metadata(cfg, setup.parts, setup.dt, setup.m_min, layers, result, sim)
     meta.update({
         "engine": "refsolver", "engine_version": __version__,
-        "integrator": "Gear predictor-corrector, 5th order, two corrector iterations",
+        "integrator": INTEGRATOR_NAMES[cfg.integrator],
         "events": {"multi_crossing_overlaps": int(sim.state.stats[STAT_MULTI_CROSS]),
                    "nested_overlaps": int(sim.state.stats[STAT_NESTED]),
                    "neighbour_rebuilds": sim.state.rebuilds},

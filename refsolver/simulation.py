@@ -11,7 +11,8 @@ import numpy as np
 
 from refsolver.blowup import BlowUpGuard
 from refsolver.config import stable_dt  # noqa: F401  (re-exported: the time-step rule)
-from refsolver.dynamics import advance
+from refsolver.dynamics import ADVANCE
+from refsolver.leapfrog import half_step_back
 from refsolver.forces import N_STATS, PAIR_COLUMNS
 from refsolver.neighbours import build_pairs, carry_history, pair_index
 from refsolver.particles import Particles
@@ -32,7 +33,10 @@ class Material:
 class State:
     """Everything that evolves, as arrays over all N particles (rows >= n_active unused).
 
-    gear (6, N, 3): scaled derivatives of x, y, theta; body (N, K, 2) m; n_vert (N,);
+    motion (6, N, 3): the integrator's state of x, y, theta: row 0 the positions (m, rad), row 1
+    dt times the velocities (at the same time for Gear, half a step earlier for leapfrog), rows
+    2-5 Gear's scaled higher derivatives dt^k / k! d^k x / dt^k (zero for leapfrog);
+    body (N, K, 2) m; n_vert (N,);
     radius (N,) circumradius m; mass (N,) kg; inertia (N,) kg m^2; t_release (N,) s;
     pi, pj, hist_area, hist_ft (M,): candidate pairs and their committed history (m^2, N);
     base_area, base_ft (N,): base contacts' history; ref_x, ref_y (N,): positions at the last
@@ -41,7 +45,7 @@ class State:
     the only input of energy (refsolver.blowup). A checkpoint is this dataclass, whole.
     """
 
-    gear: np.ndarray
+    motion: np.ndarray
     body: np.ndarray
     n_vert: np.ndarray
     radius: np.ndarray
@@ -72,7 +76,7 @@ class State:
     @classmethod
     def empty(cls, particles: Particles, rho2d: float) -> "State":
         n = len(particles)
-        s = cls(gear=np.zeros((6, n, 3)), body=np.ascontiguousarray(particles.vertices),
+        s = cls(motion=np.zeros((6, n, 3)), body=np.ascontiguousarray(particles.vertices),
                 n_vert=np.full(n, particles.vertices.shape[1], np.int64),
                 radius=particles.circumradius, mass=particles.mass(rho2d),
                 inertia=particles.inertia(rho2d), t_release=np.full(n, np.nan))
@@ -82,17 +86,23 @@ class State:
 
 
 class Simulation:
-    """Advance a State under the model's forces with time step dt (s)."""
+    """Advance a State under the model's forces with time step dt (s), by the integrator named
+    (``gear``, the paper's, or ``leapfrog``; refsolver.dynamics)."""
 
-    def __init__(self, particles: Particles, material: Material, dt: float, skin: float):
+    def __init__(self, particles: Particles, material: Material, dt: float, skin: float,
+                 integrator: str = "gear"):
+        if integrator not in ADVANCE:
+            raise ValueError(f"integrator {integrator!r} is not one of {', '.join(ADVANCE)}")
         self.particles = particles
         self.material = material
         self.dt = dt
         self.skin = skin
+        self.integrator = integrator
+        self._advance = ADVANCE[integrator]
         self.state = State.empty(particles, material.rho2d)
         n, k = len(particles), particles.vertices.shape[1]
-        self._pred = np.zeros_like(self.state.gear)
-        self._corr = np.zeros_like(self.state.gear)
+        self._pred = np.zeros_like(self.state.motion)
+        self._corr = np.zeros_like(self.state.motion)
         self._vel = np.zeros((n, 3))
         self._verts = np.zeros((n, k, 2))
         self._aabb = np.zeros((n, 4))
@@ -137,18 +147,21 @@ class Simulation:
 
     def positions(self) -> np.ndarray:
         """(n_active, 3) x, y, theta (m, m, rad)."""
-        return self.state.gear[0, :self.state.n_active]
+        return self.state.motion[0, :self.state.n_active]
 
     # --- particles -------------------------------------------------------------------------
     def activate(self, x: float, y: float, theta: float, vx: float, vy: float, omega: float,
                  t_release: float) -> int:
         """Bring the next particle in at (x, y, theta) with velocity (vx, vy, omega)."""
-        s = self.state
+        s, dt = self.state, self.dt
         i = s.n_active
-        s.gear[:, i, :] = 0.0
-        s.gear[0, i] = (x, y, theta)
-        s.gear[1, i] = (vx * self.dt, vy * self.dt, omega * self.dt)
-        s.gear[2, i, 1] = -0.5 * self.dt ** 2 * self.material.g
+        s.motion[:, i, :] = 0.0
+        s.motion[0, i] = (x, y, theta)
+        if self.integrator == "gear":
+            s.motion[1, i] = (vx * dt, vy * dt, omega * dt)
+            s.motion[2, i, 1] = -0.5 * dt ** 2 * self.material.g
+        else:  # leapfrog: the velocity half a step back in free flight
+            s.motion[1, i] = half_step_back((vx, vy, omega), (self.material.g_x, -self.material.g, 0.0), dt)
         s.base_area[i] = s.base_ft[i] = 0.0
         s.t_release[i] = t_release
         s.n_active += 1
@@ -168,7 +181,7 @@ class Simulation:
     def rebuild(self):
         s = self.state
         n = s.n_active
-        x, y = s.gear[0, :, 0].copy(), s.gear[0, :, 1].copy()
+        x, y = s.motion[0, :, 0].copy(), s.motion[0, :, 1].copy()
         pi, pj = build_pairs(x, y, s.radius, n, self.skin)
         area, ft = np.zeros(len(pi)), np.zeros(len(pi))
         carry_history(s.pi, s.pj, len(s.pi), s.hist_area, s.hist_ft, pi, pj, area, ft)
@@ -192,7 +205,7 @@ class Simulation:
         s, m = self.state, self.material
         done = 0
         while done < n_steps:
-            k = advance(n_steps - done, s.gear, self._pred, self._corr, self._vel, s.body, s.n_vert,
+            k = self._advance(n_steps - done, s.motion, self._pred, self._corr, self._vel, s.body, s.n_vert,
                         s.radius, s.mass, s.inertia, s.n_active, s.pi, s.pj, len(s.pi),
                         *self._pair_index, s.hist_area,
                         s.hist_ft, s.base_area, s.base_ft, s.ref_x, s.ref_y, (0.5 * self.skin) ** 2,
@@ -218,15 +231,16 @@ class Simulation:
 
     # --- measures of the current state ----------------------------------------------------
     def velocities(self) -> np.ndarray:
-        """(n_active, 3) vx, vy, omega (m/s, m/s, rad/s)."""
-        return self.state.gear[1, :self.state.n_active] / self.dt
+        """(n_active, 3) vx, vy, omega (m/s, m/s, rad/s); leapfrog's are half a step behind the
+        positions, as YADE's and LIGGGHTS' are."""
+        return self.state.motion[1, :self.state.n_active] / self.dt
 
     def kinetic_energy(self, start: int = 0, stop: int | None = None) -> np.ndarray:
         """(stop - start,) translational + rotational kinetic energy of particles start..stop
         (default all active), J."""
         s = self.state
         stop = s.n_active if stop is None else stop
-        v = s.gear[1, start:stop] / self.dt
+        v = s.motion[1, start:stop] / self.dt
         return 0.5 * s.mass[start:stop] * (v[:, 0] ** 2 + v[:, 1] ** 2) + 0.5 * s.inertia[start:stop] * v[:, 2] ** 2
 
     def mechanical_energy(self, start: int = 0, stop: int | None = None) -> np.ndarray:
@@ -234,7 +248,7 @@ class Simulation:
         start..stop (default all active), J; the base y = 0 is the zero of the potential."""
         s, m = self.state, self.material
         stop = s.n_active if stop is None else stop
-        x, y = s.gear[0, start:stop, 0], s.gear[0, start:stop, 1]
+        x, y = s.motion[0, start:stop, 0], s.motion[0, start:stop, 1]
         return self.kinetic_energy(start, stop) + s.mass[start:stop] * (m.g * y - m.g_x * x)
 
     def contacts(self):

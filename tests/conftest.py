@@ -15,3 +15,12 @@ def dip_heap(tmp_path_factory):
 def small_heap(tmp_path):
     """A small synthetic heap (about 500 heptagons), fresh for each test that may damage it."""
     return synthetic_heap(tmp_path / "small", base_particles=60, seed=5)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def one_numba_thread():
+    """Kernels called inside the test process run on one thread: the tests' systems are small,
+    and beside other work OpenMP's spinning threads make them many times slower
+    (refsolver/numba_setup.py). The thread tests run refsolver in processes of their own."""
+    from refsolver.numba_setup import set_threads
+    set_threads(1)

@@ -54,7 +54,7 @@ def test_energy_appearing_from_nowhere_is_caught():
     sim = _sim(1)
     sim.activate(0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0)
     sim.run(10)  # falling: potential energy turns into kinetic, the sum stays
-    sim.state.gear[1, 0, 0] = 0.5 * sim.dt  # a kick of 0.5 m/s that nothing put in
+    sim.state.motion[1, 0, 0] = 0.5 * sim.dt  # a kick of 0.5 m/s that nothing put in
     with pytest.raises(EngineError, match=r"at step 20, .*the particles hold .* J, more than the "
                                           r".* J brought in \(\+10% allowed\); particle 0 has the most"):
         sim.run(10)

@@ -11,6 +11,8 @@ from refsolver.particles import ParticleSpec, Particles, ellipse_polygon, genera
 from refsolver.simulation import Material, Simulation, stable_dt
 from refsolver.forces import FORCE_POINT_CENTROID
 
+INTEGRATORS = ("gear", "leapfrog")  # every test of the dynamics runs on both, each at its default dt
+
 
 def _world(v, c, th):
     cs, sn = math.cos(th), math.sin(th)
@@ -69,10 +71,11 @@ def test_base_overlap_against_shapely():
             assert n_cross == 2 and abs(y1) < 1e-15 and abs(y2) < 1e-15
 
 
-def _pair(gamma_n=0.0, mu=0.0, speed=1.0, force_point=0):
+def _pair(gamma_n=0.0, mu=0.0, speed=1.0, force_point=0, integrator="gear"):
     p = generate("4x5", 2, 3)
     m = Material(g=0.0, gamma_n=gamma_n, mu=mu, force_point=force_point)
-    sim = Simulation(p, m, stable_dt(p.mass(m.rho2d).min(), m.Y), skin=0.0014)
+    sim = Simulation(p, m, stable_dt(p.mass(m.rho2d).min(), m.Y, integrator), skin=0.0014,
+                     integrator=integrator)
     sim.activate(-0.0045, 0.05, 0.3, speed, 0.0, 0.0, 0.0)  # well above the base
     sim.activate(0.0045, 0.0505, 1.1, -speed, 0.0, 0.0, 0.0)
     return sim
@@ -91,7 +94,7 @@ def _collide(sim, steps=600):
     return sim.kinetic_energy().sum() / ke0, forces
 
 
-def _regular_pair(gamma_n, mu=0.0, speed=1.0):
+def _regular_pair(gamma_n, mu=0.0, speed=1.0, integrator="gear", dt_scale=1.0):
     """Two regular heptagons of 4.5 mm, vertex against vertex on the x axis: a central collision."""
     v = ellipse_polygon(0.0045, 0.0045, 0.0)
     area, c, j = polygon_properties(v)
@@ -99,28 +102,52 @@ def _regular_pair(gamma_n, mu=0.0, speed=1.0):
     parts = Particles(ParticleSpec((0.0045, 0.0045), (0.0045, 0.0045)), 0, verts, np.full(2, 0.0045),
                       np.full(2, 0.0045), np.zeros(2), np.zeros(2), np.full(2, area), np.full(2, j), 0)
     m = Material(g=0.0, gamma_n=gamma_n, mu=mu)
-    sim = Simulation(parts, m, stable_dt(parts.mass(m.rho2d).min(), m.Y), skin=0.0014)
+    sim = Simulation(parts, m, dt_scale * stable_dt(parts.mass(m.rho2d).min(), m.Y, integrator),
+                     skin=0.0014, integrator=integrator)
     sim.activate(-0.0046, 0.05, 0.0, speed, 0.0, 0.0, 0.0)
     sim.activate(0.0046, 0.05, np.pi, -speed, 0.0, 0.0, 0.0)
     return sim
 
 
-def test_elastic_central_collision_conserves_energy():
-    ratio, forces = _collide(_regular_pair(gamma_n=0.0))
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_elastic_central_collision_conserves_energy(integrator):
+    ratio, forces = _collide(_regular_pair(gamma_n=0.0, integrator=integrator))
     assert ratio == pytest.approx(1.0, abs=1e-3)
 
 
-def test_oblique_elastic_collision_is_not_conservative():
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_oblique_elastic_collision_is_not_conservative(integrator):
     """The area-overlap law has no potential: an oblique collision without any damping still
     changes the kinetic energy (here it loses 12 %, the same at dt / 10: not a time-step error)."""
-    ratio, _ = _collide(_pair(gamma_n=0.0, mu=0.0))
+    ratio, _ = _collide(_pair(gamma_n=0.0, mu=0.0, integrator=integrator))
     assert 0.8 < ratio < 0.95
 
 
-def test_restitution_falls_as_damping_rises_and_forces_stay_physical():
+def restitution(gamma_n, integrator, dt_scale=1.0):
+    """Coefficient of restitution of the central collision of two regular heptagons at 1 m/s
+    each, mu = 0.6, at dt_scale times the integrator's default dt: the square root of the
+    kinetic energy after over before (bench/restitution.py plots it against gamma_n)."""
+    sim = _regular_pair(gamma_n=gamma_n, mu=0.6, integrator=integrator, dt_scale=dt_scale)
+    return math.sqrt(_collide(sim, steps=round(600 / dt_scale))[0])
+
+
+def test_both_integrators_converge_to_the_same_restitution():
+    """The same law integrated two ways. At a tenth of their default dt the two agree to 0.2 %
+    (measured: e = 0.6531 and 0.6533 at gamma_n = 0.5, 0.2693 and 0.2697 at 2); at their
+    defaults each lies within 4 % of that (Gear at half the paper's rule 0.6562 and 0.2736,
+    leapfrog at the rule 0.6597 and 0.2789: the dA/dt damping is a backward difference)."""
+    for gamma in (0.5, 2.0):
+        converged = restitution(gamma, "gear", 0.1)
+        assert restitution(gamma, "leapfrog", 0.1) == pytest.approx(converged, rel=2e-3)
+        for integrator in INTEGRATORS:
+            assert restitution(gamma, integrator) == pytest.approx(converged, rel=0.04)
+
+
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_restitution_falls_as_damping_rises_and_forces_stay_physical(integrator):
     ratios = []
     for gamma in (0.1, 0.3, 0.5, 1.0):
-        ratio, forces = _collide(_regular_pair(gamma_n=gamma, mu=0.6))
+        ratio, forces = _collide(_regular_pair(gamma_n=gamma, mu=0.6, integrator=integrator))
         ratios.append(ratio)
         for f in forces:
             if len(f):
@@ -129,12 +156,13 @@ def test_restitution_falls_as_damping_rises_and_forces_stay_physical():
     assert all(a > b for a, b in zip(ratios, ratios[1:]))
 
 
-def _flat_block(mu=0.6, tilt_deg=0.0):
+def _flat_block(mu=0.6, tilt_deg=0.0, integrator="gear"):
     """A wide, flat heptagon (10 x 2.6 mm) resting on its long edge on a base tilted by tilt_deg.
 
-    Its time step is refsolver's default, half the paper's rule: at the rule itself the rocking
-    mode of this long flat contact keeps a limit cycle of about 1e-8 J (measured; at half of it
-    the block comes to rest to 1e-30 J), see docs/refsolver.md "The time step".
+    Its time step is the integrator's default: for Gear half the paper's rule (at the rule itself
+    the rocking mode of this long flat contact keeps a limit cycle of about 1e-8 J under Gear;
+    at half of it the block comes to rest to 1e-30 J, docs/refsolver.md "The time step"), for
+    leapfrog the rule.
     """
     v = np.array([[-5.0, -1.0], [5.0, -1.0], [5.5, 0.0], [5.0, 1.0], [0.0, 1.6], [-5.0, 1.0], [-5.5, 0.0]]) * 1e-3
     area, c, j = polygon_properties(v)
@@ -142,19 +170,26 @@ def _flat_block(mu=0.6, tilt_deg=0.0):
                       np.array([0.0026]), np.zeros(1), np.zeros(1), np.array([area]), np.array([j]), 0)
     a = math.radians(tilt_deg)
     m = Material(mu=mu, force_point=FORCE_POINT_CENTROID, g=9.81 * math.cos(a), g_x=9.81 * math.sin(a))
-    sim = Simulation(parts, m, stable_dt(parts.mass(m.rho2d)[0], m.Y), skin=0.001)
+    sim = Simulation(parts, m, stable_dt(parts.mass(m.rho2d)[0], m.Y, integrator), skin=0.001,
+                     integrator=integrator)
     sim.activate(0.0, -(v - c)[:, 1].min() + 1e-7, 0.0, 0.0, 0.0, 0.0, 0.0)
     return sim
 
 
-def test_block_on_a_tilted_base_sticks_below_and_slides_above_the_friction_angle():
-    stay = _flat_block(tilt_deg=math.degrees(math.atan(0.5)))
-    stay.run(8000)
+def _steps(sim, gear_steps):
+    """The steps that span the time of ``gear_steps`` Gear steps (leapfrog's dt is twice Gear's)."""
+    return gear_steps if sim.integrator == "gear" else gear_steps // 2
+
+
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_block_on_a_tilted_base_sticks_below_and_slides_above_the_friction_angle(integrator):
+    stay = _flat_block(tilt_deg=math.degrees(math.atan(0.5)), integrator=integrator)
+    stay.run(_steps(stay, 8000))
     x_before = stay.positions()[0, 0]
-    stay.run(8000)
+    stay.run(_steps(stay, 8000))
     assert abs(stay.positions()[0, 0] - x_before) < 1e-6
-    slide = _flat_block(tilt_deg=math.degrees(math.atan(0.7)))
-    slide.run(16000)
+    slide = _flat_block(tilt_deg=math.degrees(math.atan(0.7)), integrator=integrator)
+    slide.run(_steps(slide, 16000))
     t = slide.state.time
     # sliding: acceleration g (sin a - mu cos a) along the base
     a = math.atan(0.7)
@@ -162,9 +197,10 @@ def test_block_on_a_tilted_base_sticks_below_and_slides_above_the_friction_angle
     assert slide.positions()[0, 0] == pytest.approx(expected, rel=0.05)
 
 
-def test_particle_at_rest_on_the_base_carries_its_weight():
-    sim = _flat_block(tilt_deg=0.0)
-    sim.run(40000)
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_particle_at_rest_on_the_base_carries_its_weight(integrator):
+    sim = _flat_block(tilt_deg=0.0, integrator=integrator)
+    sim.run(_steps(sim, 40000))
     ids, out = sim.base_contacts()
     weight = sim.state.mass[0] * 9.81
     assert out[:, 2].sum() / weight == pytest.approx(1.0, abs=1e-6)

@@ -45,6 +45,12 @@ def heaps(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
+def leapfrog_heap(tmp_path_factory):
+    """The same heap built by leapfrog at the paper's rule (a quarter of Gear's force evaluations)."""
+    return _build([*HEAP, "--threads", 1, "--integrator", "leapfrog"], tmp_path_factory.mktemp("heap") / "lf")
+
+
+@pytest.fixture(scope="module")
 def thread_pair(tmp_path_factory):
     busy = other_runnable()
     if idle_cores(busy) < 2:
@@ -54,9 +60,11 @@ def thread_pair(tmp_path_factory):
     return {t: _build([*PAIR, "--threads", t], d / f"t{t}") for t in (1, 2)}
 
 
-def test_heap_settles_and_its_base_carries_its_weight(heaps):
-    run = read_run(heaps[1])
+@pytest.mark.parametrize("integrator", ["gear", "leapfrog"])
+def test_heap_settles_and_its_base_carries_its_weight(heaps, leapfrog_heap, integrator):
+    run = read_run(heaps[1] if integrator == "gear" else leapfrog_heap)
     assert run.status == "complete"
+    assert run.meta["config"]["integrator"] == integrator and integrator in run.meta["integrator"].lower()
     assert run.meta["settle"]["reached"]
     assert len(run.particles["id"]) == 150
     m = measure(run, min_per_bin=3)

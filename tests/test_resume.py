@@ -21,6 +21,7 @@ LAYERED = ["--protocol", "layered", "--particles", "4x4-5.5", "--n", "20", "--se
            "--threads", "1", "--quiet"]
 FILES = ("particles.csv", "base_contacts.csv", "contacts.csv", "shapes.csv")
 KILL_POINTS = 5
+INTEGRATORS = ("gear", "leapfrog")  # checkpoints hold either's state: both resume bit for bit
 
 
 def _cmd(*args):
@@ -49,13 +50,15 @@ def _start(args, out):
     return p
 
 
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory):
+@pytest.fixture(scope="module", params=INTEGRATORS)
+def reference(request, tmp_path_factory):
+    """(the uninterrupted wedge run of one integrator, the flags that made it)."""
+    args = [*WEDGE, "--integrator", request.param]
     d = tmp_path_factory.mktemp("reference")
-    r = _refsolver("run", *WEDGE, "--out", d / "wedge")
+    r = _refsolver("run", *args, "--out", d / "wedge")
     assert r.returncode == 0, r.stderr[-2000:]
     assert not (d / "wedge" / "checkpoint.npz").exists()  # a complete run drops its checkpoint
-    return d / "wedge"
+    return d / "wedge", args
 
 
 def _steps_written(out):
@@ -67,12 +70,13 @@ def _steps_written(out):
 
 
 def test_runs_killed_at_random_moments_resume_to_the_same_files(reference, tmp_path):
+    reference, args = reference
     rng = random.Random(6)
     steps = _meta(reference)["steps"]
     killed_at = []
     for k in range(KILL_POINTS):
         out = tmp_path / f"kill{k}"
-        p = _start(WEDGE, out)
+        p = _start(args, out)
         # one kill in each fifth of the run, by its progress rather than by the clock (a loaded
         # machine is slower), and at a random moment between two checkpoints (0.1 s apart)
         target = steps * (k + rng.uniform(0.2, 0.9)) / KILL_POINTS
@@ -98,11 +102,13 @@ def test_runs_killed_at_random_moments_resume_to_the_same_files(reference, tmp_p
     assert sum(0 < s < steps for s in killed_at) >= 3, killed_at  # most kills land mid-run
 
 
-def test_sigterm_checkpoints_at_a_safe_point_and_resume_finishes_it(tmp_path):
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_sigterm_checkpoints_at_a_safe_point_and_resume_finishes_it(tmp_path, integrator):
+    args = [*LAYERED, "--integrator", integrator]
     ref = tmp_path / "ref"
-    assert _refsolver("run", *LAYERED, "--out", ref).returncode == 0
+    assert _refsolver("run", *args, "--out", ref).returncode == 0
     out = tmp_path / "stopped"
-    p = _start(LAYERED, out)
+    p = _start(args, out)
     while _steps_written(out) < 0.4 * _meta(ref)["steps"] and p.poll() is None:
         time.sleep(0.002)
     p.send_signal(signal.SIGTERM)
@@ -111,7 +117,7 @@ def test_sigterm_checkpoints_at_a_safe_point_and_resume_finishes_it(tmp_path):
     meta = _meta(out)
     assert meta["status"] == "interrupted" and meta["status_reason"].startswith("SIGTERM at step ")
     assert "refsolver resume" in meta["status_reason"]
-    r = _refsolver("run", *LAYERED, "--out", out)  # a second `run` does not overwrite it
+    r = _refsolver("run", *args, "--out", out)  # a second `run` does not overwrite it
     assert r.returncode == 2 and "holds an unfinished run" in r.stderr
     r = _refsolver("resume", out, "--quiet")
     assert r.returncode == 0, r.stderr[-2000:]
@@ -135,6 +141,7 @@ def killed(tmp_path):
 
 
 def test_resume_refuses_a_complete_run(reference):
+    reference, _ = reference
     before = (reference / "run.json").read_bytes()
     assert "status 'complete'; only an interrupted run resumes" in _error(_refsolver("resume", reference))
     assert (reference / "run.json").read_bytes() == before
@@ -160,6 +167,16 @@ def test_resume_refuses_a_broken_checkpoint_and_leaves_it(killed, damage, messag
     before = {p.name: p.read_bytes() for p in killed.iterdir()}
     assert message in _error(_refsolver("resume", killed))
     assert {p.name: p.read_bytes() for p in killed.iterdir()} == before
+
+
+def test_resume_refuses_a_checkpoint_of_another_integrator(killed):
+    meta = _meta(killed)
+    meta["config"]["integrator"] = "leapfrog"  # the checkpoint holds Gear's state
+    (killed / "run.json").write_text(json.dumps(meta))
+    before = (killed / "checkpoint.npz").read_bytes()
+    assert "checkpoint of the gear integrator, the run's config gives leapfrog" in _error(
+        _refsolver("resume", killed))
+    assert (killed / "checkpoint.npz").read_bytes() == before
 
 
 def test_resume_refuses_a_config_from_an_unknown_version(killed):

@@ -1,5 +1,6 @@
-"""refsolver's time step: half the paper's rule, because at the rule itself the Gear corrector is
-unstable for strongly damped modes (refsolver.config.stable_dt, docs/refsolver.md "The time step").
+"""refsolver's time step: for Gear half the paper's rule, because at the rule itself the Gear
+corrector is unstable for strongly damped modes; leapfrog is stable at the rule itself
+(refsolver.config.stable_dt, docs/refsolver.md "The time step").
 """
 from dataclasses import replace
 
@@ -9,6 +10,7 @@ import pytest
 from refsolver import run as R
 from refsolver.config import GEAR_DT_FRACTION, RunConfig, paper_dt, time_step
 from refsolver.gear import correct, predict
+from refsolver.leapfrog import kick_drift
 from refsolver.progress import Progress
 from refsolver.protocols import build_heap, plan_release
 from refsolver.simulation import Simulation
@@ -34,6 +36,26 @@ def _damped_oscillator_growth(omega_dt, zeta, steps=2000):
     return np.hypot(r[0, 0, 0], r[1, 0, 0] / w)
 
 
+def _damped_oscillator_growth_leapfrog(omega_dt, zeta, steps=2000):
+    """The same under leapfrog, the damping from the half-step velocity v_{n-1/2} as in
+    refsolver.dynamics.advance_leapfrog."""
+    dt, w = 1.0, omega_dt
+    r = np.zeros((6, 1, 3))
+    r[0, 0, 0] = 1.0
+    acc = np.zeros((1, 3))
+    for _ in range(steps):
+        acc[0, 0] = -w * w * r[0, 0, 0] - 2 * zeta * w * r[1, 0, 0] / dt
+        kick_drift(r, acc, dt, 1)
+    return np.hypot(r[0, 0, 0], r[1, 0, 0] / w)
+
+
+def test_leapfrog_is_stable_for_that_mode_at_the_papers_rule():
+    assert _damped_oscillator_growth_leapfrog(0.6, 0.75) < 1e-50  # decays where Gear grows
+    assert _damped_oscillator_growth_leapfrog(0.95, 0.75) < 1e-10  # limit about 1.0 at zeta 0.75
+    assert _damped_oscillator_growth_leapfrog(1.1, 0.75) > 1e3
+    assert _damped_oscillator_growth_leapfrog(0.6, 0.0) == pytest.approx(1.0, abs=0.2)  # undamped: kept
+
+
 def test_gear_corrector_is_unstable_for_a_strongly_damped_mode_at_the_papers_rule():
     # a heptagon caged by several contacts turns against their tangential springs and dampers:
     # damping ratio about 0.75 at omega dt about 0.6 at the paper's rule (config.stable_dt)
@@ -42,17 +64,18 @@ def test_gear_corrector_is_unstable_for_a_strongly_damped_mode_at_the_papers_rul
     assert _damped_oscillator_growth(0.3, 0.0) == pytest.approx(1.0, abs=1e-2)  # undamped: kept
 
 
-def test_default_dt_is_half_the_papers_rule():
+def test_default_dt_is_half_the_papers_rule_for_gear_and_the_rule_for_leapfrog():
     cfg = RunConfig()
     assert time_step(cfg, 0.05) == pytest.approx(GEAR_DT_FRACTION * paper_dt(0.05, cfg.Y))
     assert GEAR_DT_FRACTION == 0.5
+    assert time_step(RunConfig(integrator="leapfrog"), 0.05) == pytest.approx(paper_dt(0.05, cfg.Y))
     assert paper_dt(0.05, 1e7) == pytest.approx(0.1 * np.pi * np.sqrt(0.05 / 1e7))
 
 
-def _caged_heap():
+def _caged_heap(integrator="gear"):
     """A layered heap of 60 monodisperse heptagons (most of them caged), built at the default dt."""
     cfg = RunConfig(protocol="layered", particles="4x5", n=60, seed=1, drop_height=0.1,
-                    settle_max_time=0.3, threads=1)
+                    settle_max_time=0.3, threads=1, integrator=integrator)
     s = R._setup(cfg)
     s.sim.guard = None
     events, _, rate, after = plan_release(s.sim, cfg)
@@ -62,12 +85,12 @@ def _caged_heap():
 
 def _median_turn_deg(setup, fraction, seconds=0.5):
     """Median |rotation| of the particles over ``seconds`` when the built heap goes on at
-    ``fraction`` of the paper's rule (the Gear state rescaled to the new dt)."""
+    ``fraction`` of the paper's rule (the integrator's state rescaled to the new dt)."""
     sim, dt = setup.sim, fraction * paper_dt(setup.m_min, setup.cfg.Y)
     state = sim.state
-    gear = np.stack([state.gear[k] * (dt / sim.dt) ** k for k in range(6)])
-    moved = Simulation(sim.particles, sim.material, dt, skin=sim.skin)
-    moved.restore(replace(state, gear=gear, hist_area=state.hist_area.copy(), hist_ft=state.hist_ft.copy(),
+    motion = np.stack([state.motion[k] * (dt / sim.dt) ** k for k in range(6)])
+    moved = Simulation(sim.particles, sim.material, dt, skin=sim.skin, integrator=sim.integrator)
+    moved.restore(replace(state, motion=motion, hist_area=state.hist_area.copy(), hist_ft=state.hist_ft.copy(),
                           base_area=state.base_area.copy(), base_ft=state.base_ft.copy()))
     moved.guard = None
     before = moved.positions()[:, 2].copy()
@@ -79,3 +102,7 @@ def test_a_caged_heap_rests_at_the_default_dt_and_keeps_turning_at_the_papers_ru
     setup = _caged_heap()
     assert _median_turn_deg(setup, GEAR_DT_FRACTION) < 0.02
     assert _median_turn_deg(setup, 1.0) > 0.3
+
+
+def test_a_caged_heap_rests_under_leapfrog_at_the_papers_rule():
+    assert _median_turn_deg(_caged_heap("leapfrog"), 1.0) < 0.02

@@ -48,15 +48,16 @@ class YadeHeapConfig(RunConfig):
     settle_max_time: float = 1.0  # s
     average_time: float = 0.02  # s
     thickness: float = 0.005  # m: prism thickness t (the 2D results do not depend on it)
-    # the paper's own time step: YADE's leapfrog is stable there (refsolver's Gear corrector is
-    # not, refsolver.config.stable_dt; docs/yade.md)
-    dt_fraction: float = 1.0
-    DT_LIMIT_FRACTION: ClassVar[float] = 1.0
+    # YADE's NewtonIntegrator is a leapfrog; its default time step is the paper's own rule, where
+    # leapfrog is stable (refsolver.config.DT_LIMIT_FRACTION; docs/yade.md)
+    integrator: str = "leapfrog"
+    INTEGRATORS: ClassVar[tuple] = ("leapfrog",)
     out: str = "runs/yade-heap"
 
 
 YADE_HELP = dict(HELP, thickness="prism thickness t, m", threads="ignored (yade -j1 only, docs/yade.md)",
                  force_point="centroid only (YADE's contact point)",
+                 integrator="leapfrog only (YADE's NewtonIntegrator)",
                  dt_fraction="time step as a fraction of the paper's rule 0.1 pi sqrt(m_min / Y) "
                              "(default 1: YADE's leapfrog is stable at the paper's rule)")
 
