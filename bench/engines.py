@@ -39,7 +39,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 from lattice import triangle_sites  # noqa: E402
 
 TARGET_S = 3.0  # wall seconds a timed run should last
-GUESS_US = {"refsolver": 1.0, "liggghts": 1.0, "yade": 250.0}  # first guess, us per particle-step
+GUESS_US = {"refsolver-gear": 1.0, "refsolver-leapfrog": 0.5, "liggghts": 1.0, "yade": 250.0}  # first guess, us per particle-step
 LIGGGHTS_DT = 2e-5  # s, heap_slab.in's time step
 POLYGON_DT = 2.3e-5  # s, about the time-step rule for 4 x 4-5.5 mm heptagons (for projections only)
 PAPER_HEAP = 2600  # particles of the paper's Table 3, first row
@@ -92,12 +92,15 @@ def _sphere_data(n, a, work: Path) -> tuple[Path, float, float]:
     return path, gap, float(d.max())
 
 
-def time_refsolver(n, threads, a, work, guess):
-    steps = _steps("refsolver", n, guess)
-    r = subprocess.run([sys.executable, __file__, "--worker", "refsolver", "--heap", str(_polygon_heap(n, a, work)),
-                        "--threads", str(threads), "--steps", str(steps), "--resettle", str(a.resettle)],
-                       capture_output=True, text=True)
-    return _record(r, "refsolver")
+def time_refsolver(integrator):
+    """The timer of refsolver with one of its integrators, each at its default time step."""
+    def timer(n, threads, a, work, guess):
+        steps = _steps("refsolver", n, guess)
+        r = subprocess.run([sys.executable, __file__, "--worker", "refsolver", "--heap", str(_polygon_heap(n, a, work)),
+                            "--threads", str(threads), "--steps", str(steps), "--resettle", str(a.resettle),
+                            "--integrator", integrator], capture_output=True, text=True)
+        return _record(r, f"refsolver-{integrator}")
+    return timer
 
 
 def time_yade(n, threads, a, work, guess):
@@ -139,7 +142,8 @@ def _record(r, engine):
     return json.loads(line[-1][len("HEAPDIP-BENCH "):])
 
 
-TIMERS = {"refsolver": time_refsolver, "liggghts": time_liggghts, "yade": time_yade}
+TIMERS = {"refsolver-gear": time_refsolver("gear"), "refsolver-leapfrog": time_refsolver("leapfrog"),
+          "liggghts": time_liggghts, "yade": time_yade}
 
 
 # ---- workers (run in their own process) -------------------------------------------------------
@@ -158,14 +162,15 @@ def worker_settle(a):
     np.savez(a.heap, x=pos[:, 0], y=pos[:, 1], theta=pos[:, 2], n=n, spec=a.spec, seed=a.seed)
 
 
-def polygon_sim_from(heap_file):
-    """A refsolver Simulation holding the saved heap, at rest (the polygon engines' start)."""
+def polygon_sim_from(heap_file, integrator="gear"):
+    """A refsolver Simulation holding the saved heap, at rest (the polygon engines' start), with
+    the integrator at its default time step."""
     from refsolver.particles import generate
     from refsolver.simulation import Material, Simulation, stable_dt
     h = np.load(heap_file)
     parts = generate(str(h["spec"]), int(h["n"]), int(h["seed"]))
-    sim = Simulation(parts, Material(force_point=1), stable_dt(parts.mass(5000.0).min(), 1e7),
-                     skin=0.3 * parts.mean_diameter)
+    sim = Simulation(parts, Material(force_point=1), stable_dt(parts.mass(5000.0).min(), 1e7, integrator),
+                     skin=0.3 * parts.mean_diameter, integrator=integrator)
     for k in range(int(h["n"])):
         sim.activate(float(h["x"][k]), float(h["y"][k]), float(h["theta"][k]), 0.0, 0.0, 0.0, 0.0)
     return sim
@@ -174,13 +179,13 @@ def polygon_sim_from(heap_file):
 def worker_refsolver(a):
     from refsolver.numba_setup import set_threads
     set_threads(a.threads)
-    sim = polygon_sim_from(a.heap)
+    sim = polygon_sim_from(a.heap, a.integrator)
     sim.run(round(a.resettle / sim.dt))
     t = time.perf_counter()
     sim.run(a.steps)
     wall = time.perf_counter() - t
     contacts = len(sim.contacts()[0]) + len(sim.base_contacts()[0])
-    print("HEAPDIP-BENCH " + json.dumps({"engine": "refsolver", "n": sim.n_active, "steps": a.steps,
+    print("HEAPDIP-BENCH " + json.dumps({"engine": f"refsolver-{a.integrator}", "n": sim.n_active, "steps": a.steps,
                                          "wall_s": wall, "dt_s": sim.dt, "contacts": contacts,
                                          "threads": a.threads}))
 
@@ -209,6 +214,7 @@ def main():
     ap.add_argument("--heap", help=argparse.SUPPRESS)
     ap.add_argument("--threads", type=int, default=1, help=argparse.SUPPRESS)
     ap.add_argument("--steps", type=int, default=100, help=argparse.SUPPRESS)
+    ap.add_argument("--integrator", default="gear", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.worker:
         {"settle": worker_settle, "refsolver": worker_refsolver}[a.worker](a)
@@ -355,7 +361,8 @@ def plot(best, path):
     import matplotlib.pyplot as plt
     from matplotlib.ticker import NullFormatter, ScalarFormatter
     fig, ax = plt.subplots(figsize=(6, 4.2))
-    style = {"refsolver": ("o", "C0"), "liggghts": ("s", "C1"), "yade": ("^", "C2")}
+    style = {"refsolver-gear": ("o", "C0"), "refsolver-leapfrog": ("D", "C3"), "liggghts": ("s", "C1"),
+             "yade": ("^", "C2")}
     for e in sorted({k[0] for k in best}, key=list(TIMERS).index):
         marker, colour = style[e]
         for th in (1, 2):

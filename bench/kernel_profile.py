@@ -16,6 +16,7 @@ Prints   one Markdown table row per kernel: ns per call (best of --repeat).
 from __future__ import annotations
 
 import argparse
+import copy
 import os
 import sys
 import time
@@ -29,6 +30,7 @@ from refsolver_steps import triangle_heap  # noqa: E402
 from numba import njit  # noqa: E402
 from refsolver.geometry import new_scratch, polygon_overlap  # noqa: E402
 from refsolver.numba_setup import set_threads  # noqa: E402
+from refsolver.simulation import Simulation  # noqa: E402
 
 
 @njit(cache=False)
@@ -96,18 +98,25 @@ def main():
         _time_overlaps(verts, s.n_vert, pi, pj, 1)
         t = _best(lambda: _time_overlaps(verts, s.n_vert, pi, pj, reps), a.repeat)
         rows.append((name, len(pi) / n, 1e9 * t / (reps * len(pi))))
-    # a whole step, per particle, of the integrator the state was built with
+    # a whole step, per particle, of each integrator this version has, from the same state
     steps = max(20, int(2e6 // n))
-    sim.run(steps)
-    t = _best(lambda: sim.run(steps), a.repeat)
-    step_ns = 1e9 * t / (steps * n)
-    integ = getattr(getattr(sim, "integrator", None), "name", None) or getattr(sim, "integrator", "gear")
+    for integrator in ("gear", "leapfrog"):
+        try:
+            other = Simulation(sim.particles, sim.material, sim.dt, sim.skin, integrator=integrator)
+        except TypeError:  # before refsolver 0.3: Gear only
+            if integrator != "gear":
+                continue
+            other = Simulation(sim.particles, sim.material, sim.dt, sim.skin)
+        other.restore(copy.deepcopy(sim.state))
+        other.guard = None
+        other.run(steps)
+        t = _best(lambda: other.run(steps), a.repeat)
+        rows.append((f"one {integrator} step, per particle", 1, 1e9 * t / (steps * n)))
     print(f"<!-- {os.environ.get('PYTHONPATH', '.')}: N = {n}, {len(s.pi) / n:.2f} candidate pairs per particle -->")
     print("| kernel | calls per particle | ns per call |")
     print("|---|---|---|")
     for name, per, ns in rows:
         print(f"| {name} | {per:.2f} | {ns:.0f} |")
-    print(f"| one step ({integ}), per particle | 1 | {step_ns:.0f} |")
 
 
 if __name__ == "__main__":

@@ -138,3 +138,16 @@ def test_every_seed_counts_at_every_point_it_reaches():
     assert e.loc[0.2, "p_norm_mean"] == pytest.approx(np.mean(at_02))
     assert e.loc[0.2, "p_norm_se"] == pytest.approx(np.std(at_02, ddof=1) / np.sqrt(2))
     assert e.loc[0.65:0.7, "seeds"].tolist() == [1, 1] and 0.75 not in e.index  # 0.70 -> 1.40 not bridged
+
+
+def test_refsolvers_leapfrog_is_a_configuration_of_its_own_and_gear_keeps_its_old_key(tmp_path):
+    from postprocess.compare import configuration
+    meta = json.loads((synthetic_heap(tmp_path / "s", base_particles=40, seed=1) / "run.json").read_text())
+    meta = {**meta, "engine": "refsolver", "dt_rule": {"fraction_of_paper_rule": 1.0}}
+    old = configuration(meta)  # written before refsolver 0.3: no integrator in its config
+    gear = configuration({**meta, "config": {**meta.get("config", {}), "integrator": "gear"}})
+    leapfrog = configuration({**meta, "config": {**meta.get("config", {}), "integrator": "leapfrog"}})
+    assert gear == old
+    assert leapfrog[1] != gear[1] and leapfrog[0] == gear[0] + ", leapfrog"
+    yade = {**meta, "engine": "yade", "config": {**meta.get("config", {}), "integrator": "leapfrog"}}
+    assert configuration(yade) == configuration({**yade, "config": {}})  # YADE has no choice to record
