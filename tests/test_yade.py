@@ -105,6 +105,7 @@ def test_small_heap_balances_its_weight(tmp_path):
     (["--force-point", "chord"], "YADE's contact point is the overlap centroid"),
     (["--thickness", "-1"], "thickness = -1.0 must be a positive number"),
     (["--n", "0"], "n = 0 must be a positive integer"),
+    (["--integrator", "gear"], "integrator 'gear' is not one of this engine's: leapfrog"),  # YADE's own only
 ])
 def test_bad_input_is_one_line_and_writes_nothing(tmp_path, flags, message):
     out = tmp_path / "run"
