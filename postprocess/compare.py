@@ -36,7 +36,8 @@ def configuration(meta: dict) -> tuple[str, str]:
 
     The layered sequence's layers follow from its rule and the particles drawn: the rule and
     its slope are part of the configuration, the widths are not. refsolver's integrator is part
-    of it when it is not Gear ("..., leapfrog"). A slope other than the default
+    of it when it is not Gear ("..., leapfrog"); a time step chosen other than the integrator's
+    default is in the key (as every time step is) and then in the label too. A slope other than the default
     45 degrees enters the key and the label ("layers at 32 deg"); the default does not, so the
     keys of the heaps measured before the slope was recorded still match.
     """
@@ -57,6 +58,10 @@ def configuration(meta: dict) -> tuple[str, str]:
     if integrator is not None:
         cfg["integrator"] = integrator
         label += f", {integrator}"
+    chosen = meta.get("config", {})
+    if meta["engine"] == "refsolver" and "integrator" in chosen and chosen.get("dt_fraction") is not None:
+        # refsolver 0.3 and later record dt_fraction only when it is not the integrator's default
+        label += f", dt {chosen['dt_fraction']:g} x the paper's rule"
     key = hashlib.sha1(json.dumps(cfg, sort_keys=True, default=str).encode()).hexdigest()[:8]
     return label, key
 

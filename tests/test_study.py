@@ -149,5 +149,8 @@ def test_refsolvers_leapfrog_is_a_configuration_of_its_own_and_gear_keeps_its_ol
     leapfrog = configuration({**meta, "config": {**meta.get("config", {}), "integrator": "leapfrog"}})
     assert gear == old
     assert leapfrog[1] != gear[1] and leapfrog[0] == gear[0] + ", leapfrog"
+    half = {**meta, "dt_rule": {"fraction_of_paper_rule": 0.5},
+            "config": {**meta.get("config", {}), "integrator": "leapfrog", "dt_fraction": 0.5}}
+    assert configuration(half)[0] == leapfrog[0] + ", dt 0.5 x the paper's rule" and configuration(half)[1] != leapfrog[1]
     yade = {**meta, "engine": "yade", "config": {**meta.get("config", {}), "integrator": "leapfrog"}}
     assert configuration(yade) == configuration({**yade, "config": {}})  # YADE has no choice to record
