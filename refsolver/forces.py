@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit, prange
 
 from refsolver.contact_law import contact_law as contact_law_py
-from refsolver.geometry import MAX_VERT, base_overlap, polygon_overlap, world_vertices_of
+from refsolver.geometry import SCRATCH_SHAPE, base_overlap, polygon_overlap, scratch_view, world_vertices_of
 
 # counters in the stats array
 STAT_MULTI_CROSS = 0  # overlaps whose boundaries cross more than twice
@@ -86,9 +86,9 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, 
 
     n_chunks = 64
     chunk_stats = np.zeros((n_chunks, N_STATS), np.int64)
-    scratch = np.empty((n_chunks, 6, 2 * MAX_VERT))  # the chunks' overlap scratch, allocated once
+    scratch = np.empty((n_chunks, *SCRATCH_SHAPE))  # the chunks' overlap scratch, allocated once
     for c in prange(n_chunks):
-        sc = (scratch[c, 0], scratch[c, 1], scratch[c, 2], scratch[c, 3], scratch[c, 4], scratch[c, 5])
+        sc = scratch_view(scratch[c])
         lo = c * m_pairs // n_chunks
         hi = (c + 1) * m_pairs // n_chunks
         for p in range(lo, hi):

@@ -52,13 +52,21 @@ def world_vertices(pos, body, n_vert, out):
         world_vertices_of(pos, body, n_vert, i, out)
 
 
+SCRATCH_SHAPE = (6, 2 * MAX_VERT)  # one thread's overlap scratch, as one block of doubles
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def scratch_view(block):
+    """The scratch buffers of ``polygon_overlap`` in a block of SCRATCH_SHAPE: the crossing
+    points of one overlap (x, y), the parameters of P's pieces (t_lo, t_hi) and the signed
+    distances of each polygon's vertices from the other's facing edge."""
+    return block[0], block[1], block[2], block[3], block[4], block[5]
+
+
 @njit(cache=True, error_model="numpy")
 def new_scratch():
-    """Scratch buffers for one thread: the crossing points of one overlap (x, y), the parameters
-    of P's pieces (t_lo, t_hi) and the signed distances of each polygon's vertices from the
-    other's facing edge."""
-    return (np.empty(2 * MAX_VERT), np.empty(2 * MAX_VERT), np.empty(MAX_VERT), np.empty(MAX_VERT),
-            np.empty(MAX_VERT), np.empty(MAX_VERT))
+    """Scratch buffers for one thread (``scratch_view`` of a new block)."""
+    return scratch_view(np.empty(SCRATCH_SHAPE))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -180,10 +188,10 @@ def polygon_overlap(P, n_p, Q, n_q, scratch):
     """
     xs, ys, lo, hi, dp, dq = scratch
     ox, oy = _vertex_mean(P, n_p)  # the local origin: keeps the sums free of cancellation
-    qx, qy = _vertex_mean(Q, n_q)
     e_q = _facing_edge(Q, n_q, ox, oy)
     if _beyond_edge(P, n_p, Q, n_q, e_q, dp):
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
+    qx, qy = _vertex_mean(Q, n_q)
     e_p = _facing_edge(P, n_p, qx, qy)
     if _beyond_edge(Q, n_q, P, n_p, e_p, dq):
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0

@@ -1,6 +1,6 @@
 """Leapfrog (velocity Verlet) for second-order equations: the integrator of YADE's
 NewtonIntegrator and LIGGGHTS' fix nve, one force evaluation per step (docs/refsolver.md,
-"Leapfrog").
+"Two integrators").
 
 The state is refsolver's motion array (6, N, 3) of x, y, theta, of which leapfrog uses two rows:
 r0 = x_n, the positions at step n, and r1 = dt v_{n-1/2}, the time step times the velocities
