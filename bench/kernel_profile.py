@@ -28,20 +28,38 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from refsolver_steps import triangle_heap  # noqa: E402
 
 from numba import njit  # noqa: E402
-from refsolver.geometry import new_scratch, polygon_overlap  # noqa: E402
+from refsolver import geometry  # noqa: E402
 from refsolver.numba_setup import set_threads  # noqa: E402
 from refsolver.simulation import Simulation  # noqa: E402
 
 
-@njit(cache=False)
-def _time_overlaps(verts, n_vert, pi, pj, reps):
-    sc = new_scratch()
-    total = 0.0
-    for _ in range(reps):
-        for p in range(len(pi)):
-            r = polygon_overlap(verts[pi[p]], n_vert[pi[p]], verts[pj[p]], n_vert[pj[p]], sc)
-            total += r[0]
-    return total
+if hasattr(geometry, "pair_overlap"):  # 0.4: the whole vertex array, the pair's code kept
+    _pair_overlap, _new_scratch = geometry.pair_overlap, geometry.new_scratch
+
+    @njit(cache=False)
+    def _time_overlaps(verts, n_vert, pos, pi, pj, reps):
+        sc = _new_scratch()
+        sep = np.full(len(pi), -1, np.int64)
+        total = 0.0
+        for _ in range(reps):
+            for p in range(len(pi)):
+                i, j = pi[p], pj[p]
+                r = _pair_overlap(verts, i, n_vert[i], j, n_vert[j], pos[i, 0], pos[i, 1], pos[j, 0], pos[j, 1],
+                                  sc, sep, p)
+                total += r[0]
+        return total
+else:  # 0.3 and before: one polygon view each
+    _polygon_overlap, _new_scratch = geometry.polygon_overlap, geometry.new_scratch
+
+    @njit(cache=False)
+    def _time_overlaps(verts, n_vert, pos, pi, pj, reps):
+        sc = _new_scratch()
+        total = 0.0
+        for _ in range(reps):
+            for p in range(len(pi)):
+                r = _polygon_overlap(verts[pi[p]], n_vert[pi[p]], verts[pj[p]], n_vert[pj[p]], sc)
+                total += r[0]
+        return total
 
 
 def _best(fn, repeat):
@@ -87,6 +105,7 @@ def main():
     n = s.n_active
     sim.run(1)  # one step: fills the scratch (world vertices, boxes, per-pair results)
     verts, aabb, out = sim._verts, sim._aabb, sim._pair_out[:len(s.pi)]
+    pos = _state_positions(sim)
     box = ~((aabb[s.pi, 1] < aabb[s.pj, 0]) | (aabb[s.pj, 1] < aabb[s.pi, 0])
             | (aabb[s.pi, 3] < aabb[s.pj, 2]) | (aabb[s.pj, 3] < aabb[s.pi, 2]))
     touch = box & (out[:, 0] > 0.0)
@@ -95,8 +114,8 @@ def main():
     for name, sel in (("overlap, contacting pair", touch), ("overlap call, box-overlapping non-contact", miss)):
         pi, pj = s.pi[sel].copy(), s.pj[sel].copy()
         reps = max(1, 200000 // max(len(pi), 1))
-        _time_overlaps(verts, s.n_vert, pi, pj, 1)
-        t = _best(lambda: _time_overlaps(verts, s.n_vert, pi, pj, reps), a.repeat)
+        _time_overlaps(verts, s.n_vert, pos, pi, pj, 1)
+        t = _best(lambda: _time_overlaps(verts, s.n_vert, pos, pi, pj, reps), a.repeat)
         rows.append((name, len(pi) / n, 1e9 * t / (reps * len(pi))))
     # a whole step, per particle, of each integrator this version has, from the same state
     steps = max(20, int(2e6 // n))

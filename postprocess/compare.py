@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
@@ -23,6 +24,8 @@ MEASURES = {  # column -> function of a summary dict
     "height_m": lambda s: s["height_m"],
     "n_particles": lambda s: s["n_particles"],
     "particles_per_bin": lambda s: s["particles_per_bin"],
+    # the strata (postprocess.strata): 0.45 for self-similar growth, about 1 for a carpet
+    "S_0.2": lambda s: (s.get("strata") or {}).get("S_0.2", np.nan),
 }
 
 
@@ -54,6 +57,9 @@ def configuration(meta: dict) -> tuple[str, str]:
     cfg = {"engine": meta["engine"], "protocol": meta["protocol"], "particles": parts,
            "material": meta["material"], "g": meta["g"], "release": release,
            "time_step": _time_step(meta)}
+    if meta.get("base_material"):  # a base with a friction of its own (refsolver 0.4 and later)
+        cfg["base_material"] = meta["base_material"]
+        label += f", base mu {meta['base_material']['mu']:g}"
     integrator = _chosen_integrator(meta)
     if integrator is not None:
         cfg["integrator"] = integrator
@@ -156,14 +162,15 @@ def plus_minus(v, se, fmt="%.3f") -> str:
 def format_table(table: pd.DataFrame) -> str:
     """Markdown table of the comparison."""
     head = ("| configuration | runs | angle [deg] | paper angle | dip (bins) | dip (fit) | paper dip "
-            "| mass balance | height [m] | paper height | particles | per bin |")
+            "| mass balance | height [m] | paper height | particles | per bin | S_0.2 |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
-    for r in table.itertuples():
+    for r in (SimpleNamespace(**row) for row in table.to_dict("records")):  # "S_0.2" is no identifier
         lines.append("| " + " | ".join([
             r.configuration, str(r.runs), plus_minus(r.angle_deg, r.angle_deg_se, "%.2f"),
             "" if np.isnan(r.paper_angle_deg) else f"{r.paper_angle_deg:g}",
             plus_minus(r.dip_bins, r.dip_bins_se, "%.3f"), plus_minus(r.dip_fit, r.dip_fit_se, "%.3f"), r.paper_dip,
             plus_minus(r.mass_balance, r.mass_balance_se, "%.4f"), plus_minus(r.height_m, r.height_m_se, "%.3f"),
             "" if np.isnan(r.paper_height_m) else f"{r.paper_height_m:g}",
-            f"{r.n_particles:.0f}", f"{r.particles_per_bin:.1f}"]) + " |")
+            f"{r.n_particles:.0f}", f"{r.particles_per_bin:.1f}",
+            plus_minus(getattr(r, "S_0.2", np.nan), getattr(r, "S_0.2_se", np.nan), "%.2f")]) + " |")
     return "\n".join(lines)

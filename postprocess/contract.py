@@ -309,8 +309,8 @@ def _positive_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0
 
 
-def _read_table(path: Path, name: str, expected_rows) -> Table:
-    columns, may_be_empty, _ = TABLES[name]
+def _read_table(path: Path, name: str, expected_rows, tables=TABLES) -> Table:
+    columns, may_be_empty, _ = tables[name]
     f = path / name
     if not f.is_file():
         _fail(f, "missing")
@@ -444,3 +444,62 @@ def _check_shapes(f: Path, shapes: dict, p: Table):
         if not math.isclose(a, area, rel_tol=1e-6):
             _fail(f, f"particle {pid}: vertex polygon area {a:.6g} m^2 differs from particles.csv "
                      f"area {area:.6g} m^2 (units or winding?)")
+
+
+# ----------------------------------------------------------------------------- snapshots
+
+SNAPSHOT_DIR = "snapshots"
+SNAPSHOT_TABLES = {
+    "snapshots/index.csv": (("snapshot", "time_s", "n_particles"), (), None),
+    "snapshots/positions.csv": (("snapshot", "id", "x", "y", "theta", "vx", "vy", "omega", "n_contacts"), (), None),
+}
+INTEGER_COLUMNS |= {"snapshot", "n_particles", "n_contacts"}
+
+
+def write_snapshots(folder, snapshots) -> int:
+    """Write ``snapshots``, a list of (time s, table with id, x, y, theta, vx, vy, omega,
+    n_contacts), into ``folder`` (the run directory's ``snapshots/``): index.csv (snapshot,
+    time_s, n_particles) and positions.csv (snapshot, id, x, y, theta, vx, vy, omega, n_contacts;
+    m, rad, m/s, rad/s, and the particle's contacts with others and the base), snapshots numbered
+    from 1 in time order. Returns how many were written."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    index = {"snapshot": [], "time_s": [], "n_particles": []}
+    rows = {c: [] for c in SNAPSHOT_TABLES["snapshots/positions.csv"][0]}
+    for k, (t, table) in enumerate(snapshots, start=1):
+        n = len(table["id"])
+        index["snapshot"].append(k)
+        index["time_s"].append(float(t))
+        index["n_particles"].append(n)
+        rows["snapshot"].append(np.full(n, k, np.int64))
+        for c in SNAPSHOT_TABLES["snapshots/positions.csv"][0][1:]:
+            rows[c].append(np.asarray(table[c]))
+    _write_table(folder / "index.csv", SNAPSHOT_TABLES["snapshots/index.csv"][0], index)
+    _write_table(folder / "positions.csv", SNAPSHOT_TABLES["snapshots/positions.csv"][0],
+                 {c: np.concatenate(v) if v else np.empty(0) for c, v in rows.items()})
+    return len(index["snapshot"])
+
+
+def read_snapshots(path) -> list[tuple[float, Table]]:
+    """The snapshots of a run directory (``write_snapshots``), as (time s, table of id, x, y,
+    theta, vx, vy, omega, n_contacts) in time order; an empty list when it has none. Raises ContractError on a folder that
+    breaks the layout (a missing or truncated file, a snapshot whose rows do not match its count,
+    times out of order)."""
+    path = Path(path)
+    if not (path / SNAPSHOT_DIR).is_dir():
+        return []
+    index = _read_table(path, "snapshots/index.csv", None, SNAPSHOT_TABLES)
+    pos = _read_table(path, "snapshots/positions.csv", int(index["n_particles"].sum()), SNAPSHOT_TABLES)
+    f = path / "snapshots/index.csv"
+    if not np.array_equal(index["snapshot"], np.arange(1, len(index["snapshot"]) + 1)):
+        _fail(f, "snapshots are not numbered 1, 2, ... in order")
+    if np.any(np.diff(index["time_s"]) <= 0):
+        _fail(f, "snapshot times do not increase")
+    out, start = [], 0
+    for k, t, n in zip(index["snapshot"], index["time_s"], index["n_particles"]):
+        sl = slice(start, start + int(n))
+        if not np.all(pos["snapshot"][sl] == k):
+            _fail(path / "snapshots/positions.csv", f"rows of snapshot {k} do not match its count in index.csv")
+        out.append((float(t), {c: pos[c][sl] for c in SNAPSHOT_TABLES["snapshots/positions.csv"][0][1:]}))
+        start += int(n)
+    return out

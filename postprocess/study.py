@@ -64,6 +64,7 @@ class Study:
                          "dip_fit": s["dip_ratio_fit"], "mass_balance": s["mass_balance"],
                          "height_m": s["height_m"], "radius_m": s["radius_m"],
                          "particles_per_bin": s["particles_per_bin"],
+                         **{c: (m.strata.s_q[q] if m.strata.available else np.nan) for q, c in STRATA_COLUMNS},
                          "settled": bool(m.run.meta.get("settle", {}).get("reached", False)),
                          "engine_version": m.run.meta.get("engine_version")})
             prof += [{"run": str(m.run.path), "x_over_R": float(x), "p_norm": float(p)}
@@ -154,7 +155,9 @@ class Study:
 
 RUN_COLUMNS = ["configuration", "key", "seed", "run", "engine", "protocol", "spec", "n_particles",
                "angle_left_deg", "angle_right_deg", "angle_deg", "dip_bins", "dip_fit", "mass_balance",
-               "height_m", "radius_m", "particles_per_bin", "settled", "engine_version"]
+               "height_m", "radius_m", "particles_per_bin", "S_0.1", "S_0.2", "S_0.5", "settled",
+               "engine_version"]
+STRATA_COLUMNS = ((0.1, "S_0.1"), (0.2, "S_0.2"), (0.5, "S_0.5"))  # postprocess.strata
 PROFILE_COLUMNS = ["configuration", "seed", "run", "x_over_R", "p_norm"]
 
 

@@ -14,6 +14,7 @@ from postprocess.balance import MassBalance
 from postprocess.contract import Run
 from postprocess.pressure import BasePressureProfile
 from postprocess.repose import AngleOfRepose
+from postprocess.strata import Strata
 from postprocess.surface import HeapSurface
 
 
@@ -24,6 +25,7 @@ class Measurement:
     repose: AngleOfRepose
     profile: BasePressureProfile
     balance: MassBalance
+    strata: Strata
 
 
 def measure(run: Run, min_per_bin: int = 12, flank_window=(0.2, 0.8),
@@ -33,7 +35,7 @@ def measure(run: Run, min_per_bin: int = 12, flank_window=(0.2, 0.8),
     surface = HeapSurface().compute(run)
     repose = AngleOfRepose(flank_window).compute(run, surface)
     profile = BasePressureProfile(min_per_bin, fewer_if_needed).compute(run, surface, repose)
-    return Measurement(run, surface, repose, profile, MassBalance().compute(run))
+    return Measurement(run, surface, repose, profile, MassBalance().compute(run), Strata().compute(run, surface))
 
 
 def summary(m: Measurement) -> dict:
@@ -63,7 +65,20 @@ def summary(m: Measurement) -> dict:
         "n_bins": int(len(pr.p)),
         "fit_coefficients_c0_c2_c4": [float(c) for c in pr.fit_coef],
         "flank_window": list(m.repose.window),
+        "strata": strata_summary(m.strata),
     }
+
+
+def strata_summary(st: Strata) -> dict | None:
+    """summary.json's "strata" (postprocess.strata): S_q for each q ("S_0.1", ...), each
+    stratum's spread and median height over h; None for a run without release times."""
+    if not st.available:
+        return None
+    return {**{f"S_{q:g}": st.s_q[q] for q in st.fractions},
+            "self_similar": {f"S_{q:g}": st.self_similar[q] for q in st.fractions},
+            "stratum_spread": [float(v) for v in st.stratum_spread],
+            "stratum_median_height_over_h": [float(v) for v in st.stratum_height],
+            "n_strata": st.n_strata, "percentile": st.percentile}
 
 
 def profile_table(m: Measurement) -> dict:
@@ -99,6 +114,15 @@ def write_results(m: Measurement) -> tuple[Path, Path]:
     return prof, summ
 
 
+def _strata_lines(st: Strata) -> list[str]:
+    if not st.available:
+        return ["strata         no release times in particles.csv"]
+    sq = "  ".join(f"S_{q:g} {st.s_q[q]:.2f} ({st.self_similar[q]:.2f})" for q in st.fractions)
+    return [f"strata         {sq}   (self-similar growth in brackets)",
+            "  by release   spread " + " ".join(f"{v:.2f}" for v in st.stratum_spread),
+            "  (deciles)    height " + " ".join(f"{v:.2f}" for v in st.stratum_height)]
+
+
 def format_summary(m: Measurement) -> str:
     s, pr = summary(m), m.profile
     a = s["angle_of_repose_deg"]
@@ -113,6 +137,7 @@ def format_summary(m: Measurement) -> str:
         f"repose angle   left {a['left']:.2f}  right {a['right']:.2f}  mean {a['mean']:.2f} deg",
         f"dip p(0)/max   bins {s['dip_ratio_bins']:.3f}   fit {s['dip_ratio_fit']:.3f}   (1.0 = no dip)",
         f"mass balance   {s['mass_balance']:.6f}  (base {s['base_force_N']:.6g} N / weight {s['weight_N']:.6g} N)",
+        *_strata_lines(m.strata),
         "",
         f"{'x/R':>7} {'n_L':>4} {'n_R':>4} {'p [N/m]':>11} {'p/(g rho h)':>12} {'fit':>7}",
     ]

@@ -7,13 +7,13 @@ Modules, one physical concept each: ``particles`` (the heptagon generator, numpy
 Nothing here imports numba at package import time, so the YADE scripts can use
 ``refsolver.particles`` under Debian's Python.
 """
-__version__ = "0.3.0"
+__version__ = "0.4.0"
 
-# Earlier versions whose runs of a protocol are the same heaps as this version's: 0.2.1 changed
-# the layered rule alone (every particle now goes into a layer), so 0.2.0's wedges still count;
-# 0.3.0 added the leapfrog integrator and made the overlap kernel faster, building Gear's heaps
-# bit for bit as 0.2.1 did (tests/test_kernel_identity.py).
-SAME_HEAPS = {"0.2.1": ("wedge", "layered"), "0.2.0": ("wedge",)}
+# Earlier versions whose runs of a protocol are the same heaps as this version's, bit for bit.
+# None: 0.4.0's overlap kernel (the clip of geometry.py) rounds differently from 0.3's, so the
+# same seed grows another heap of the same statistics. (0.3.0 built Gear's heaps as 0.2.1 did,
+# and 0.2.1 changed the layered rule alone.)
+SAME_HEAPS: dict[str, tuple[str, ...]] = {}
 
 
 def same_heaps(version: str, protocol: str) -> bool:

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from refsolver.geometry import new_scratch, polygon_overlap
+from refsolver.geometry import polygon_overlap
 from refsolver.protocols import EngineError
 
 
@@ -86,12 +86,11 @@ class BlowUpGuard:
         pos = s.motion[0]
         area = sim.particles.area
         mine = _world(s.body[k], *pos[k])
-        scratch = new_scratch()
         n = s.n_active
         near = np.hypot(pos[:n, 0] - pos[k, 0], pos[:n, 1] - pos[k, 1]) <= s.radius[:n] + s.radius[k]
         near[k] = False
         for j in np.flatnonzero(near):
-            a = polygon_overlap(mine, s.n_vert[k], _world(s.body[j], *pos[j]), s.n_vert[j], scratch)[0]
+            a = polygon_overlap(mine, s.n_vert[k], _world(s.body[j], *pos[j]), s.n_vert[j])[0]
             if a > self.max_overlap * min(area[j], area[k]):
                 raise EngineError(f"blow-up at step {s.step}, t = {s.step * sim.dt:.5f} s: particle {k} "
                                   f"was created overlapping particle {j} by {a / min(area[j], area[k]):.0%} "

@@ -19,6 +19,9 @@ HELP = {
     "protocol": "wedge or layered", "particles": "full ellipse axes in mm: 4x5, 4x4-5.5, 2-5.5x2-5.5",
     "n": "number of particles", "seed": "random seed of the particle generator",
     "rho2d": "2D density, kg/m^2", "Y": "2D modulus, N/m", "mu": "friction coefficient",
+    "mu_base": "the base's friction coefficient (default: mu, as in the paper)",
+    "snapshot_every": "s of simulated time between snapshots of the growing heap (snapshots/ of the run "
+                      "directory; 0: none)",
     "gamma_n": "normal damping constant", "g": "gravity, m/s^2",
     "dt": "time step, s (default: dt_fraction of the paper's rule)",
     "integrator": "gear (the paper's 5th-order Gear predictor-corrector, two force evaluations a step) "

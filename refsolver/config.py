@@ -22,6 +22,7 @@ LEAPFROG_DT_FRACTION = 1.0  # leapfrog's: the paper's rule itself
 # refsolver's integrators, each with the largest fraction of the paper's rule it is stable at,
 # which is also its default time step (docs/refsolver.md, "The time step")
 DT_LIMIT_FRACTION = {"gear": GEAR_DT_FRACTION, "leapfrog": LEAPFROG_DT_FRACTION}
+MIN_SNAPSHOT_EVERY = 0.01  # s: the protocols' safe points come every 1-10 ms; finer would be noise
 
 
 def paper_dt(m_min: float, Y: float) -> float:
@@ -76,6 +77,7 @@ class RunConfig:
     rho2d: float = 5000.0  # kg/m^2
     Y: float = 1e7  # N/m
     mu: float = 0.6
+    mu_base: float | None = None  # the base's friction coefficient; None: mu (the paper has one)
     gamma_n: float = 0.5
     g: float = 9.81  # m/s^2
     integrator: str = "gear"  # gear (the paper's) | leapfrog (YADE's and LIGGGHTS')
@@ -95,6 +97,7 @@ class RunConfig:
     settle_ke: float = 1e-8  # J: mean kinetic energy per particle below which it is settled
     settle_max_time: float = 5.0  # s after the last release
     average_time: float = 0.05  # s over which base forces are averaged
+    snapshot_every: float = 0.0  # s of simulated time between snapshots of the growing heap; 0: none
     skin: float = 0.3  # neighbour skin in mean diameters
     max_overlap: float = 0.5  # blow-up: an overlap deeper than this fraction of the smaller area
     domain_half_width: float = 10.0  # m: blow-up when a particle goes farther from x = 0
@@ -123,6 +126,11 @@ class RunConfig:
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+
+def base_friction(cfg: RunConfig) -> float:
+    """The base's friction coefficient: mu_base if given, else the particles' mu."""
+    return cfg.mu if cfg.mu_base is None else cfg.mu_base
 
 
 def validate(cfg: RunConfig, m_min: float | None = None):
@@ -156,6 +164,9 @@ def validate(cfg: RunConfig, m_min: float | None = None):
         v = getattr(cfg, name)
         need(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, f"{name} = {v!r} must be a positive number")
     need(0 <= cfg.mu <= 10, f"mu = {cfg.mu!r} must lie in [0, 10]")
+    need(cfg.mu_base is None or 0 <= cfg.mu_base <= 10, f"mu_base = {cfg.mu_base!r} must lie in [0, 10]")
+    need(cfg.snapshot_every == 0 or MIN_SNAPSHOT_EVERY <= cfg.snapshot_every,
+         f"snapshot_every = {cfg.snapshot_every!r} s must be 0 (none) or at least {MIN_SNAPSHOT_EVERY:g} s")
     need(0 < cfg.max_overlap <= 1, f"max_overlap = {cfg.max_overlap!r} must lie in (0, 1]")
     need(0 < cfg.max_energy_gain <= 100, f"max_energy_gain = {cfg.max_energy_gain!r} must lie in (0, 100]")
     need(cfg.domain_half_width > 0, f"domain_half_width = {cfg.domain_half_width!r} must be a positive number")

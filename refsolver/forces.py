@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit, prange
 
 from refsolver.contact_law import contact_law as contact_law_py
-from refsolver.geometry import SCRATCH_SHAPE, base_overlap, polygon_overlap, scratch_view, world_vertices_of
+from refsolver.geometry import SCRATCH_SHAPE, base_overlap, pair_overlap, world_vertices_of
 
 # counters in the stats array
 STAT_MULTI_CROSS = 0  # overlaps whose boundaries cross more than twice
@@ -59,7 +59,7 @@ def _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base_area_prev, bas
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, first_of,
-             second_of, of_second, hist_area, hist_ft, base_area_prev, base_ft_prev, Y, mu, gamma_n,
+             second_of, of_second, hist_area, hist_ft, pair_sep, base_area_prev, base_ft_prev, Y, mu, mu_base, gamma_n,
              g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats):
     """All contact forces at one state; the particles' accelerations.
 
@@ -67,8 +67,11 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, 
     radius (N,) circumradius (m), mass (N,) kg, inertia (N,) kg m^2; n: active particles;
     pi, pj (M,): candidate pairs i < j sorted by (i, j), the first m_pairs used; first_of,
     second_of, of_second: where each particle's pairs are (``neighbours.pair_index``);
-    hist_area, hist_ft (M,): the pairs' committed history; base_area_prev, base_ft_prev (N,):
-    the base contacts' history.
+    hist_area, hist_ft (M,): the pairs' committed history; pair_sep (M,): what the last
+    evaluation found for each pair (``geometry.SEP_*``), updated; base_area_prev, base_ft_prev
+    (N,): the base contacts' history.
+    Y (N/m), mu between particles, mu_base between a particle and the base, gamma_n, g and g_x
+    (m/s^2), dt (s): the model's parameters.
     Written: verts (N, K, 2), aabb (N, 4) scratch; pair_out (M, PAIR_COLUMNS): per pair A,
     F_t,el, F_n, F_t, Sx, Sy, nx, ny and the force on j, F_n n - F_t t with t = (-ny, nx), as
     Fx, Fy; base_out (N, 6): A, F_t,el, F_n, F_t, Sx, Sy; acc (N, 3) m/s^2, rad/s^2 including
@@ -88,7 +91,7 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, 
     chunk_stats = np.zeros((n_chunks, N_STATS), np.int64)
     scratch = np.empty((n_chunks, *SCRATCH_SHAPE))  # the chunks' overlap scratch, allocated once
     for c in prange(n_chunks):
-        sc = scratch_view(scratch[c])
+        sc = scratch[c]
         lo = c * m_pairs // n_chunks
         hi = (c + 1) * m_pairs // n_chunks
         for p in range(lo, hi):
@@ -100,7 +103,8 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, 
             if (aabb[i, 1] < aabb[j, 0] or aabb[j, 1] < aabb[i, 0]
                     or aabb[i, 3] < aabb[j, 2] or aabb[j, 3] < aabb[i, 2]):
                 continue
-            A, ox, oy, x1, y1, x2, y2, n_cross = polygon_overlap(verts[i], n_vert[i], verts[j], n_vert[j], sc)
+            A, ox, oy, x1, y1, x2, y2, n_cross = pair_overlap(verts, i, n_vert[i], j, n_vert[j], pos[i, 0], pos[i, 1],
+                                                              pos[j, 0], pos[j, 1], sc, pair_sep, p)
             if A <= 0.0:
                 continue
             dxc, dyc = pos[j, 0] - pos[i, 0], pos[j, 1] - pos[i, 1]
@@ -155,7 +159,7 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, 
             base_out[i, k] = 0.0
         if aabb[i, 2] < 0.0:
             fx_i, fy_i, tq_i = _base_contact(pos, vel, i, verts, n_vert, mass, inertia,
-                                             base_area_prev, base_ft_prev, Y, Yt, gamma_n, mu,
+                                             base_area_prev, base_ft_prev, Y, Yt, gamma_n, mu_base,
                                              dt, force_point, base_out)
         for q in range(second_of[i], second_of[i + 1]):
             p = of_second[q]

@@ -1,23 +1,28 @@
 """Contact geometry of convex polygons (MODEL.md "Contact between two polygons"; paper A.1-A.2).
 
-Kernels on plain arrays, lengths in m. A polygon is given by its world vertices, an (n, 2)
-array, counter-clockwise.
+Kernels on plain arrays, lengths in m. A polygon is given by its world vertices,
+counter-clockwise; the kernels of the force loop take the whole (N, K, 2) array of them and the
+particles' indices, so that no array view is made per pair (each view costs reference counting,
+measured at about a quarter of a force evaluation).
 
-The overlap of two convex polygons P and Q is bounded by the pieces of P's edges that lie
-inside Q and the pieces of Q's edges that lie inside P, all still counter-clockwise. Its area
-and centroid are boundary integrals (Green's theorem), so the pieces can be summed in any order
-and the overlap polygon itself is never assembled. Each piece is found by clipping one edge
-against the other polygon's half-planes (Cyrus-Beck), starting with the half-plane that faces
-the other body, so that most edges are rejected after one test: the paper's "cheap rejection
-first" (A.2) at the level of single edges. Before any clipping, the facing edge of each polygon
-is tried as a separating line: it rejects nearly every pair whose boxes overlap but which do not
-touch (966 of 976 on a settled lattice heap).
-
-The points where the two boundaries cross, the ends of the chord, are the ends of P's pieces
-that do not continue into the next or previous edge of P. Normally there are two; where a deep
-or degenerate overlap gives more, the pair spanning the longest chord is taken and the event is
+The overlap of two convex polygons P and Q is P clipped by Q's half-planes (Sutherland-Hodgman),
+starting with the edge of Q that faces P's centre: after that clip only the small cap of P
+beyond Q's facing edge is left, and most of Q's other half-planes contain it whole. Every point
+of the clipped polygon carries a label saying whether the boundary from it to the next point
+lies on P or on one of Q's edges; the points where the label changes between P and Q are the
+crossings of the two boundaries, the ends of the chord. Normally there are two; where a deep or
+degenerate overlap gives more, the pair spanning the longest chord is taken and the event is
 flagged (``n_cross != 2``); where there are none (one polygon inside the other) the chord is
-undefined and the caller falls back to the line of centres.
+undefined and the caller falls back to the line of centres. Area and centroid are the
+clipped polygon's (the shoelace sums about its first point, free of cancellation).
+
+The paper's "cheap rejection first" (A.2): before anything is clipped, the facing edge of each
+polygon is tried as a separating line; that rejects nearly every pair whose boxes overlap but
+which do not touch (966 of 976 on a settled lattice heap). Each candidate pair keeps a code in
+``pair_sep`` saying what the last evaluation found (``SEP_*`` below): the edge that separated
+the two, which is tried first and almost always still separates them a step later, or that they
+were in contact, with the edge of Q the clip started from, which it starts from again. The code
+is part of the simulation state (a checkpoint holds it), so a resumed run takes the same path.
 
 The flat base is the half-plane y <= 0: P's edges clipped at y = 0 plus the piece of the line
 y = 0 between the two crossings.
@@ -52,174 +57,187 @@ def world_vertices(pos, body, n_vert, out):
         world_vertices_of(pos, body, n_vert, i, out)
 
 
-SCRATCH_SHAPE = (6, 2 * MAX_VERT)  # one thread's overlap scratch, as one block of doubles
+SCRATCH_SHAPE = (8, 2 * MAX_VERT + 2)  # one thread's overlap scratch: rows _XA.._CR below
+_XA, _XB = 0, 3  # two clipped polygons (x, y, label in rows r, r + 1, r + 2), used in turn
+_D, _CR = 6, 7  # the signed distances of the points being clipped; the crossings (x in _D, y in _CR)
 
-
-@njit(cache=True, error_model="numpy", inline="always")
-def scratch_view(block):
-    """The scratch buffers of ``polygon_overlap`` in a block of SCRATCH_SHAPE: the crossing
-    points of one overlap (x, y), the parameters of P's pieces (t_lo, t_hi) and the signed
-    distances of each polygon's vertices from the other's facing edge."""
-    return block[0], block[1], block[2], block[3], block[4], block[5]
+# pair_sep codes: what the last evaluation of a pair (i, j) found
+SEP_UNKNOWN = -1  # nothing yet (a new pair, or a clip that came out empty)
+SEP_EDGE_OF_J = 0  # + e: the line of j's edge e separates them
+SEP_EDGE_OF_I = MAX_VERT  # + e: the line of i's edge e separates them
+SEP_CONTACT = 2 * MAX_VERT  # + e: in contact, clipped starting from j's edge e
 
 
 @njit(cache=True, error_model="numpy")
 def new_scratch():
-    """Scratch buffers for one thread (``scratch_view`` of a new block)."""
-    return scratch_view(np.empty(SCRATCH_SHAPE))
+    """Scratch for one thread's overlaps."""
+    return np.empty(SCRATCH_SHAPE)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _vertex_mean(P, n):
-    x = y = 0.0
-    for k in range(n):
-        x += P[k, 0]
-        y += P[k, 1]
-    return x / n, y / n
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _facing_edge(Q, n_q, x, y):
-    """The edge of Q beyond which the point (x, y) lies farthest (most negative side)."""
+def _facing_edge(V, q, n_q, x, y):
+    """The edge of polygon q beyond which the point (x, y) lies farthest (most negative side)."""
     best, e0 = np.inf, 0
     for e in range(n_q):
         f = e + 1 if e + 1 < n_q else 0
-        d = (Q[f, 0] - Q[e, 0]) * (y - Q[e, 1]) - (Q[f, 1] - Q[e, 1]) * (x - Q[e, 0])
-        if d < best:
-            best, e0 = d, e
+        d = (V[q, f, 0] - V[q, e, 0]) * (y - V[q, e, 1]) - (V[q, f, 1] - V[q, e, 1]) * (x - V[q, e, 0])
+        nearer = d < best
+        best = min(d, best)
+        e0 = e if nearer else e0
     return e0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _beyond_edge(P, n_p, Q, n_q, e, out):
-    """out[k]: the signed distance (times the edge's length, positive on Q's side) of P's vertex
-    k from the line of Q's edge e. Returns whether every vertex lies beyond it: then that line
-    separates P from Q and they do not overlap."""
+def _beyond_edge(V, a, n_a, q, n_q, e, S, row):
+    """S[row, k]: the signed distance (times the edge's length, positive on q's side) of polygon
+    a's vertex k from the line of q's edge e. Returns whether every vertex lies beyond it: then
+    that line separates a from q and they do not overlap."""
     f = e + 1 if e + 1 < n_q else 0
-    ex, ey = Q[f, 0] - Q[e, 0], Q[f, 1] - Q[e, 1]
-    apart = True
-    for k in range(n_p):
-        d = ex * (P[k, 1] - Q[e, 1]) - ey * (P[k, 0] - Q[e, 0])
-        out[k] = d
-        apart = apart and d < 0.0
-    return apart
+    ex, ey = V[q, f, 0] - V[q, e, 0], V[q, f, 1] - V[q, e, 1]
+    qx, qy = V[q, e, 0], V[q, e, 1]
+    d_max = -np.inf
+    for k in range(n_a):
+        d = ex * (V[a, k, 1] - qy) - ey * (V[a, k, 0] - qx)
+        S[row, k] = d
+        d_max = max(d_max, d)
+    return d_max < 0.0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _piece_inside(ax, ay, bx, by, da, db, Q, n_q, e0):
-    """Parameters (t_lo, t_hi) of the piece of the segment a + t (b - a), 0 <= t <= 1, that lies
-    inside the convex polygon Q (t_lo >= t_hi: none). da, db: the ends' distances from Q's edge
-    e0, which is tried first; then Q's other half-planes in turn. t_lo and t_hi are a max and a
-    min, so they do not depend on the order in which the half-planes are tried."""
-    t_lo, t_hi = 0.0, 1.0
-    if da < 0.0:
-        if db < 0.0:
-            return 1.0, 0.0
-        t_lo = da / (da - db)
-    elif db < 0.0:
-        t_hi = da / (da - db)
-    for r in range(1, n_q):
-        e = e0 + r
-        if e >= n_q:
-            e -= n_q
-        f = e + 1 if e + 1 < n_q else 0
-        ex, ey = Q[f, 0] - Q[e, 0], Q[f, 1] - Q[e, 1]
-        da = ex * (ay - Q[e, 1]) - ey * (ax - Q[e, 0])
-        db = ex * (by - Q[e, 1]) - ey * (bx - Q[e, 0])
-        if da < 0.0:
-            if db < 0.0:
-                return 1.0, 0.0
-            t_lo = max(t_lo, da / (da - db))
-        elif db < 0.0:
-            t_hi = min(t_hi, da / (da - db))
-        if t_lo >= t_hi:
-            return 1.0, 0.0
-    return t_lo, t_hi
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _pieces_inside(P, n_p, Q, n_q, e0, d0, ox, oy, lo, hi):
-    """Clip every edge of P to Q, the half-plane of Q's edge e0 first (d0: the distances of P's
-    vertices from it, ``_beyond_edge``); writes each edge's piece (lo[k], hi[k]) and returns the
-    pieces' boundary sums (2 A, 6 A c_x, 6 A c_y) about (ox, oy)."""
-    a2 = cx = cy = 0.0
-    for k in range(n_p):
-        f = k + 1 if k + 1 < n_p else 0
-        ax, ay, bx, by = P[k, 0], P[k, 1], P[f, 0], P[f, 1]
-        t_lo, t_hi = _piece_inside(ax, ay, bx, by, d0[k], d0[f], Q, n_q, e0)
-        lo[k], hi[k] = t_lo, t_hi
-        if t_lo >= t_hi:
-            continue
-        ux, uy = bx - ax, by - ay
-        x0, y0 = ax + t_lo * ux - ox, ay + t_lo * uy - oy
-        x1, y1 = ax + t_hi * ux - ox, ay + t_hi * uy - oy
-        cr = x0 * y1 - x1 * y0
-        a2 += cr
-        cx += (x0 + x1) * cr
-        cy += (y0 + y1) * cr
-    return a2, cx, cy
-
-
-@njit(cache=True, error_model="numpy")
-def _chord(n_cross, xs, ys):
+def _chord(n_cross, S):
     """The chord ends among n_cross crossing points: the two, or the farthest pair of more."""
     if n_cross < 2:
         return 0.0, 0.0, 0.0, 0.0
-    x1, y1, x2, y2 = xs[0], ys[0], xs[1], ys[1]
+    x1, y1, x2, y2 = S[_D, 0], S[_CR, 0], S[_D, 1], S[_CR, 1]
     if n_cross > 2:  # rare: take the pair that spans the longest chord
         best = -1.0
         for k in range(n_cross):
             for m in range(k + 1, n_cross):
-                dd = (xs[k] - xs[m]) ** 2 + (ys[k] - ys[m]) ** 2
+                dd = (S[_D, k] - S[_D, m]) ** 2 + (S[_CR, k] - S[_CR, m]) ** 2
                 if dd > best:
                     best = dd
-                    x1, y1, x2, y2 = xs[k], ys[k], xs[m], ys[m]
+                    x1, y1, x2, y2 = S[_D, k], S[_CR, k], S[_D, m], S[_CR, m]
     return x1, y1, x2, y2
 
 
-@njit(cache=True, error_model="numpy")
-def polygon_overlap(P, n_p, Q, n_q, scratch):
-    """Overlap of convex counter-clockwise polygons P (n_p, 2) and Q (n_q, 2), m; scratch from
-    ``new_scratch``.
+_NONE = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _clip(V, i, n_i, j, n_j, e_q, S):
+    """P = polygon i clipped by the half-planes of Q = polygon j, from Q's edge e_q (S[_D, :n_i]:
+    P's vertices' distances from it, ``_beyond_edge``). Returns the tuple of ``pair_overlap``."""
+    a, b = _XA, _XB
+    m = 0  # the half-plane of e_q, from the distances at hand; label -1: the boundary is P's
+    for k in range(n_i):
+        f = k + 1 if k + 1 < n_i else 0
+        dk, df = S[_D, k], S[_D, f]
+        if dk >= 0.0:
+            S[a, m], S[a + 1, m], S[a + 2, m] = V[i, k, 0], V[i, k, 1], -1.0
+            m += 1
+        if (dk >= 0.0) != (df >= 0.0):
+            t = dk / (dk - df)
+            S[a, m] = V[i, k, 0] + t * (V[i, f, 0] - V[i, k, 0])
+            S[a + 1, m] = V[i, k, 1] + t * (V[i, f, 1] - V[i, k, 1])
+            S[a + 2, m] = e_q if dk >= 0.0 else -1.0
+            m += 1
+    for r in range(1, n_j):  # Q's other half-planes, in turn round Q
+        e = e_q + r
+        if e >= n_j:
+            e -= n_j
+        f = e + 1 if e + 1 < n_j else 0
+        ex, ey = V[j, f, 0] - V[j, e, 0], V[j, f, 1] - V[j, e, 1]
+        qx, qy = V[j, e, 0], V[j, e, 1]
+        d_min = np.inf
+        for k in range(m):
+            d = ex * (S[a + 1, k] - qy) - ey * (S[a, k] - qx)
+            S[_D, k] = d
+            d_min = min(d_min, d)
+        if d_min >= 0.0:  # the half-plane holds it whole: nothing to clip
+            continue
+        mm = 0
+        for k in range(m):
+            g = k + 1 if k + 1 < m else 0
+            dk, dg = S[_D, k], S[_D, g]
+            if dk >= 0.0:
+                S[b, mm], S[b + 1, mm], S[b + 2, mm] = S[a, k], S[a + 1, k], S[a + 2, k]
+                mm += 1
+            if (dk >= 0.0) != (dg >= 0.0):
+                t = dk / (dk - dg)
+                S[b, mm] = S[a, k] + t * (S[a, g] - S[a, k])
+                S[b + 1, mm] = S[a + 1, k] + t * (S[a + 1, g] - S[a + 1, k])
+                S[b + 2, mm] = e if dk >= 0.0 else S[a + 2, k]
+                mm += 1
+        if mm < 3:
+            return _NONE
+        a, b = b, a
+        m = mm
+    ox, oy = S[a, 0], S[a + 1, 0]  # the local origin: keeps the sums free of cancellation
+    a2 = cx = cy = 0.0
+    n_cross = 0
+    for k in range(m):
+        g = k + 1 if k + 1 < m else 0
+        x0, y0, x1, y1 = S[a, k] - ox, S[a + 1, k] - oy, S[a, g] - ox, S[a + 1, g] - oy
+        cr = x0 * y1 - x1 * y0
+        a2 += cr
+        cx += (x0 + x1) * cr
+        cy += (y0 + y1) * cr
+        before = k - 1 if k > 0 else m - 1
+        if (S[a + 2, before] < 0.0) != (S[a + 2, k] < 0.0):  # P's boundary meets Q's here
+            S[_D, n_cross], S[_CR, n_cross] = S[a, k], S[a + 1, k]
+            n_cross += 1
+    if a2 <= 0.0:
+        return _NONE
+    x1, y1, x2, y2 = _chord(n_cross, S)
+    return 0.5 * a2, cx / (3.0 * a2) + ox, cy / (3.0 * a2) + oy, x1, y1, x2, y2, n_cross
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def pair_overlap(V, i, n_i, j, n_j, cix, ciy, cjx, cjy, S, pair_sep, p):
+    """Overlap of the convex counter-clockwise polygons V[i, :n_i] and V[j, :n_j] (V: (N, K, 2)
+    world vertices, m), whose centres are (cix, ciy) and (cjx, cjy); S: scratch
+    (``new_scratch``); pair_sep[p]: the pair's code (``SEP_*``), read and updated.
 
     Returns (area m^2, centroid x, y, chord end 1 x, y, chord end 2 x, y, n_cross); all zero
-    when they do not overlap. The cheap rejection first: the edge of each polygon that faces
-    the other's vertex mean is tried as a separating line before anything is clipped.
+    when they do not overlap.
     """
-    xs, ys, lo, hi, dp, dq = scratch
-    ox, oy = _vertex_mean(P, n_p)  # the local origin: keeps the sums free of cancellation
-    e_q = _facing_edge(Q, n_q, ox, oy)
-    if _beyond_edge(P, n_p, Q, n_q, e_q, dp):
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
-    qx, qy = _vertex_mean(Q, n_q)
-    e_p = _facing_edge(P, n_p, qx, qy)
-    if _beyond_edge(Q, n_q, P, n_p, e_p, dq):
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
-    # P's pieces inside Q, then their ends that are crossings: an end is one unless P's
-    # boundary runs on inside Q through the vertex there
-    a2, cx, cy = _pieces_inside(P, n_p, Q, n_q, e_q, dp, ox, oy, lo, hi)
-    n_cross = 0
-    for k in range(n_p):
-        if lo[k] >= hi[k]:
-            continue
-        b = k - 1 if k > 0 else n_p - 1
-        f = k + 1 if k + 1 < n_p else 0
-        ux, uy = P[f, 0] - P[k, 0], P[f, 1] - P[k, 1]
-        if lo[k] > 0.0 or not (lo[b] < hi[b] and hi[b] == 1.0):
-            xs[n_cross], ys[n_cross] = P[k, 0] + lo[k] * ux, P[k, 1] + lo[k] * uy
-            n_cross += 1
-        if hi[k] < 1.0 or not (lo[f] < hi[f] and lo[f] == 0.0):
-            xs[n_cross], ys[n_cross] = P[k, 0] + hi[k] * ux, P[k, 1] + hi[k] * uy
-            n_cross += 1
-    # Q's pieces inside P (lo, hi are free again)
-    b2, bx, by = _pieces_inside(Q, n_q, P, n_p, e_p, dq, ox, oy, lo, hi)
-    a2 += b2
-    cx += bx
-    cy += by
-    if a2 <= 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
-    x1, y1, x2, y2 = _chord(n_cross, xs, ys)
-    return 0.5 * a2, cx / (3.0 * a2) + ox, cy / (3.0 * a2) + oy, x1, y1, x2, y2, n_cross
+    c = pair_sep[p]
+    if c >= SEP_CONTACT:  # in contact at the last evaluation: clip from the same edge again
+        e_q = c - SEP_CONTACT
+        if _beyond_edge(V, i, n_i, j, n_j, e_q, S, _D):
+            pair_sep[p] = SEP_EDGE_OF_J + e_q
+            return _NONE
+    else:
+        if c >= SEP_EDGE_OF_I:  # the line that separated them last time, first
+            if _beyond_edge(V, j, n_j, i, n_i, c - SEP_EDGE_OF_I, S, _D):
+                return _NONE
+        elif c >= SEP_EDGE_OF_J:
+            if _beyond_edge(V, i, n_i, j, n_j, c - SEP_EDGE_OF_J, S, _D):
+                return _NONE
+        e_p = _facing_edge(V, i, n_i, cjx, cjy)
+        if _beyond_edge(V, j, n_j, i, n_i, e_p, S, _D):
+            pair_sep[p] = SEP_EDGE_OF_I + e_p
+            return _NONE
+        e_q = _facing_edge(V, j, n_j, cix, ciy)
+        if _beyond_edge(V, i, n_i, j, n_j, e_q, S, _D):
+            pair_sep[p] = SEP_EDGE_OF_J + e_q
+            return _NONE
+    result = _clip(V, i, n_i, j, n_j, e_q, S)
+    pair_sep[p] = SEP_CONTACT + e_q if result[0] > 0.0 else SEP_UNKNOWN
+    return result
+
+
+@njit(cache=True, error_model="numpy")
+def polygon_overlap(P, n_p, Q, n_q):
+    """``pair_overlap`` of two polygons given alone, P (n_p, 2) and Q (n_q, 2), with their vertex
+    means as centres and no history (for tests and the blow-up guard)."""
+    V = np.zeros((2, max(n_p, n_q), 2))
+    V[0, :n_p] = P[:n_p]
+    V[1, :n_q] = Q[:n_q]
+    ci = (V[0, :n_p, 0].mean(), V[0, :n_p, 1].mean())
+    cj = (V[1, :n_q, 0].mean(), V[1, :n_q, 1].mean())
+    return pair_overlap(V, 0, n_p, 1, n_q, ci[0], ci[1], cj[0], cj[1], new_scratch(),
+                        np.full(1, SEP_UNKNOWN, np.int64), 0)
 
 
 @njit(cache=True, error_model="numpy")

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from postprocess.contract import ContractError, write_run
-from refsolver.config import ConfigError, RunConfig, dt_rule
+from refsolver.config import ConfigError, RunConfig, base_friction, dt_rule
 from refsolver.protocols import HEAP_CLEARANCE, STREAM_MARGIN
 
 
@@ -38,6 +38,8 @@ def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result
                       "redrawn": parts.redrawn, "n_requested": cfg.n},
         "material": {"rho2d": cfg.rho2d, "Y": cfg.Y, "mu": cfg.mu, "gamma_n": cfg.gamma_n,
                      "Y_t": 2.0 / 7.0 * cfg.Y, "force_point": cfg.force_point},
+        # the base's own friction only when it has one (so the configurations of the runs before match)
+        **({"base_material": {"mu": base_friction(cfg)}} if cfg.mu_base is not None else {}),
         "g": cfg.g, "dt": dt,
         "dt_rule": dt_rule(cfg, m_min),
         "release": {"protocol": cfg.protocol, "drop_height_m": cfg.drop_height,

@@ -27,6 +27,7 @@ from refsolver.numba_setup import busy_machine_note, set_threads
 from refsolver.particles import Particles, generate
 from refsolver.progress import Progress
 from refsolver.record import heap_metadata, refuse_existing, write_heap
+from refsolver.snapshots import SnapshotRecorder
 from refsolver.run_lock import hold
 from refsolver.protocols import build_heap, plan_release
 from refsolver.simulation import Material, Simulation
@@ -55,7 +56,8 @@ def _setup(cfg: RunConfig) -> _Setup:
     dt = time_step(cfg, m_min)
     set_threads(cfg.threads or None)
     material = Material(cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g,
-                        FORCE_POINT_CHORD if cfg.force_point == "chord" else FORCE_POINT_CENTROID)
+                        FORCE_POINT_CHORD if cfg.force_point == "chord" else FORCE_POINT_CENTROID,
+                        mu_base=cfg.mu_base)
     sim = Simulation(parts, material, dt, skin=cfg.skin * parts.mean_diameter, integrator=cfg.integrator)
     sim.guard = BlowUpGuard(cfg.domain_half_width, 2.0 * cfg.drop_height + 1.0, cfg.max_overlap,
                             cfg.max_energy_gain)
@@ -115,18 +117,21 @@ def _build(setup: _Setup, out: Path, phase, t_wall: float, progress_stream, chec
     """Run the protocol from ``phase`` (None: from the start) with checkpoints; write the end."""
     cfg, sim = setup.cfg, setup.sim
     events, layers, rate, after = plan_release(sim, cfg)
+    snapshots = SnapshotRecorder(cfg.snapshot_every)
+    if phase is not None:  # resumed: the snapshots taken before the checkpoint
+        snapshots.reload(out, sim.time)
     resume_hint = f"`python -m refsolver resume {out}` goes on from its checkpoint"
 
     def write(result: dict, phase_now: dict | None = None, keep=(), overwrite=True) -> Path:
         meta = _metadata(setup, layers, result)
-        files = {"keep_files": keep}
+        files = {"keep_files": keep, "extra_files": snapshots.files()}
         if phase_now is not None:
             wall = time.perf_counter() - t_wall
-            files["extra_files"] = {checkpoint.NAME: lambda p: checkpoint.save(p, sim, phase_now, wall)}
+            files["extra_files"][checkpoint.NAME] = lambda p: checkpoint.save(p, sim, phase_now, wall)
         return write_heap(out, cfg, sim, meta, _base_table(sim), _contact_table(sim), sim.t_release,
                           t_wall, overwrite=overwrite, **files)
 
-    def snapshot(phase_now: dict, overwrite=True):
+    def write_so_far(phase_now: dict, overwrite=True):
         write({"status": "interrupted", "settle": phase_now.get("settle", {"reached": False}),
                "averaging_window": None,
                "status_reason": f"running, or stopped without a word, at step {sim.step}, t = "
@@ -134,12 +139,18 @@ def _build(setup: _Setup, out: Path, phase, t_wall: float, progress_stream, chec
                                 f"{resume_hint}"}, phase_now, overwrite=overwrite)
 
     if first:  # the run directory exists, resumable, from the first step on
-        snapshot({"name": "release"}, overwrite=cfg.overwrite)
+        write_so_far({"name": "release"}, overwrite=cfg.overwrite)
     note = busy_machine_note()
     if note and progress_stream is not None:
         print(note, file=progress_stream)
     bar = Progress(sim, cfg.n, rate, after, progress_stream)
-    result = build_heap(sim, cfg, events, bar, phase, checkpoint.Checkpointer(snapshot, checkpoint_every))
+    checkpointer = checkpoint.Checkpointer(write_so_far, checkpoint_every)
+
+    def safe_point(phase_now: dict, stop: bool):
+        snapshots(sim)
+        checkpointer(phase_now, stop)
+
+    result = build_heap(sim, cfg, events, bar, phase, safe_point)
     if result["status"] == "interrupted":
         result["status_reason"] += f"; {resume_hint}"
     return write(result, keep=() if result["status"] == "complete" else (checkpoint.NAME,))

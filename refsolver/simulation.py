@@ -14,6 +14,7 @@ from refsolver.config import stable_dt  # noqa: F401  (re-exported: the time-ste
 from refsolver.dynamics import ADVANCE
 from refsolver.leapfrog import half_step_back
 from refsolver.forces import N_STATS, PAIR_COLUMNS
+from refsolver.geometry import SEP_UNKNOWN
 from refsolver.neighbours import build_pairs, carry_history, pair_index
 from refsolver.particles import Particles
 
@@ -27,6 +28,11 @@ class Material:
     g: float = 9.81  # m/s^2, acting in -y
     force_point: int = 0  # 0: middle of the chord (paper), 1: centroid of the overlap
     g_x: float = 0.0  # m/s^2: a horizontal component of gravity (a tilted base, for tests)
+    mu_base: float | None = None  # the base's friction coefficient; None: mu
+
+    @property
+    def base_mu(self) -> float:
+        return self.mu if self.mu_base is None else self.mu_base
 
 
 @dataclass
@@ -39,6 +45,9 @@ class State:
     body (N, K, 2) m; n_vert (N,);
     radius (N,) circumradius m; mass (N,) kg; inertia (N,) kg m^2; t_release (N,) s;
     pi, pj, hist_area, hist_ft (M,): candidate pairs and their committed history (m^2, N);
+    pair_sep (M,): what the last evaluation found for each pair (``geometry.SEP_*``: where the
+    overlap kernel starts; the results do not depend on it beyond rounding, and it is kept so
+    that a resumed run rounds as the first did);
     base_area, base_ft (N,): base contacts' history; ref_x, ref_y (N,): positions at the last
     neighbour build; avg_fn, avg_ft, avg_fnx (N,): sums over the averaging window (summed while
     ``averaging``); energy_in (J): kinetic plus potential energy the particles had when created,
@@ -59,6 +68,7 @@ class State:
     pj: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
     hist_area: np.ndarray = field(default_factory=lambda: np.empty(0))
     hist_ft: np.ndarray = field(default_factory=lambda: np.empty(0))
+    pair_sep: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
     base_area: np.ndarray = None
     base_ft: np.ndarray = None
     ref_x: np.ndarray = None
@@ -186,6 +196,7 @@ class Simulation:
         area, ft = np.zeros(len(pi)), np.zeros(len(pi))
         carry_history(s.pi, s.pj, len(s.pi), s.hist_area, s.hist_ft, pi, pj, area, ft)
         s.pi, s.pj, s.hist_area, s.hist_ft = pi, pj, area, ft
+        s.pair_sep = np.full(len(pi), SEP_UNKNOWN, np.int64)
         self._index_pairs()
         s.ref_x[:n], s.ref_y[:n] = x[:n], y[:n]
         if len(self._pair_out) < len(pi):
@@ -208,8 +219,8 @@ class Simulation:
             k = self._advance(n_steps - done, s.motion, self._pred, self._corr, self._vel, s.body, s.n_vert,
                         s.radius, s.mass, s.inertia, s.n_active, s.pi, s.pj, len(s.pi),
                         *self._pair_index, s.hist_area,
-                        s.hist_ft, s.base_area, s.base_ft, s.ref_x, s.ref_y, (0.5 * self.skin) ** 2,
-                        m.Y, m.mu, m.gamma_n, m.g, m.g_x, self.dt, m.force_point, self._verts, self._aabb,
+                        s.hist_ft, s.pair_sep, s.base_area, s.base_ft, s.ref_x, s.ref_y, (0.5 * self.skin) ** 2,
+                        m.Y, m.mu, m.base_mu, m.gamma_n, m.g, m.g_x, self.dt, m.force_point, self._verts, self._aabb,
                         self._pair_out, self._base_out, self._acc, s.stats, s.averaging,
                         s.avg_fn, s.avg_ft, s.avg_fnx)
             done += k
@@ -257,6 +268,14 @@ class Simulation:
         out = self._pair_out[:len(s.pi)]
         on = out[:, 0] > 0.0
         return s.pi[on], s.pj[on], out[on]
+
+    def contact_counts(self) -> np.ndarray:
+        """(n_active,) contacts of each particle in the last evaluation, the base's included."""
+        n = self.state.n_active
+        ci, cj, _ = self.contacts()
+        ids, _ = self.base_contacts()
+        return (np.bincount(ci, minlength=n) + np.bincount(cj, minlength=n)
+                + np.bincount(ids, minlength=n))[:n].astype(np.int64)
 
     def base_contacts(self):
         """The base contacts of the last evaluation: (ids, out (k, 6))."""

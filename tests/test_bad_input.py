@@ -21,6 +21,8 @@ FLAGS = [  # (flags, what the message must say)
     (["--Y", "nan"], "Y = nan must be a finite number"),
     (["--mu", "11"], "mu = 11.0 must lie in [0, 10]"),
     (["--gamma-n", "-1"], "gamma_n = -1.0 must lie in [0, 10]"),
+    (["--mu-base", "-0.1"], "mu_base = -0.1 must lie in [0, 10]"),
+    (["--snapshot-every", "0.001"], "snapshot_every = 0.001 s must be 0 (none) or at least 0.01 s"),
     (["--g", "0"], "g = 0.0 must be a positive number"),
     (["--dt", "1"], "exceeds the stability rule"),
     (["--dt-fraction", "1"], "dt_fraction = 1 of the paper's rule exceeds the stability rule of the gear integrator, 0.5"),

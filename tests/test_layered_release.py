@@ -8,6 +8,8 @@ import math
 import numpy as np
 import pytest
 
+import refsolver
+
 from refsolver import __version__, run as R
 from refsolver.config import RunConfig
 from refsolver.particles import generate
@@ -50,12 +52,14 @@ def test_a_layered_heap_releases_one_batch_per_layer():
 
 @pytest.mark.parametrize("version, protocol, state", [
     (__version__, "layered", "complete"),
-    ("0.2.0", "wedge", "complete"),  # 0.2.1 changed the layered rule alone
-    ("0.2.0", "layered", "other-version"),  # the old rule: not the same heap, left alone
+    ("0.3.9", "wedge", "complete"),  # declared the same heaps (SAME_HEAPS, set below)
+    ("0.3.9", "layered", "other-version"),  # declared for the wedge alone
+    ("0.3.0", "wedge", "other-version"),  # 0.4.0's overlap kernel rounds differently
     ("0.1.0", "wedge", "other-version"),  # the paper's time step: not the same heap either
 ])
-def test_a_sweep_keeps_the_runs_of_earlier_versions_that_are_the_same_heaps(tmp_path, version, protocol,
-                                                                            state):
+def test_a_sweep_keeps_the_runs_of_earlier_versions_that_are_the_same_heaps(tmp_path, monkeypatch, version,
+                                                                            protocol, state):
+    monkeypatch.setattr(refsolver, "SAME_HEAPS", {"0.3.9": ("wedge",)})
     cfg = RunConfig(protocol=protocol, out=str(tmp_path / "run"))
     (tmp_path / "run").mkdir()
     (tmp_path / "run" / "run.json").write_text(json.dumps(

@@ -112,3 +112,46 @@ def test_a_small_heap_is_binned_with_fewer_contacts_only_when_allowed(small_heap
     assert np.array_equal(direct.p, pr.p) and direct.dip_ratio_fit == pr.dip_ratio_fit
     # a heap that is large enough keeps the number asked
     assert BasePressureProfile(min_per_bin=2, fewer_if_needed=True).compute(run).min_per_bin == 2
+
+
+def _strata_of(x, y, t_release, centre=0.0, height=1.0):
+    from types import SimpleNamespace
+    from postprocess.contract import Run
+    from postprocess.strata import Strata
+    n = len(x)
+    run = Run(path="synthetic", meta={}, particles={"id": np.arange(n), "x": np.asarray(x), "y": np.asarray(y),
+                                                      "t_release": np.asarray(t_release)}, base_contacts={})
+    return Strata().compute(run, SimpleNamespace(centre=centre, height=height))
+
+
+def test_strata_of_a_self_similar_heap_give_sqrt_q_and_of_a_carpet_about_one():
+    """A triangle filled uniformly and in order of growth (each particle at a random point of
+    the triangle of area proportional to its release rank) has S_q = sqrt(q); a heap whose
+    first tenth is spread over its whole foot (a carpet) has S_0.1 near 1, with those
+    particles lowest."""
+    rng = np.random.default_rng(5)
+    n = 20000
+    rank = (np.arange(n) + rng.uniform(size=n)) / n
+    scale = np.sqrt(rank)  # the triangle grown to this particle holds a fraction rank of the area
+    u, v = rng.uniform(size=n), rng.uniform(size=n)
+    flip = u + v > 1.0
+    u[flip], v[flip] = 1.0 - u[flip], 1.0 - v[flip]
+    # the triangle (-1, 0), (1, 0), (0, 1), scaled about its apex's foot: the wedge grown self-similarly
+    x, y = scale * (u - (1.0 - u - v)), scale * v  # barycentric: u at (1, 0), v at (0, 1)
+    st = _strata_of(x, y, rank)
+    for q in (0.1, 0.2, 0.5):
+        assert st.s_q[q] == pytest.approx(np.sqrt(q), abs=0.02)
+    assert np.all(np.diff(st.stratum_spread) > 0)  # shells, each wider than the one before
+    carpet_x = np.where(rank < 0.1, rng.uniform(-1.0, 1.0, n), x * 0.8)
+    carpet_y = np.where(rank < 0.1, 0.01, y * 0.8 + 0.01)
+    st = _strata_of(carpet_x, carpet_y, rank)
+    assert st.s_q[0.1] > 1.0 and st.stratum_height[0] < st.stratum_height[-1]
+
+
+def test_strata_need_release_times_and_take_ties_in_id_order():
+    st = _strata_of(np.linspace(-1, 1, 50), np.zeros(50), np.full(50, np.nan))
+    assert not st.available and st.s_q is None
+    # one layer released at once: the order of the ids decides (here from the left)
+    st = _strata_of(np.linspace(-1, 1, 100), np.zeros(100), np.zeros(100))
+    assert st.s_q[0.5] == pytest.approx(1.0, abs=0.03)
+    assert st.stratum_spread[0] > 1.0 and st.stratum_spread[4] < 0.25  # the far left, then the middle

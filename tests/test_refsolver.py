@@ -6,7 +6,8 @@ import pytest
 from shapely.geometry import Polygon, box
 
 from refsolver.gear import correct, predict
-from refsolver.geometry import base_overlap, new_scratch, polygon_overlap
+from refsolver.geometry import (SEP_CONTACT, SEP_EDGE_OF_I, SEP_UNKNOWN, base_overlap, new_scratch,
+                                pair_overlap, polygon_overlap)
 from refsolver.particles import ParticleSpec, Particles, ellipse_polygon, generate, polygon_properties
 from refsolver.simulation import Material, Simulation, stable_dt
 from refsolver.forces import FORCE_POINT_CENTROID
@@ -22,12 +23,11 @@ def _world(v, c, th):
 def test_overlap_against_shapely_on_random_pairs():
     rng = np.random.default_rng(0)
     p = generate("2-5.5x2-5.5", 6000, 1)
-    sc = new_scratch()
     touching = 0
     for t in range(3000):
         P = _world(p.vertices[2 * t], (0.0, 0.0), rng.uniform(0, 2 * np.pi))
         Q = _world(p.vertices[2 * t + 1], rng.uniform(-0.004, 0.004, 2), rng.uniform(0, 2 * np.pi))
-        A, cx, cy, x1, y1, x2, y2, n_cross = polygon_overlap(P, 7, Q, 7, sc)
+        A, cx, cy, x1, y1, x2, y2, n_cross = polygon_overlap(P, 7, Q, 7)
         sp, sq = Polygon(P), Polygon(Q)
         inter = sp.intersection(sq)
         assert A == pytest.approx(inter.area, rel=1e-9, abs=1e-18)
@@ -43,19 +43,54 @@ def test_overlap_against_shapely_on_random_pairs():
     assert touching > 1000
 
 
-def test_vertex_on_edge_and_nested_overlaps():
+def test_the_pairs_code_from_the_last_evaluation_changes_where_the_kernel_starts_not_the_result():
+    """pair_sep: a pair known to be apart is rejected by the line that separated it, a pair in
+    contact is clipped from the same edge again; either way the overlap is the one a pair
+    without history gets, to rounding."""
+    rng = np.random.default_rng(4)
+    p = generate("4x4-5.5", 800, 2)
     sc = new_scratch()
+    kinds = {"apart": 0, "contact": 0}
+    for t in range(400):
+        V = np.stack([_world(p.vertices[2 * t], (0.0, 0.0), rng.uniform(0, 2 * np.pi)),
+                      _world(p.vertices[2 * t + 1], rng.uniform(-0.005, 0.005, 2), rng.uniform(0, 2 * np.pi))])
+        c = V.mean(axis=1)
+        sep = np.full(1, SEP_UNKNOWN, np.int64)
+        fresh = pair_overlap(V, 0, 7, 1, 7, c[0, 0], c[0, 1], c[1, 0], c[1, 1], sc, sep, 0)
+        code = int(sep[0])
+        if fresh[0] > 0.0:
+            kinds["contact"] += 1
+            assert code >= SEP_CONTACT
+        elif code != SEP_UNKNOWN:  # the edge named separates them: every vertex of the other beyond it
+            kinds["apart"] += 1
+            a, q, e = (1, 0, code - SEP_EDGE_OF_I) if code >= SEP_EDGE_OF_I else (0, 1, code)
+            edge = V[q, (e + 1) % 7] - V[q, e]
+            rel = V[a] - V[q, e]
+            assert np.all(edge[0] * rel[:, 1] - edge[1] * rel[:, 0] < 0.0)
+        again = pair_overlap(V, 0, 7, 1, 7, c[0, 0], c[0, 1], c[1, 0], c[1, 1], sc, sep, 0)
+        assert again == fresh and sep[0] == code  # the same state: the same path, the same bits
+        V[1] += rng.uniform(-2e-5, 2e-5, 2)  # a step later, from the code, and without it
+        c = V.mean(axis=1)
+        kept = pair_overlap(V, 0, 7, 1, 7, c[0, 0], c[0, 1], c[1, 0], c[1, 1], sc, sep, 0)
+        anew = pair_overlap(V, 0, 7, 1, 7, c[0, 0], c[0, 1], c[1, 0], c[1, 1], sc,
+                            np.full(1, SEP_UNKNOWN, np.int64), 0)
+        assert kept[0] == pytest.approx(anew[0], rel=1e-12, abs=1e-24)
+        assert kept[1:7] == pytest.approx(anew[1:7], abs=1e-12) and kept[7] == anew[7]
+    assert kinds["apart"] > 50 and kinds["contact"] > 50
+
+
+def test_vertex_on_edge_and_nested_overlaps():
     square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]) * 1e-3
     # a vertex of a diamond exactly on the square's top edge: touching, no area
     diamond = np.array([[0.5, 1.0], [1.0, 1.5], [0.5, 2.0], [0.0, 1.5]]) * 1e-3
-    assert polygon_overlap(diamond, 4, square, 4, sc)[0] == pytest.approx(0.0, abs=1e-18)
+    assert polygon_overlap(diamond, 4, square, 4)[0] == pytest.approx(0.0, abs=1e-18)
     # pushed in by a tenth: a triangle of area 0.01 mm^2, crossing twice
-    A, *_, n_cross = polygon_overlap(diamond - (0.0, 1e-4), 4, square, 4, sc)
+    A, *_, n_cross = polygon_overlap(diamond - (0.0, 1e-4), 4, square, 4)
     assert A == pytest.approx(Polygon(diamond - (0.0, 1e-4)).intersection(Polygon(square)).area, rel=1e-12)
     assert n_cross == 2
     # nested: the small one inside, no crossing at all
     small = square * 0.2 + 3e-4
-    A, cx, cy, *_, n_cross = polygon_overlap(small, 4, square, 4, sc)
+    A, cx, cy, *_, n_cross = polygon_overlap(small, 4, square, 4)
     assert A == pytest.approx(Polygon(small).area, rel=1e-12) and n_cross == 0
 
 
@@ -156,7 +191,7 @@ def test_restitution_falls_as_damping_rises_and_forces_stay_physical(integrator)
     assert all(a > b for a, b in zip(ratios, ratios[1:]))
 
 
-def _flat_block(mu=0.6, tilt_deg=0.0, integrator="gear"):
+def _flat_block(mu=0.6, tilt_deg=0.0, integrator="gear", mu_base=None):
     """A wide, flat heptagon (10 x 2.6 mm) resting on its long edge on a base tilted by tilt_deg.
 
     Its time step is the integrator's default: for Gear half the paper's rule (at the rule itself
@@ -169,7 +204,8 @@ def _flat_block(mu=0.6, tilt_deg=0.0, integrator="gear"):
     parts = Particles(ParticleSpec((0.011, 0.011), (0.0026, 0.0026)), 0, (v - c)[None], np.array([0.011]),
                       np.array([0.0026]), np.zeros(1), np.zeros(1), np.array([area]), np.array([j]), 0)
     a = math.radians(tilt_deg)
-    m = Material(mu=mu, force_point=FORCE_POINT_CENTROID, g=9.81 * math.cos(a), g_x=9.81 * math.sin(a))
+    m = Material(mu=mu, force_point=FORCE_POINT_CENTROID, g=9.81 * math.cos(a), g_x=9.81 * math.sin(a),
+                 mu_base=mu_base)
     sim = Simulation(parts, m, stable_dt(parts.mass(m.rho2d)[0], m.Y, integrator), skin=0.001,
                      integrator=integrator)
     sim.activate(0.0, -(v - c)[:, 1].min() + 1e-7, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -194,6 +230,16 @@ def test_block_on_a_tilted_base_sticks_below_and_slides_above_the_friction_angle
     # sliding: acceleration g (sin a - mu cos a) along the base
     a = math.atan(0.7)
     expected = 0.5 * 9.81 * (math.sin(a) - 0.6 * math.cos(a)) * t * t
+    assert slide.positions()[0, 0] == pytest.approx(expected, rel=0.05)
+
+
+def test_the_base_has_a_friction_of_its_own_when_given_one():
+    """mu_base = 0.3 under particles of mu = 0.6: at tan(a) = 0.5 the block that sticks with the
+    particles' mu slides, at the acceleration of the base's mu."""
+    slide = _flat_block(tilt_deg=math.degrees(math.atan(0.5)), integrator="leapfrog", mu_base=0.3)
+    slide.run(8000)
+    a, t = math.atan(0.5), slide.state.time
+    expected = 0.5 * 9.81 * (math.sin(a) - 0.3 * math.cos(a)) * t * t
     assert slide.positions()[0, 0] == pytest.approx(expected, rel=0.05)
 
 

@@ -46,8 +46,10 @@ def heaps(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def leapfrog_heap(tmp_path_factory):
-    """The same heap built by leapfrog at the paper's rule (a quarter of Gear's force evaluations)."""
-    return _build([*HEAP, "--threads", 1, "--integrator", "leapfrog"], tmp_path_factory.mktemp("heap") / "lf")
+    """The same heap built by leapfrog at the paper's rule (a quarter of Gear's force evaluations),
+    with a snapshot every 0.2 s of its growth."""
+    return _build([*HEAP, "--threads", 1, "--integrator", "leapfrog", "--snapshot-every", 0.2],
+                  tmp_path_factory.mktemp("heap") / "lf")
 
 
 @pytest.fixture(scope="module")
@@ -110,3 +112,26 @@ def test_an_existing_run_is_not_overwritten(heaps):
     r = refsolver("--n", "10", "--out", heaps[1])
     assert r.returncode == 2 and "refusing to overwrite" in r.stderr
     assert (heaps[1] / "particles.csv").read_bytes() == before
+
+
+def test_snapshots_follow_the_heap_as_it_grows(leapfrog_heap):
+    """Every 0.2 s a snapshot of the particles in play; the last one, taken in the settling, is
+    the heap that was then measured, and the growth history measures each like the final heap."""
+    from postprocess.contract import read_snapshots
+    from postprocess.growth import GrowthHistory
+    run = read_run(leapfrog_heap)
+    snaps = read_snapshots(leapfrog_heap)
+    times = np.array([t for t, _ in snaps])
+    n = np.array([len(tab["id"]) for _, tab in snaps])
+    assert len(snaps) >= 8 and np.all(np.diff(times) > 0.19) and np.all(np.diff(n) >= 0)
+    assert n[0] < n[-1] == len(run.particles["id"])
+    last = snaps[-1][1]
+    moved = np.hypot(last["x"] - run.particles["x"], last["y"] - run.particles["y"])
+    assert np.max(moved) < 2e-3  # the settling's last 0.2 s or less: at rest to within a corner
+    g = GrowthHistory().compute(run)
+    assert g.available and len(g.table["time_s"]) == len(snaps)
+    h = g.table["height_m"]
+    assert h[-1] == pytest.approx(measure(run, fewer_if_needed=True).surface.height, rel=0.05)
+    assert np.all(g.table["n_in_heap"] <= n) and g.table["n_in_heap"][-1] == n[-1]  # the stream left out
+    assert h[np.isfinite(h)][0] < 0.6 * h[-1]  # it grew
+    assert np.isfinite(g.table["mean_deg"][-1])

@@ -15,11 +15,12 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 # a small wedge heap, checkpointed every 0.1 s of wall time (about a second of work)
 WEDGE = ["--protocol", "wedge", "--n", "30", "--seed", "3", "--settle-max-time", "0.3",
-         "--average-time", "0.02", "--threads", "1", "--quiet"]
+         "--average-time", "0.02", "--snapshot-every", "0.05", "--threads", "1", "--quiet"]
 LAYERED = ["--protocol", "layered", "--particles", "4x4-5.5", "--n", "20", "--seed", "2",
            "--force-point", "centroid", "--settle-max-time", "0.3", "--average-time", "0.02",
            "--threads", "1", "--quiet"]
 FILES = ("particles.csv", "base_contacts.csv", "contacts.csv", "shapes.csv")
+WEDGE_FILES = (*FILES, "snapshots/index.csv", "snapshots/positions.csv")  # the wedge takes snapshots
 KILL_POINTS = 5
 INTEGRATORS = ("gear", "leapfrog")  # checkpoints hold either's state: both resume bit for bit
 
@@ -36,8 +37,13 @@ def _meta(path):
     return json.loads((path / "run.json").read_text())
 
 
-def _same_files(a, b):
-    return [name for name in FILES if not filecmp.cmp(a / name, b / name, shallow=False)]
+def _same_files(a, b, names=FILES):
+    return [name for name in names if not filecmp.cmp(a / name, b / name, shallow=False)]
+
+
+def _contents(run_dir):
+    """Every file under a run directory (its snapshots/ included): relative path -> bytes."""
+    return {str(p.relative_to(run_dir)): p.read_bytes() for p in sorted(run_dir.rglob("*")) if p.is_file()}
 
 
 def _start(args, out):
@@ -97,7 +103,7 @@ def test_runs_killed_at_random_moments_resume_to_the_same_files(reference, tmp_p
             assert r.returncode == 0, r.stderr[-2000:]
         assert _meta(out)["status"] == "complete"
         assert not (out / "checkpoint.npz").exists()
-        assert _same_files(reference, out) == [], f"kill {k} at step {killed_at[-1]}"
+        assert _same_files(reference, out, WEDGE_FILES) == [], f"kill {k} at step {killed_at[-1]}"
     print("killed at steps", killed_at, "of", steps)
     assert sum(0 < s < steps for s in killed_at) >= 3, killed_at  # most kills land mid-run
 
@@ -164,9 +170,9 @@ def test_resume_refuses_a_broken_checkpoint_and_leaves_it(killed, damage, messag
         np.savez(ck, **arrays)
     else:
         damage(ck)
-    before = {p.name: p.read_bytes() for p in killed.iterdir()}
+    before = _contents(killed)
     assert message in _error(_refsolver("resume", killed))
-    assert {p.name: p.read_bytes() for p in killed.iterdir()} == before
+    assert _contents(killed) == before
 
 
 def test_resume_refuses_a_checkpoint_of_another_integrator(killed):

@@ -91,6 +91,7 @@ def _median_turn_deg(setup, fraction, seconds=0.5):
     motion = np.stack([state.motion[k] * (dt / sim.dt) ** k for k in range(6)])
     moved = Simulation(sim.particles, sim.material, dt, skin=sim.skin, integrator=sim.integrator)
     moved.restore(replace(state, motion=motion, hist_area=state.hist_area.copy(), hist_ft=state.hist_ft.copy(),
+                          pair_sep=state.pair_sep.copy(),
                           base_area=state.base_area.copy(), base_ft=state.base_ft.copy()))
     moved.guard = None
     before = moved.positions()[:, 2].copy()

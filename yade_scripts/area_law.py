@@ -36,12 +36,14 @@ class AreaOverlapLaw:
     O, Vector3: YADE's Omega and vector type; base_id: the body id of the base wall;
     index (dict body id -> particle index), mass, inertia, volume, r_in, r_out (per particle
     index: kg, kg m^2, m^3, inscribed and circumscribed radius m); t: prism thickness (m);
-    Y (N/m), mu, gamma_n, dt (s): the model's parameters.
+    Y (N/m), mu, gamma_n, dt (s): the model's parameters; mu_base: the base's friction
+    coefficient (None: mu).
     """
 
-    def __init__(self, O, Vector3, base_id, t, Y, mu, gamma_n, dt):
+    def __init__(self, O, Vector3, base_id, t, Y, mu, gamma_n, dt, mu_base=None):
         self.O, self.Vector3, self.base_id = O, Vector3, base_id
         self.t, self.Y, self.Yt, self.mu, self.gamma_n, self.dt = t, Y, 2.0 / 7.0 * Y, mu, gamma_n, dt
+        self.mu_base = mu if mu_base is None else mu_base
         self.index, self.states = {}, {}
         self.mass, self.inertia, self.volume, self.r_in, self.r_out = [], [], [], [], []
         self.history = {}  # (id1, id2) -> (A, elastic F_t) of the last step
@@ -104,7 +106,7 @@ class AreaOverlapLaw:
                 A = vol / self.t
                 a_prev, ft_prev = history.get((id1, id2), (0.0, 0.0))
                 fn, ft, ft_el = contact_law(A, a_prev, ft_prev, l1, math.inf, m, m_t, vt,
-                                            self.Y, self.Yt, self.gamma_n, self.mu, self.dt)
+                                            self.Y, self.Yt, self.gamma_n, self.mu_base, self.dt)
                 new_history[(id1, id2)] = (A, ft_el)
                 fx, fy = ft, fn  # F_n n - F_t t
                 O.forces.addF(pid, V3(fx, fy, 0.0))

@@ -107,6 +107,7 @@ def main(argv, yade_globals):
     from refsolver.progress import Progress
     from refsolver.protocols import build_heap, plan_release
     from refsolver.record import heap_metadata, refuse_existing, write_heap
+    from refsolver.snapshots import SnapshotRecorder
     from yade_scripts.yade_engine import YadeHeap
 
     cfg, quiet = parse_config(argv)
@@ -120,14 +121,15 @@ def main(argv, yade_globals):
     check(cfg, m_min)
     dt = time_step(cfg, m_min)
     heap = YadeHeap(parts, cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, dt, cfg.thickness,
-                    cfg.skin * parts.mean_diameter, yade_globals)
+                    cfg.skin * parts.mean_diameter, yade_globals, mu_base=cfg.mu_base)
     events, layers, rate, after = plan_release(heap, cfg)
     repeat = repeatable()
     if not repeat["repeatable"] and not quiet:
         print("heap.py: note: this run will not repeat bit for bit (YADE's geometry depends on memory "
               "addresses); run it under tools/yade-repeatable to repeat it", file=sys.stderr)
     bar = Progress(heap, cfg.n, rate, after, None if quiet else sys.stderr)
-    result = build_heap(heap, cfg, events, bar)
+    snapshots = SnapshotRecorder(cfg.snapshot_every)
+    result = build_heap(heap, cfg, events, bar, safe_point=(lambda phase, stop: snapshots(heap)) if snapshots.on else None)
 
     O = yade_globals["O"]
     meta = heap_metadata(cfg, parts, dt, m_min, layers, result, heap)
@@ -143,7 +145,7 @@ def main(argv, yade_globals):
         "performance": {"engine_share_percent": heap.engine_shares(), "threads": O.numThreads},
     })
     path = write_heap(out, cfg, heap, meta, heap.base_table(), heap.contact_table(),
-                      heap.t_release, t_wall)
+                      heap.t_release, t_wall, extra_files=snapshots.files())
     print(f"wrote {path} ({result['status']}{': ' + result['status_reason'] if result['status_reason'] else ''})")
     return {"complete": 0, "failed": 1, "interrupted": 130}[result["status"]]
 

@@ -30,7 +30,7 @@ class YadeHeap:
     skin: Verlet distance of the collider (m); yade_globals: the builtins of the yade binary.
     """
 
-    def __init__(self, particles, rho2d, Y, mu, gamma_n, g, dt, t, skin, yade_globals):
+    def __init__(self, particles, rho2d, Y, mu, gamma_n, g, dt, t, skin, yade_globals, mu_base=None):
         from yade import log, polyhedra_utils, utils
         # do_intersect() warns "Unhandled switch case:0" for every new pair (its separating-plane
         # code starts at 0): noise that floods stderr; its errors still show
@@ -48,7 +48,7 @@ class YadeHeap:
                                                      poisson=0.0, frictionAngle=0.0)
         O.materials.append(self.material)
         self.base_id = O.bodies.append(utils.wall(0.0, axis=1, sense=0, material=self.material))
-        self.law = AreaOverlapLaw(O, self.Vector3, self.base_id, t, Y, mu, gamma_n, dt)
+        self.law = AreaOverlapLaw(O, self.Vector3, self.base_id, t, Y, mu, gamma_n, dt, mu_base)
         import __main__
         __main__.heapdip_area_law = self.law  # the PyRunner's command runs in __main__
         G = yade_globals
@@ -154,6 +154,18 @@ class YadeHeap:
         ns = {type(e).__name__: e.execTime for e in self.O.engines}
         total = sum(ns.values()) or 1
         return {name: round(100.0 * v / total, 2) for name, v in ns.items()}
+
+    def contact_counts(self):
+        """(n_active,) contacts of each particle in the last step, the base's included."""
+        counts = np.zeros(self.n_active, np.int64)
+        for i, j, *_, fn, ft in self.law.pairs:
+            if fn > 0.0:
+                counts[i] += 1
+                counts[j] += 1
+        for k, _, fn, _ in self.law.base:
+            if fn > 0.0:
+                counts[k] += 1
+        return counts
 
     def base_table(self):
         """base_contacts.csv: averaged over the window if there was one, else the last step."""

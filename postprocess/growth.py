@@ -1,0 +1,86 @@
+"""How a heap grew: its shape in every snapshot taken while it was built (issue 21).
+
+A run written with ``--snapshot-every SECONDS`` holds the particles' positions at those times
+(``snapshots/`` of the data contract). Each snapshot is measured as the final heap is, with the
+same compute objects: the height h and centre from ``HeapSurface``, the two flank angles and the
+foot radius R from ``AngleOfRepose``. A heap grows self-similarly when its angles stay put while
+h and R grow together as sqrt(N); a carpet shows a foot that is wide from the start and angles
+far below the final ones; a cap, angles that rise while the foot stays put.
+
+A snapshot's heap is its particles that touch something (another particle or the base) and
+move slower than ``max_speed`` (default 0.5 m/s): the falling stream and the bouncing particles
+are not part of it yet. (The final heap is measured whole: it has come to rest.)
+
+A snapshot too small to have two flanks (fewer than three surface columns on a side, or flanks
+that do not slope down) gets NaN for the angles and the foot.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from postprocess.contract import Run, read_snapshots
+from postprocess.errors import AnalysisError
+from postprocess.repose import AngleOfRepose
+from postprocess.surface import HeapSurface
+
+COLUMNS = ("time_s", "n_particles", "n_in_heap", "height_m", "centre_x_m", "radius_m", "left_deg", "right_deg", "mean_deg")
+
+
+def snapshot_run(run: Run, table: dict) -> Run:
+    """The run as it stood in one snapshot: its particles' positions with the run's areas,
+    masses and shapes."""
+    ids = np.asarray(table["id"], dtype=np.int64)
+    row = {int(i): k for k, i in enumerate(run.particles["id"])}
+    take = np.array([row[int(i)] for i in ids], dtype=np.int64)
+    particles = {c: np.asarray(v)[take] for c, v in run.particles.items()}
+    particles.update(x=np.asarray(table["x"], float), y=np.asarray(table["y"], float),
+                     theta=np.asarray(table["theta"], float))
+    empty = {"particle_id": np.empty(0, np.int64), "x": np.empty(0), "fn": np.empty(0), "ft": np.empty(0)}
+    return Run(path=run.path, meta=run.meta, particles=particles, base_contacts=empty,
+               shapes={int(i): run.shapes[int(i)] for i in ids} if run.shapes else {})
+
+
+class GrowthHistory:
+    """The heap's shape in each snapshot (module docstring), with ``flank_window`` as the final
+    measure's.
+
+    After ``compute(run)``: ``table`` (dict of COLUMNS -> arrays, one row per snapshot;
+    n_in_heap: the particles touching something and slower than max_speed, on which the shape
+    is measured),
+    ``available`` (False for a run without snapshots), ``release_end_s`` (the last release time,
+    s, NaN when unknown).
+    """
+
+    def __init__(self, flank_window=(0.2, 0.8), max_speed: float = 0.5):
+        if not max_speed > 0:
+            raise AnalysisError(f"max_speed must be a positive speed in m/s, got {max_speed}")
+        self.flank_window, self.max_speed = flank_window, float(max_speed)
+
+    def compute(self, run: Run) -> "GrowthHistory":
+        snaps = read_snapshots(run.path)
+        self.available = bool(snaps)
+        rows = {c: [] for c in COLUMNS}
+        for t, table in snaps:
+            rows["time_s"].append(t)
+            rows["n_particles"].append(len(table["id"]))
+            held = (np.hypot(table["vx"], table["vy"]) <= self.max_speed) & (np.asarray(table["n_contacts"]) > 0)
+            table = {c: np.asarray(v)[held] for c, v in table.items()}
+            rows["n_in_heap"].append(int(held.sum()))
+            nan = dict(height_m=np.nan, centre_x_m=np.nan, radius_m=np.nan, left_deg=np.nan,
+                       right_deg=np.nan, mean_deg=np.nan)
+            if len(table["id"]) >= 2:
+                snap = snapshot_run(run, table)
+                surface = HeapSurface().compute(snap)
+                nan.update(height_m=surface.height, centre_x_m=surface.centre)
+                try:
+                    rep = AngleOfRepose(self.flank_window).compute(snap, surface)
+                    nan.update(radius_m=rep.radius, left_deg=rep.left_deg, right_deg=rep.right_deg,
+                               mean_deg=rep.mean_deg)
+                except AnalysisError:
+                    pass
+            for c, v in nan.items():
+                rows[c].append(v)
+        self.table = {c: np.asarray(v, dtype=np.int64 if c.startswith("n_") else float) for c, v in rows.items()}
+        t = np.asarray(run.particles.get("t_release", []), float)
+        self.release_end_s = float(np.nanmax(t)) if len(t) and np.isfinite(t).any() else float("nan")
+        return self
