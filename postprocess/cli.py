@@ -130,6 +130,8 @@ def cmd_study(args):
         m = next((m for m in g["measurements"] if str(m.run.path) == lowest), None)
         if m is not None:  # a carried heap keeps the figure drawn when it was measured
             plot_heap(m.run, img / f"heap-{_slug(g['label'])}.png", m, label=g["label"])
+    for name in _growth_figures(study, out, img):
+        print(f"wrote {name}")
     print(format_table(study.table))
     if args.doc:
         doc = Path(args.doc)
@@ -138,6 +140,34 @@ def cmd_study(args):
         _fill_doc(doc, out.name, format_centre_table(study.centre), block="centre", required=False)
     print(f"\nwrote {out}/runs.csv, profiles.csv, ensemble.csv, table.md, triangle.csv, centre.csv; "
           f"figures in {img}")
+
+
+PHASE_AXES = {"drop_height_m": "drop height [m]", "release_rate_per_s": "release rate [1/s]",
+              "gamma_n": "gamma_n", "mu": "mu (particles)", "mu_base": "mu of the base", "Y_N_m": "Y [N/m]"}
+
+
+def _growth_figures(study, out: Path, img: Path) -> list[Path]:
+    """growth.csv and growth.png for the runs with snapshots; phase.png when the runs vary
+    parameters one at a time (issue 21)."""
+    import pandas as pd
+    from postprocess.growth import GrowthHistory
+    from postprocess.plot import plot_growth, plot_phase
+    written, rows = [], []
+    label_of = dict(zip(study.per_run["run"], study.per_run["configuration"]))
+    for m in study.measurements:
+        g = GrowthHistory(study.flank_window).compute(m.run)
+        if g.available:
+            rows.append(pd.DataFrame({"configuration": label_of.get(str(m.run.path)), "run": str(m.run.path),
+                                      "seed": m.run.meta["particles"].get("seed"), **g.table}))
+    if rows:
+        growth = pd.concat(rows, ignore_index=True)
+        growth.to_csv(out / "growth.csv", index=False)
+        written += [out / "growth.csv", plot_growth(growth, img / "growth.png")]
+    try:
+        written.append(plot_phase(study.per_run, img / "phase.png", PHASE_AXES))
+    except ValueError:
+        pass  # no parameter varies alone: no phase figure
+    return written
 
 
 def _left_out_text(study) -> str:

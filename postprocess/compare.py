@@ -101,7 +101,8 @@ def compare(measurements: list[Measurement]) -> tuple[pd.DataFrame, list[dict]]:
         label, key = configuration(m.run.meta)
         s = summary(m)
         rows.append({"label": label, "key": key, "run": str(m.run.path), "protocol": m.run.meta["protocol"],
-                     "spec": m.run.meta["particles"].get("spec"), **{c: f(s) for c, f in MEASURES.items()}})
+                     "spec": m.run.meta["particles"].get("spec"), **parameters(m.run.meta),
+                     **{c: f(s) for c, f in MEASURES.items()}})
     per_run = label_configurations(pd.DataFrame(rows))
     table, groups = table_of(per_run), []
     for row in table.itertuples():
@@ -113,12 +114,50 @@ def compare(measurements: list[Measurement]) -> tuple[pd.DataFrame, list[dict]]:
     return table, groups
 
 
+# the parameters that runs.csv carries beside the configuration (``parameters``), and how a
+# label names one that sets a configuration apart from the others of its label
+PARAMETER_COLUMNS = {"drop_height_m": "drop {} m", "release_speed_m_s": "from {} m/s",
+                     "release_rate_per_s": "{}/s", "gamma_n": "gamma_n {}", "mu": "mu {}", "Y_N_m": "Y {} N/m",
+                     "mu_base": None}  # mu_base: named by configuration() already ("base mu ...")
+
+
+def parameters(meta: dict) -> dict:
+    """The model and release parameters of a run, as runs.csv's columns (PARAMETER_COLUMNS; NaN
+    where the run does not say, mu_base where the base has no friction of its own)."""
+    rel, mat = meta.get("release", {}), meta.get("material", {})
+    get = lambda d, k: float(d[k]) if isinstance(d.get(k), (int, float)) else np.nan  # noqa: E731
+    return {"drop_height_m": get(rel, "drop_height_m"), "release_speed_m_s": get(rel, "release_speed_m_s"),
+            "release_rate_per_s": get(rel, "release_rate_per_s"), "gamma_n": get(mat, "gamma_n"),
+            "mu": get(mat, "mu"), "Y_N_m": get(mat, "Y"), "mu_base": get(meta.get("base_material") or {}, "mu")}
+
+
 def label_configurations(per_run: pd.DataFrame) -> pd.DataFrame:
-    """per_run with its label column made unique per configuration: two configurations with the
-    same label get their key appended (" #1a2b3c4d")."""
+    """per_run with its label column made unique per configuration. Configurations that share a
+    label are told apart by the parameters (PARAMETER_COLUMNS, where per_run has them) in which
+    each differs from the value most of them have ("..., gamma_n 2"); any still alike get their
+    key appended (" #1a2b3c4d")."""
     per_run = per_run.copy()
-    n_keys = per_run.groupby("label")["key"].transform("nunique")
-    per_run.loc[n_keys > 1, "label"] = per_run["label"] + " #" + per_run["key"]
+    named = [c for c, fmt in PARAMETER_COLUMNS.items() if fmt and c in per_run]
+    for label, g in per_run.groupby("label", sort=False):
+        keys = list(dict.fromkeys(g["key"]))
+        if len(keys) < 2:
+            continue
+        by_key = g.groupby("key", sort=False)[named].first() if named else pd.DataFrame(index=keys)
+        suffix = {}
+        for k in keys:
+            parts = []
+            for c in named:
+                col = by_key[c].dropna()
+                v = by_key.at[k, c]
+                if col.nunique() > 1 and pd.notna(v) and v != col.mode().iloc[0]:
+                    parts.append(PARAMETER_COLUMNS[c].format(f"{v:g}"))
+            suffix[k] = ", ".join(parts)
+        alike = pd.Series(suffix).value_counts()
+        for k in keys:
+            new = label + (f", {suffix[k]}" if suffix[k] else "")
+            if alike[suffix[k]] > 1:
+                new += f" #{k}"
+            per_run.loc[(per_run["label"] == label) & (per_run["key"] == k), "label"] = new
     return per_run
 
 

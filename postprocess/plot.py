@@ -149,3 +149,86 @@ def plot_ensemble(ensemble, path: Path, title: str = "") -> Path:
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return path
+
+
+def plot_growth(growth, path: Path, title: str = "") -> Path:
+    """How the heaps grew (``postprocess.growth``; growth: a DataFrame of configuration, seed,
+    time_s, height_m, radius_m, mean_deg): the heap's height, its foot radius and its mean flank
+    angle against time, the mean over seeds per configuration."""
+    labels = list(dict.fromkeys(growth["configuration"]))
+    fig, axes = plt.subplots(1, 3, figsize=(15.0, 4.4 + 0.25 * ((len(labels) + 3) // 4)))
+    cmap = plt.get_cmap("tab20")
+    for k, label in enumerate(labels):
+        g = growth[growth["configuration"] == label]
+        mean = g.groupby("time_s", sort=True)[["height_m", "radius_m", "mean_deg"]].mean()
+        seeds = g["seed"].nunique()
+        for ax, col in zip(axes, ("height_m", "radius_m", "mean_deg")):
+            ax.plot(mean.index, mean[col], "-", color=cmap(k % 20), lw=1.2,
+                    label=f"{label} ({seeds} seed{'s' if seeds > 1 else ''})")
+    for ax, name in zip(axes, ("height h [m]", "foot radius R [m]", "mean flank angle [deg]")):
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(name)
+        ax.grid(True, alpha=0.3)
+    axes[0].set_title("height", fontsize=10)
+    axes[1].set_title("foot radius (flank fits, 0.2-0.8 h)", fontsize=10)
+    axes[2].set_title("angle of repose (nothing drawn: no two flanks yet)", fontsize=10)
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, fontsize=7, loc="lower center", ncol=4, frameon=False)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout(rect=(0, 0.04 + 0.035 * ((len(labels) + 3) // 4), 1, 1))
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_phase(per_run, path: Path, parameters: dict, title: str = "") -> Path:
+    """The one-at-a-time sweep (issue 21): for each parameter that the runs vary, S_0.2 and the
+    dip p(0)/max (fit) against it, mean and standard error over seeds; every panel holds the
+    configurations that differ from the reference (the most common value of every parameter)
+    in that parameter alone, and the reference. ``parameters``: column -> axis name."""
+    ref = {c: per_run[c].mode(dropna=False).iloc[0] for c in (*parameters, "spec") if c in per_run}
+
+    def differs(row, c):
+        v = row[c]
+        return not (pd_isna(v) and pd_isna(ref.get(c))) and v != ref.get(c)
+
+    panels = []
+    for c in parameters:
+        if c not in ref or per_run[c].nunique(dropna=False) < 2:
+            continue
+        only = per_run[[differs(r, c) and not any(differs(r, o) for o in ref if o != c)
+                        or not any(differs(r, o) for o in ref) for _, r in per_run.iterrows()]]
+        if only[c].nunique(dropna=False) >= 2:
+            panels.append((c, only))
+    if not panels:
+        raise ValueError("no parameter varies alone among these runs")
+    fig, axes = plt.subplots(2, len(panels), figsize=(2.6 * len(panels) + 0.8, 6.0), squeeze=False)
+    for k, (c, part) in enumerate(panels):
+        for row, (col, name, self_similar) in enumerate((("S_0.2", "S_0.2", np.sqrt(0.2)),
+                                                         ("dip_fit", "p(0)/max (fit)", 1.0))):
+            ax = axes[row][k]
+            # the base without a friction of its own has the particles' mu
+            at = part[c].fillna(part["mu"]) if c == "mu_base" else part[c]
+            g = part.groupby(at)[col]
+            x, y = np.array(g.mean().index, float), g.mean().to_numpy()
+            se = (g.std(ddof=1) / np.sqrt(g.count())).fillna(0.0).to_numpy()
+            ax.errorbar(x, y, yerr=se, fmt="o-", ms=4, lw=1, capsize=2)
+            ax.axhline(self_similar, color="0.5", ls="--", lw=0.8)
+            if c == "Y_N_m":
+                ax.set_xscale("log")
+            ax.set_xlabel(parameters[c])
+            ax.grid(True, alpha=0.3)
+            if k == 0:
+                ax.set_ylabel(name + ("  (dashed: self-similar 0.45)" if row == 0 else "  (dashed: no dip)"),
+                              fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def pd_isna(v) -> bool:
+    return v is None or (isinstance(v, float) and np.isnan(v))

@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 
 from postprocess import __version__
-from postprocess.compare import configuration, format_table, label_configurations, table_of
+from postprocess.compare import PARAMETER_COLUMNS, configuration, format_table, label_configurations, parameters, table_of
 from postprocess.errors import ConfigError
 from postprocess.centre_shape import CentreShape
 from postprocess.heap_shape import TriangleCheck
@@ -59,6 +59,7 @@ class Study:
             rows.append({"label": label, "key": key, "seed": m.run.meta["particles"].get("seed"),
                          "run": str(m.run.path), "engine": s["engine"], "protocol": s["protocol"],
                          "spec": m.run.meta["particles"].get("spec", m.run.meta["particles"].get("shape")),
+                         **parameters(m.run.meta),
                          "n_particles": s["n_particles"], "angle_left_deg": a["left"],
                          "angle_right_deg": a["right"], "angle_deg": a["mean"], "dip_bins": s["dip_ratio_bins"],
                          "dip_fit": s["dip_ratio_fit"], "mass_balance": s["mass_balance"],
@@ -153,7 +154,8 @@ class Study:
         return out
 
 
-RUN_COLUMNS = ["configuration", "key", "seed", "run", "engine", "protocol", "spec", "n_particles",
+RUN_COLUMNS = ["configuration", "key", "seed", "run", "engine", "protocol", "spec", *PARAMETER_COLUMNS,
+               "n_particles",
                "angle_left_deg", "angle_right_deg", "angle_deg", "dip_bins", "dip_fit", "mass_balance",
                "height_m", "radius_m", "particles_per_bin", "S_0.1", "S_0.2", "S_0.5", "settled",
                "engine_version"]

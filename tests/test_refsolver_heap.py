@@ -135,3 +135,15 @@ def test_snapshots_follow_the_heap_as_it_grows(leapfrog_heap):
     assert np.all(g.table["n_in_heap"] <= n) and g.table["n_in_heap"][-1] == n[-1]  # the stream left out
     assert h[np.isfinite(h)][0] < 0.6 * h[-1]  # it grew
     assert np.isfinite(g.table["mean_deg"][-1])
+
+
+def test_a_study_of_runs_with_snapshots_writes_their_growth(leapfrog_heap, tmp_path):
+    import pandas as pd
+    r = subprocess.run([sys.executable, "-m", "postprocess", "study", str(leapfrog_heap), "--min-per-bin", "4",
+                        "--out", str(tmp_path / "study")], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    growth = pd.read_csv(tmp_path / "study" / "growth.csv")
+    runs = pd.read_csv(tmp_path / "study" / "runs.csv")
+    assert len(growth) >= 8 and (tmp_path / "study" / "growth.png").is_file()
+    assert growth["time_s"].is_monotonic_increasing and growth["n_in_heap"].iloc[-1] == 150
+    assert 0.0 < runs["S_0.2"].iloc[0] < 3.0 and runs["gamma_n"].iloc[0] == 0.5

@@ -154,3 +154,17 @@ def test_refsolvers_leapfrog_is_a_configuration_of_its_own_and_gear_keeps_its_ol
     assert configuration(half)[0] == leapfrog[0] + ", dt 0.5 x the paper's rule" and configuration(half)[1] != leapfrog[1]
     yade = {**meta, "engine": "yade", "config": {**meta.get("config", {}), "integrator": "leapfrog"}}
     assert configuration(yade) == configuration({**yade, "config": {}})  # YADE has no choice to record
+
+
+def test_configurations_that_share_a_label_are_named_by_the_parameters_they_change():
+    import pandas as pd
+    from postprocess.compare import label_configurations
+    rows = [("a", 0.40, 0.5), ("a", 0.40, 0.5), ("b", 0.15, 0.5), ("c", 0.40, 2.0), ("d", 0.40, 0.5)]
+    per_run = pd.DataFrame([{"label": "refsolver wedge 4x5", "key": k, "drop_height_m": h, "gamma_n": g,
+                             "mu": 0.6, "Y_N_m": 1e7, "release_rate_per_s": 200.0, "release_speed_m_s": 0.2,
+                             "mu_base": float("nan")} for k, h, g in rows])
+    labels = dict(zip(per_run["key"], label_configurations(per_run)["label"]))
+    assert labels["b"] == "refsolver wedge 4x5, drop 0.15 m"
+    assert labels["c"] == "refsolver wedge 4x5, gamma_n 2"
+    # a and d differ in nothing listed (say, the force point): their keys tell them apart
+    assert labels["a"] == "refsolver wedge 4x5 #a" and labels["d"] == "refsolver wedge 4x5 #d"
