@@ -43,9 +43,9 @@ REST_SPEED = 1e-3  # m/s (and omega times the circumradius): at rest
 CORNER_ANGLE = 2.0 * math.pi / 7.0
 
 
-def _lone(seed: int, gamma_n: float, mu_base: float | None):
+def _lone(seed: int, gamma_n: float, mu_base: float | None, Y: float = 1e7):
     parts = generate(SPEC, 1, seed)
-    m = Material(gamma_n=gamma_n, mu_base=mu_base)
+    m = Material(gamma_n=gamma_n, mu_base=mu_base, Y=Y)
     dt = stable_dt(float(parts.mass(m.rho2d)[0]), m.Y, INTEGRATOR)
     return parts, Simulation(parts, m, dt, skin=0.3 * parts.mean_diameter, integrator=INTEGRATOR)
 
@@ -110,8 +110,9 @@ def rigid_wheel(parts, rho2d: float, speed: float) -> dict:
             "rigid_run_out_m": corners * 2.0 * R * math.sin(CORNER_ANGLE / 2.0)}
 
 
-def roll(seed: int, speed: float, gamma_n: float, mu_base: float | None, t_max: float = 4.0) -> dict:
-    parts, sim = _lone(seed, gamma_n, mu_base)
+def roll(seed: int, speed: float, gamma_n: float, mu_base: float | None, t_max: float = 4.0,
+         Y: float = 1e7) -> dict:
+    parts, sim = _lone(seed, gamma_n, mu_base, Y)
     r = float(parts.circumradius[0])
     low = float((parts.vertices[0] @ np.array([math.sin(parts.theta0[0]), math.cos(parts.theta0[0])])).min())
     sim.activate(0.0, -low + 1e-5, float(parts.theta0[0]), 0.0, 0.0, 0.0, 0.0)
@@ -138,7 +139,7 @@ def roll(seed: int, speed: float, gamma_n: float, mu_base: float | None, t_max: 
     ok = e > 0.0
     # geometric mean over the corners passed while it had energy to vault them
     kept = float((e[ok][-1] / e[ok][0]) ** (1.0 / (ok.sum() - 1))) if ok.sum() >= 3 else np.nan
-    return {"case": "roll", "seed": seed, "speed_m_s": speed, "gamma_n": gamma_n,
+    return {"case": "roll", "seed": seed, "speed_m_s": speed, "gamma_n": gamma_n, "Y_N_m": Y,
             "mu_base": 0.6 if mu_base is None else mu_base, "run_out_m": float(x) - x0,
             "turns": abs(float(th) - th0) / (2 * math.pi), "corners": track["k"],
             "energy_kept_per_corner": kept, "at_rest": rested, "rolling_time_s": track["t_last"] - track["t0"],
