@@ -16,8 +16,12 @@ Purpose  Why refsolver's wedges grow as a carpet, then a cap: how far a particle
          - flank: heptagons dropped one at a time from H above the apex of a settled lattice
            heap (30 degree flanks, bench/lattice.py), each until all is at rest: how far down
            the flank it stops, over the flank's length.
+         - roll-Y (``--moduli``): the roll at 0.3 m/s against the modulus Y instead (with
+           Y_t = 2/7 Y), to see whether stiffer contacts approach the rigid corner strike.
 Run      .venv/bin/python bench/lone_particle.py [--seeds 5] [--out docs]
-Writes   OUT/data/lone_particle.csv (every case); prints Markdown tables (a few minutes).
+         .venv/bin/python bench/lone_particle.py --seeds 3 --moduli 1e6 1e7 1e8
+Writes   OUT/data/lone_particle.csv (every case; with --moduli OUT/data/lone_particle_moduli.csv);
+         prints Markdown tables (a few minutes).
 """
 from __future__ import annotations
 
@@ -184,9 +188,12 @@ def main():
     ap.add_argument("--out", type=Path, default=ROOT / "docs")
     ap.add_argument("--flank-n", type=int, default=300)
     ap.add_argument("--flank-drops", type=int, default=8)
+    ap.add_argument("--moduli", type=float, nargs="+", help="only the roll at 0.3 m/s against Y (N/m)")
     a = ap.parse_args()
     set_threads(1)
     seeds = range(1, a.seeds + 1)
+    if a.moduli:
+        return _moduli(a, seeds)
     rows = []
     for h in (0.05, 0.10, 0.20, 0.40):
         for g in (0.5, 2.0, 4.0):
@@ -209,6 +216,23 @@ def main():
         w.writeheader()
         w.writerows(rows)
     print(tables(rows))
+
+
+def _moduli(a, seeds):
+    rows = [roll(s, 0.3, g, None, t_max=2.0, Y=Y) for Y in a.moduli for g in (0.5, 4.0) for s in seeds]
+    (a.out / "data").mkdir(parents=True, exist_ok=True)
+    with open(a.out / "data" / "lone_particle_moduli.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    print("| Y [N/m] | gamma_n | run-out [cm] | turns | energy kept per corner | rigid: kept |")
+    print("|---|---|---|---|---|---|")
+    for Y in a.moduli:
+        for g in (0.5, 4.0):
+            part = [r for r in rows if r["Y_N_m"] == Y and r["gamma_n"] == g]
+            print(f"| {Y:g} | {g:g} | {_ms(100 * r['run_out_m'] for r in part)} | {_ms(r['turns'] for r in part)} | "
+                  f"{_ms((r['energy_kept_per_corner'] for r in part), '%.3f')} | "
+                  f"{part[0]['rigid_energy_kept_per_corner']:.3f} |")
 
 
 def _ms(values, fmt="%.2f"):
