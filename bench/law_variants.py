@@ -1,0 +1,130 @@
+"""Which part of the contact law lets a rolling heptagon keep its energy at the corners (issue 21)?
+
+Purpose  A diagnostic, not the model: the lone heptagon of bench/lone_particle.py, rolling at
+         0.3 m/s on the base and dropped from 0.40 m, under variants of the law compiled here
+         beside refsolver's own kernels (nothing in refsolver changes):
+         - the paper's law (the reference: the same numbers as bench/lone_particle.py);
+         - tangential: its damping x10, no tangential spring, the spring x10, the spring's
+           force dropped while the overlap shrinks;
+         - rocking: the base contact's damping also as a torque, that of a dashpot spread
+           evenly along the chord, -gamma_n sqrt(m Y) / l * omega * L^3 / 12 (L the chord's
+           length), x1 and x10. The paper's damping, gamma_n sqrt(m Y) (dA/dt) / l at one
+           point, cannot damp a rocking about that point: dA/dt is the integral of the normal
+           velocity along the chord, which a rocking leaves at zero.
+Run      .venv/bin/python bench/law_variants.py [--seeds 3]
+Prints   a Markdown table (about ten minutes).
+"""
+from __future__ import annotations
+
+import argparse
+import inspect
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+import lone_particle as lone  # noqa: E402
+from numba import njit  # noqa: E402
+
+import refsolver.dynamics as dynamics  # noqa: E402
+import refsolver.forces as forces  # noqa: E402
+import refsolver.leapfrog as leapfrog  # noqa: E402
+from refsolver.numba_setup import set_threads  # noqa: E402
+
+
+def _law(t_damp=1.0, t_spring=1.0, drop_spring_unloading=False):
+    """refsolver.contact_law with its tangential parts scaled (a copy: the model is untouched)."""
+    def contact_law(A, A_prev, ft_prev, l1, l2, m_red, m_t, vt, Y, Yt, gamma_n, mu, dt):
+        inv_l = 1.0 / l1 + (0.0 if math.isinf(l2) else 1.0 / l2)
+        f_el = Y * A * inv_l
+        f_d = gamma_n * math.sqrt(m_red * Y) * (A - A_prev) / dt * inv_l
+        if f_d < -f_el:
+            f_d = -f_el
+        fn = f_el + f_d
+        ft_el = ft_prev + t_spring * Yt * vt * dt
+        if drop_spring_unloading and A < A_prev:
+            ft_el = 0.0
+        ft = ft_el + t_damp * math.sqrt(m_t * Yt) * vt
+        limit = mu * fn
+        if abs(ft) > limit:
+            ft = limit if ft > 0.0 else -limit
+            ft_el = ft
+        return fn, ft, ft_el
+    return njit(error_model="numpy")(contact_law)
+
+
+def _compiled(module, name, replace=(), **bind):
+    """A kernel of ``module`` compiled again from its source, with some of its globals bound to
+    variants and its text edited by ``replace`` (old, new) pairs."""
+    src = inspect.getsource(getattr(module, name).py_func).split("\n", 1)[1]  # without the decorator
+    for a, b in replace:
+        assert a in src, a
+        src = src.replace(a, b)
+    ns = dict(vars(module))
+    ns.update(bind)
+    exec(src, ns)
+    return njit(error_model="numpy")(ns[name])
+
+
+def advance(law=None, rock=0.0):
+    """refsolver's leapfrog step with the law and the base's rocking damping of a variant."""
+    law = law or forces.contact_law
+    base = _compiled(forces, "_base_contact", replace=[(
+        "    return fx, fy, rx * fy - ry * fx",
+        "    chord = abs(x2 - x1) if n_cross == 2 else 0.0\n"
+        "    rocking = ROCK * gamma_n * np.sqrt(mass[i] * Y) / l1 * vel[i, 2] * chord ** 3 / 12.0\n"
+        "    return fx, fy, rx * fy - ry * fx - rocking")], contact_law=law, ROCK=rock)
+    ev = _compiled(forces, "evaluate", contact_law=law, _base_contact=base)
+    return _compiled(dynamics, "advance_leapfrog", evaluate=ev,
+                     kick_drift=njit(leapfrog.kick_drift.py_func))
+
+
+VARIANTS = {
+    "the paper's law": {},
+    "tangential damping x10": {"law": lambda: _law(t_damp=10.0)},
+    "no tangential spring": {"law": lambda: _law(t_spring=0.0)},
+    "tangential spring x10": {"law": lambda: _law(t_spring=10.0)},
+    "tangential spring's force dropped while unloading": {"law": lambda: _law(drop_spring_unloading=True)},
+    "rocking damped (a dashpot along the chord)": {"rock": 1.0},
+    "rocking damped x10": {"rock": 10.0},
+}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", type=int, default=3)
+    a = ap.parse_args()
+    set_threads(1)
+    seeds = range(1, a.seeds + 1)
+    own = lone._lone
+    print("| variant | gamma_n | roll at 0.3 m/s: run-out [cm] | turns | energy kept per corner | "
+          "drop from 0.40 m: run-out [cm] | turns | at rest after 3 s |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name, v in VARIANTS.items():
+        step = advance(v["law"]() if "law" in v else None, v.get("rock", 0.0))
+
+        def variant(*args, **kw):
+            parts, sim = own(*args, **kw)
+            sim._advance = step
+            return parts, sim
+
+        lone._lone = variant
+        for g in (0.5, 4.0):
+            rolls = [lone.roll(s, 0.3, g, None, t_max=2.0) for s in seeds]
+            drops = [lone.drop(s, 0.4, g, None, t_max=3.0) for s in seeds]
+            print(f"| {name} | {g:g} | {100 * np.mean([r['run_out_m'] for r in rolls]):.2f} | "
+                  f"{np.mean([r['turns'] for r in rolls]):.2f} | "
+                  f"{np.nanmean([r['energy_kept_per_corner'] for r in rolls]):.3f} | "
+                  f"{100 * np.mean([d['run_out_m'] for d in drops]):.1f} | {np.mean([d['turns'] for d in drops]):.1f} | "
+                  f"{sum(d['at_rest'] for d in drops)}/{len(drops)} |", flush=True)
+    lone._lone = own
+    r = lone.rigid_wheel(lone.generate(lone.SPEC, 1, 1), 5000.0, 0.3)
+    print(f"\nrigid heptagon, plastic corner strikes (seed 1): keeps {r['rigid_energy_kept_per_corner']:.3f} a corner, "
+          f"{100 * r['rigid_run_out_m']:.2f} cm, {r['rigid_turns']:.2f} turns")
+
+
+if __name__ == "__main__":
+    main()
