@@ -32,28 +32,22 @@ from numba import njit  # noqa: E402
 import refsolver.dynamics as dynamics  # noqa: E402
 import refsolver.forces as forces  # noqa: E402
 import refsolver.leapfrog as leapfrog  # noqa: E402
+from refsolver.contact_law import contact_law as contact_law_source  # noqa: E402
 from refsolver.numba_setup import set_threads  # noqa: E402
 
 
 def _law(t_damp=1.0, t_spring=1.0, drop_spring_unloading=False):
-    """refsolver.contact_law with its tangential parts scaled (a copy: the model is untouched)."""
-    def contact_law(A, A_prev, ft_prev, l1, l2, m_red, m_t, vt, Y, Yt, gamma_n, mu, dt):
-        inv_l = 1.0 / l1 + (0.0 if math.isinf(l2) else 1.0 / l2)
-        f_el = Y * A * inv_l
-        f_d = gamma_n * math.sqrt(m_red * Y) * (A - A_prev) / dt * inv_l
-        if f_d < -f_el:
-            f_d = -f_el
-        fn = f_el + f_d
-        ft_el = ft_prev + t_spring * Yt * vt * dt
-        if drop_spring_unloading and A < A_prev:
-            ft_el = 0.0
-        ft = ft_el + t_damp * math.sqrt(m_t * Yt) * vt
-        limit = mu * fn
-        if abs(ft) > limit:
-            ft = limit if ft > 0.0 else -limit
-            ft_el = ft
-        return fn, ft, ft_el
-    return njit(error_model="numpy")(contact_law)
+    """refsolver.contact_law with its tangential parts scaled: its own source, edited (the model
+    is untouched)."""
+    src = inspect.getsource(contact_law_source)
+    for a, b in (("ft_el = ft_prev + Yt * vt * dt",
+                  "ft_el = ft_prev + T_SPRING * Yt * vt * dt\n    if DROP and A < A_prev:\n        ft_el = 0.0"),
+                 ("ft = ft_el + math.sqrt(m_t * Yt) * vt", "ft = ft_el + T_DAMP * math.sqrt(m_t * Yt) * vt")):
+        assert a in src, a
+        src = src.replace(a, b)
+    ns = {"math": math, "T_SPRING": t_spring, "T_DAMP": t_damp, "DROP": drop_spring_unloading}
+    exec(src, ns)
+    return njit(error_model="numpy")(ns["contact_law"])
 
 
 def _compiled(module, name, replace=(), **bind):
