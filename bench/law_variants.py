@@ -11,7 +11,11 @@ Purpose  A diagnostic, not the model: the lone heptagon of bench/lone_particle.p
            length), x1 and x10. The paper's damping, gamma_n sqrt(m Y) (dA/dt) / l at one
            point, cannot damp a rocking about that point: dA/dt is the integral of the normal
            velocity along the chord, which a rocking leaves at zero.
+         With --wedge N: wedges of N 4 x 5 mm heptagons (the paper's release, leapfrog, gamma_n 4)
+         under the paper's law and with the rocking damped x10, run directories in --out, and
+         their S_0.2, angle and dip: does a damped rocking change how a wedge grows?
 Run      .venv/bin/python bench/law_variants.py [--seeds 3]
+         .venv/bin/python bench/law_variants.py --wedge 300 --seeds 2 --out runs/law-variants
 Prints   a Markdown table (about ten minutes).
 """
 from __future__ import annotations
@@ -90,9 +94,13 @@ VARIANTS = {
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--wedge", type=int, default=0, help="build wedges of this many particles instead")
+    ap.add_argument("--out", type=Path, default=Path("runs/law-variants"))
     a = ap.parse_args()
     set_threads(1)
     seeds = range(1, a.seeds + 1)
+    if a.wedge:
+        return wedges(a.wedge, seeds, a.out)
     own = lone._lone
     print("| variant | gamma_n | roll at 0.3 m/s: run-out [cm] | turns | energy kept per corner | "
           "drop from 0.40 m: run-out [cm] | turns | at rest after 3 s |")
@@ -118,6 +126,32 @@ def main():
     r = lone.rigid_wheel(lone.generate(lone.SPEC, 1, 1), 5000.0, 0.3)
     print(f"\nrigid heptagon, plastic corner strikes (seed 1): keeps {r['rigid_energy_kept_per_corner']:.3f} a corner, "
           f"{100 * r['rigid_run_out_m']:.2f} cm, {r['rigid_turns']:.2f} turns")
+
+
+def wedges(n: int, seeds, out: Path):
+    """Wedges under the paper's law and with the rocking damped x10 (gamma_n 4), measured."""
+    import time
+    from postprocess.contract import read_run
+    from postprocess.summary import measure
+    from refsolver import run as R
+    from refsolver.config import RunConfig
+    print("| variant | seed | S_0.1 | S_0.2 | S_0.5 | angle [deg] | height [m] | dip (fit) | settled |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for name, rock in (("the paper's law", 0.0), ("rocking damped x10", 10.0)):
+        step = advance(None, rock)
+        for seed in seeds:
+            cfg = RunConfig(protocol="wedge", particles="4x5", n=n, seed=seed, gamma_n=4.0, integrator="leapfrog",
+                            threads=1, out=str(out / f"{'paper' if rock == 0 else 'rocking-x10'}-gamma-4" / f"seed-{seed}"),
+                            overwrite=True)
+            R.validate(cfg)
+            setup = R._setup(cfg)
+            setup.sim._advance = step
+            path = R._build(setup, Path(cfg.out), None, time.perf_counter(), None, 1e9, first=True)
+            m = measure(read_run(path), 8, fewer_if_needed=True)
+            st = m.strata
+            print(f"| {name} | {seed} | {st.s_q[0.1]:.2f} | {st.s_q[0.2]:.2f} | {st.s_q[0.5]:.2f} | "
+                  f"{m.repose.mean_deg:.1f} | {m.surface.height:.4f} | {m.profile.dip_ratio_fit:.3f} | "
+                  f"{m.run.meta['settle']['reached']} |", flush=True)
 
 
 if __name__ == "__main__":
