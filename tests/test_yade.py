@@ -12,7 +12,7 @@ import pytest
 from shapely.geometry import Polygon, box
 
 from postprocess.balance import MassBalance
-from postprocess.contract import read_run
+from postprocess.contract import read_run, read_snapshots
 from tests.engines import YADE, requires_yade
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -92,13 +92,16 @@ def test_shear_history_is_kept_per_contact():
 def test_small_heap_balances_its_weight(tmp_path):
     out = tmp_path / "yade-20"
     r = _yade("yade_scripts/heap.py", "--n", "20", "--seed", "2", "--out", str(out), "--quiet",
-              timeout=1500)
+              "--snapshot-every", "0.25", timeout=1500)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     run = read_run(out)
     assert run.meta["status"] == "complete" and run.meta["engine"] == "yade"
     assert len(run.particles["id"]) == 20
     balance = MassBalance().compute(run)
     assert balance.ratio == pytest.approx(1.0, abs=0.01)
+    # its growth, as refsolver's: snapshots of the prisms in play, each touching something at the end
+    snaps = read_snapshots(out)
+    assert len(snaps) >= 2 and len(snaps[-1][1]["id"]) == 20 and np.all(snaps[-1][1]["n_contacts"] >= 1)
 
 
 @pytest.mark.parametrize("flags, message", [
