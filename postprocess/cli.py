@@ -16,7 +16,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from postprocess.contract import read_run
+from postprocess.contract import Run, read_meta, read_run
 from postprocess.errors import USER_ERRORS, AnalysisError, ConfigError
 
 PROG = "heapdip-post"
@@ -112,7 +112,7 @@ def cmd_study(args):
         ensemble = read_study(out)["ensemble"]
         print(f"redrew {plot_ensemble(ensemble, img / 'profiles.png')}")
         return
-    runs = [read_run(p) for p in _run_dirs(args.runs)]
+    runs = [_read_if_complete(p) for p in _run_dirs(args.runs)]
     earlier = read_study(out) if has_study(out) and not args.fresh else None
     study = Study(_min_per_bin(args), args.flank_window).compute(runs, earlier)
     for path, status, why in study.left_out:
@@ -168,6 +168,15 @@ def _growth_figures(study, out: Path, img: Path) -> list[Path]:
     except ValueError:
         pass  # no parameter varies alone: no phase figure
     return written
+
+
+def _read_if_complete(path) -> Run:
+    """A complete run, read and checked whole; any other only by its run.json (one being built
+    may not have all its files yet), to be named as left out."""
+    meta = read_meta(path)
+    if meta["status"] != "complete":
+        return Run(path=Path(path), meta=meta, particles={}, base_contacts={})
+    return read_run(path)
 
 
 def _left_out_text(study) -> str:

@@ -134,24 +134,20 @@ def parameters(meta: dict) -> dict:
 def label_configurations(per_run: pd.DataFrame) -> pd.DataFrame:
     """per_run with its label column made unique per configuration. Configurations that share a
     label are told apart by the parameters (PARAMETER_COLUMNS, where per_run has them) in which
-    each differs from the value most of them have ("..., gamma_n 2"); any still alike get their
-    key appended (" #1a2b3c4d")."""
+    each differs from the value most configurations of per_run have ("..., gamma_n 2"); any
+    still alike get their key appended (" #1a2b3c4d")."""
     per_run = per_run.copy()
     named = [c for c, fmt in PARAMETER_COLUMNS.items() if fmt and c in per_run]
+    by_key = per_run.groupby("key", sort=False)[named].first() if named else pd.DataFrame()
+    usual = {c: by_key[c].dropna().mode().iloc[0] for c in named if by_key[c].notna().any()}
     for label, g in per_run.groupby("label", sort=False):
         keys = list(dict.fromkeys(g["key"]))
         if len(keys) < 2:
             continue
-        by_key = g.groupby("key", sort=False)[named].first() if named else pd.DataFrame(index=keys)
         suffix = {}
         for k in keys:
-            parts = []
-            for c in named:
-                col = by_key[c].dropna()
-                v = by_key.at[k, c]
-                if col.nunique() > 1 and pd.notna(v) and v != col.mode().iloc[0]:
-                    parts.append(PARAMETER_COLUMNS[c].format(f"{v:g}"))
-            suffix[k] = ", ".join(parts)
+            suffix[k] = ", ".join(PARAMETER_COLUMNS[c].format(f"{by_key.at[k, c]:g}") for c in usual
+                                  if pd.notna(by_key.at[k, c]) and by_key.at[k, c] != usual[c])
         alike = pd.Series(suffix).value_counts()
         for k in keys:
             new = label + (f", {suffix[k]}" if suffix[k] else "")
