@@ -143,12 +143,7 @@ def plot_ensemble(ensemble, path: Path, title: str = "") -> Path:
     axes[0][0].set_ylabel(r"p / (g $\rho$ h)")
     top = (ensemble["p_norm_mean"] + ensemble["p_norm_se"].fillna(0.0)).max()
     axes[0][0].set_ylim(0.0, 1.08 * top)
-    if title:
-        fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _finish(fig, path, title, dpi=130)
 
 
 def plot_growth(growth, path: Path, title: str = "") -> Path:
@@ -174,12 +169,7 @@ def plot_growth(growth, path: Path, title: str = "") -> Path:
     axes[2].set_title("angle of repose (nothing drawn: no two flanks yet)", fontsize=10)
     handles, names = axes[0].get_legend_handles_labels()
     fig.legend(handles, names, fontsize=7, loc="lower center", ncol=4, frameon=False)
-    if title:
-        fig.suptitle(title, fontsize=10)
-    fig.tight_layout(rect=(0, 0.04 + 0.035 * ((len(labels) + 3) // 4), 1, 1))
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _finish(fig, path, title, dpi=120, rect=(0, 0.04 + 0.035 * ((len(labels) + 3) // 4), 1, 1))
 
 
 def plot_phase(per_run, path: Path, parameters: dict, title: str = "") -> Path:
@@ -191,7 +181,7 @@ def plot_phase(per_run, path: Path, parameters: dict, title: str = "") -> Path:
 
     def differs(row, c):
         v = row[c]
-        return not (pd_isna(v) and pd_isna(ref.get(c))) and v != ref.get(c)
+        return not (_isna(v) and _isna(ref.get(c))) and v != ref.get(c)
 
     panels = []
     for c in parameters:
@@ -222,13 +212,18 @@ def plot_phase(per_run, path: Path, parameters: dict, title: str = "") -> Path:
             if k == 0:
                 ax.set_ylabel(name + ("  (dashed: self-similar 0.45)" if row == 0 else "  (dashed: no dip)"),
                               fontsize=8)
+    return _finish(fig, path, title, dpi=120)
+
+
+def _isna(v) -> bool:
+    return v is None or (isinstance(v, float) and np.isnan(v))
+
+
+def _finish(fig, path: Path, title: str = "", dpi: int = 120, rect=(0, 0, 1, 1)) -> Path:
+    """The suptitle (when given), the layout, the file; the figure closed."""
     if title:
         fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.tight_layout(rect=rect)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
-
-
-def pd_isna(v) -> bool:
-    return v is None or (isinstance(v, float) and np.isnan(v))

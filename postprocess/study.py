@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from postprocess import __version__
+from postprocess.strata import S_Q_FRACTIONS
 from postprocess.compare import PARAMETER_COLUMNS, configuration, format_table, label_configurations, parameters, table_of
 from postprocess.errors import ConfigError
 from postprocess.centre_shape import CentreShape
@@ -154,12 +155,12 @@ class Study:
         return out
 
 
+STRATA_COLUMNS = tuple((q, f"S_{q:g}") for q in S_Q_FRACTIONS)  # postprocess.strata
 RUN_COLUMNS = ["configuration", "key", "seed", "run", "engine", "protocol", "spec", *PARAMETER_COLUMNS,
                "n_particles",
                "angle_left_deg", "angle_right_deg", "angle_deg", "dip_bins", "dip_fit", "mass_balance",
-               "height_m", "radius_m", "particles_per_bin", "S_0.1", "S_0.2", "S_0.5", "settled",
+               "height_m", "radius_m", "particles_per_bin", *(c for _, c in STRATA_COLUMNS), "settled",
                "engine_version"]
-STRATA_COLUMNS = ((0.1, "S_0.1"), (0.2, "S_0.2"), (0.5, "S_0.5"))  # postprocess.strata
 PROFILE_COLUMNS = ["configuration", "seed", "run", "x_over_R", "p_norm"]
 
 
