@@ -143,7 +143,8 @@ def cmd_study(args):
 
 
 PHASE_AXES = {"drop_height_m": "drop height [m]", "release_rate_per_s": "release rate [1/s]",
-              "gamma_n": "gamma_n", "mu": "mu (particles)", "mu_base": "mu of the base", "Y_N_m": "Y [N/m]"}
+              "gamma_n": "gamma_n", "mu": "mu (particles)", "mu_base": "mu of the base", "Y_N_m": "Y [N/m]",
+              "rocking_damping": "rocking damping"}
 
 
 def _growth_figures(study, out: Path, img: Path) -> list[Path]:
@@ -155,10 +156,11 @@ def _growth_figures(study, out: Path, img: Path) -> list[Path]:
     written, rows = [], []
     label_of = dict(zip(study.per_run["run"], study.per_run["configuration"]))
     for m in study.measurements:
-        g = GrowthHistory(study.flank_window).compute(m.run)
+        g = GrowthHistory(study.flank_window, min_per_bin=study.min_per_bin).compute(m.run)
         if g.available:
             rows.append(pd.DataFrame({"configuration": label_of.get(str(m.run.path)), "run": str(m.run.path),
-                                      "seed": m.run.meta["particles"].get("seed"), **g.table}))
+                                      "seed": m.run.meta["particles"].get("seed"),
+                                      "release_end_s": g.release_end_s, **g.table}))
     if rows:
         growth = pd.concat(rows, ignore_index=True)
         growth.to_csv(out / "growth.csv", index=False)

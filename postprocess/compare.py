@@ -60,6 +60,8 @@ def configuration(meta: dict) -> tuple[str, str]:
     if meta.get("base_material"):  # a base with a friction of its own (refsolver 0.4 and later)
         cfg["base_material"] = meta["base_material"]
         label += f", base mu {meta['base_material']['mu']:g}"
+    if meta["material"].get("rocking_damping"):  # not the paper's law: always named
+        label += f", rocking damping {meta['material']['rocking_damping']:g}"
     integrator = _chosen_integrator(meta)
     if integrator is not None:
         cfg["integrator"] = integrator
@@ -118,17 +120,21 @@ def compare(measurements: list[Measurement]) -> tuple[pd.DataFrame, list[dict]]:
 # label names one that sets a configuration apart from the others of its label
 PARAMETER_COLUMNS = {"drop_height_m": "drop {} m", "release_speed_m_s": "from {} m/s",
                      "release_rate_per_s": "{}/s", "gamma_n": "gamma_n {}", "mu": "mu {}", "Y_N_m": "Y {} N/m",
-                     "mu_base": None}  # mu_base: named by configuration() already ("base mu ...")
+                     "mu_base": None,  # mu_base, rocking_damping: named by configuration() already
+                     "rocking_damping": None}
 
 
 def parameters(meta: dict) -> dict:
     """The model and release parameters of a run, as runs.csv's columns (PARAMETER_COLUMNS; NaN
-    where the run does not say, mu_base where the base has no friction of its own)."""
+    where the run does not say, mu_base where the base has no friction of its own; rocking_damping
+    0 where the run has none)."""
     rel, mat = meta.get("release", {}), meta.get("material", {})
     get = lambda d, k: float(d[k]) if isinstance(d.get(k), (int, float)) else np.nan  # noqa: E731
     return {"drop_height_m": get(rel, "drop_height_m"), "release_speed_m_s": get(rel, "release_speed_m_s"),
             "release_rate_per_s": get(rel, "release_rate_per_s"), "gamma_n": get(mat, "gamma_n"),
-            "mu": get(mat, "mu"), "Y_N_m": get(mat, "Y"), "mu_base": get(meta.get("base_material") or {}, "mu")}
+            "mu": get(mat, "mu"), "Y_N_m": get(mat, "Y"), "mu_base": get(meta.get("base_material") or {}, "mu"),
+            # the paper's law has none; so have the runs that do not say
+            "rocking_damping": float(mat.get("rocking_damping", 0.0))}
 
 
 def label_configurations(per_run: pd.DataFrame) -> pd.DataFrame:

@@ -453,38 +453,46 @@ SNAPSHOT_TABLES = {
     "snapshots/index.csv": (("snapshot", "time_s", "n_particles"), (), None),
     "snapshots/positions.csv": (("snapshot", "id", "x", "y", "theta", "vx", "vy", "omega", "n_contacts"), (), None),
 }
+# positions.csv's columns that an engine writes when it can (refsolver 0.5 and later): the base's
+# normal force on the particle (N, 0 without a base contact) and the x of its force point (m, NaN
+# without one), at the snapshot's step
+SNAPSHOT_BASE_COLUMNS = ("base_fn", "base_x")
 INTEGER_COLUMNS |= {"snapshot", "n_particles", "n_contacts"}
 
 
 def write_snapshots(folder, snapshots) -> int:
     """Write ``snapshots``, a list of (time s, table with id, x, y, theta, vx, vy, omega,
-    n_contacts), into ``folder`` (the run directory's ``snapshots/``): index.csv (snapshot,
-    time_s, n_particles) and positions.csv (snapshot, id, x, y, theta, vx, vy, omega, n_contacts;
-    m, rad, m/s, rad/s, and the particle's contacts with others and the base), snapshots numbered
-    from 1 in time order. Returns how many were written."""
+    n_contacts, and base_fn, base_x when every snapshot has them), into ``folder`` (the run
+    directory's ``snapshots/``): index.csv (snapshot, time_s, n_particles) and positions.csv
+    (snapshot, id, x, y, theta, vx, vy, omega, n_contacts[, base_fn, base_x]; m, rad, m/s, rad/s,
+    the particle's contacts with others and the base, N, m), snapshots numbered from 1 in time
+    order. Returns how many were written."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
+    columns = SNAPSHOT_TABLES["snapshots/positions.csv"][0]
+    if snapshots and all(c in table for _, table in snapshots for c in SNAPSHOT_BASE_COLUMNS):
+        columns = columns + SNAPSHOT_BASE_COLUMNS
     index = {"snapshot": [], "time_s": [], "n_particles": []}
-    rows = {c: [] for c in SNAPSHOT_TABLES["snapshots/positions.csv"][0]}
+    rows = {c: [] for c in columns}
     for k, (t, table) in enumerate(snapshots, start=1):
         n = len(table["id"])
         index["snapshot"].append(k)
         index["time_s"].append(float(t))
         index["n_particles"].append(n)
         rows["snapshot"].append(np.full(n, k, np.int64))
-        for c in SNAPSHOT_TABLES["snapshots/positions.csv"][0][1:]:
+        for c in columns[1:]:
             rows[c].append(np.asarray(table[c]))
     _write_table(folder / "index.csv", SNAPSHOT_TABLES["snapshots/index.csv"][0], index)
-    _write_table(folder / "positions.csv", SNAPSHOT_TABLES["snapshots/positions.csv"][0],
+    _write_table(folder / "positions.csv", columns,
                  {c: np.concatenate(v) if v else np.empty(0) for c, v in rows.items()})
     return len(index["snapshot"])
 
 
 def read_snapshots(path) -> list[tuple[float, Table]]:
     """The snapshots of a run directory (``write_snapshots``), as (time s, table of id, x, y,
-    theta, vx, vy, omega, n_contacts) in time order; an empty list when it has none. Raises ContractError on a folder that
-    breaks the layout (a missing or truncated file, a snapshot whose rows do not match its count,
-    times out of order)."""
+    theta, vx, vy, omega, n_contacts, and base_fn, base_x where written) in time order; an empty
+    list when it has none. Raises ContractError on a folder that breaks the layout (a missing or
+    truncated file, a snapshot whose rows do not match its count, times out of order)."""
     path = Path(path)
     if not (path / SNAPSHOT_DIR).is_dir():
         return []
@@ -495,11 +503,13 @@ def read_snapshots(path) -> list[tuple[float, Table]]:
         _fail(f, "snapshots are not numbered 1, 2, ... in order")
     if np.any(np.diff(index["time_s"]) <= 0):
         _fail(f, "snapshot times do not increase")
+    columns = SNAPSHOT_TABLES["snapshots/positions.csv"][0][1:]
+    columns += tuple(c for c in SNAPSHOT_BASE_COLUMNS if c in pos)
     out, start = [], 0
     for k, t, n in zip(index["snapshot"], index["time_s"], index["n_particles"]):
         sl = slice(start, start + int(n))
         if not np.all(pos["snapshot"][sl] == k):
             _fail(path / "snapshots/positions.csv", f"rows of snapshot {k} do not match its count in index.csv")
-        out.append((float(t), {c: pos[c][sl] for c in SNAPSHOT_TABLES["snapshots/positions.csv"][0][1:]}))
+        out.append((float(t), {c: pos[c][sl] for c in columns}))
         start += int(n)
     return out

@@ -13,6 +13,13 @@ are not part of it yet. (The final heap is measured whole: it has come to rest.)
 
 A snapshot too small to have two flanks (fewer than three surface columns on a side, or flanks
 that do not slope down) gets NaN for the angles and the foot.
+
+Where the snapshots hold the base's forces (refsolver 0.5 and later), each gets the dip too:
+p(0)/max from the bins and from the fit of ``BasePressureProfile`` on that one step's base
+forces (not averaged over a window, as the final heap's are), with ``min_per_bin`` contacts per
+bin and half or fewer where the snapshot's heap has too few. After the release ends it says how
+the dip changes while the heap settles; before, the stream's impacts are in it. A snapshot
+without base forces or without a heap to bin gets NaN.
 """
 from __future__ import annotations
 
@@ -20,29 +27,36 @@ import numpy as np
 
 from postprocess.contract import Run, read_snapshots
 from postprocess.errors import AnalysisError
+from postprocess.pressure import BasePressureProfile
 from postprocess.repose import AngleOfRepose
 from postprocess.surface import HeapSurface
 
-COLUMNS = ("time_s", "n_particles", "n_in_heap", "height_m", "centre_x_m", "radius_m", "left_deg", "right_deg", "mean_deg")
+COLUMNS = ("time_s", "n_particles", "n_in_heap", "height_m", "centre_x_m", "radius_m", "left_deg", "right_deg",
+           "mean_deg", "dip_bins", "dip_fit")
 
 
 def snapshot_run(run: Run, table: dict) -> Run:
     """The run as it stood in one snapshot: its particles' positions with the run's areas,
-    masses and shapes."""
+    masses and shapes, and the base's forces on them where the snapshot has them."""
     ids = np.asarray(table["id"], dtype=np.int64)
     row = {int(i): k for k, i in enumerate(run.particles["id"])}
     take = np.array([row[int(i)] for i in ids], dtype=np.int64)
     particles = {c: np.asarray(v)[take] for c, v in run.particles.items()}
     particles.update(x=np.asarray(table["x"], float), y=np.asarray(table["y"], float),
                      theta=np.asarray(table["theta"], float))
-    empty = {"particle_id": np.empty(0, np.int64), "x": np.empty(0), "fn": np.empty(0), "ft": np.empty(0)}
-    return Run(path=run.path, meta=run.meta, particles=particles, base_contacts=empty,
+    base = {"particle_id": np.empty(0, np.int64), "x": np.empty(0), "fn": np.empty(0), "ft": np.empty(0)}
+    if "base_fn" in table:
+        on = np.asarray(table["base_fn"], float) > 0.0
+        base = {"particle_id": ids[on], "x": np.asarray(table["base_x"], float)[on],
+                "fn": np.asarray(table["base_fn"], float)[on], "ft": np.full(int(on.sum()), np.nan)}
+    return Run(path=run.path, meta=run.meta, particles=particles, base_contacts=base,
                shapes={int(i): run.shapes[int(i)] for i in ids} if run.shapes else {})
 
 
 class GrowthHistory:
     """The heap's shape in each snapshot (module docstring), with ``flank_window`` as the final
-    measure's.
+    measure's, and its dip where the snapshots hold base forces (``min_per_bin`` as the final
+    measure's, fewer where a snapshot's heap has too few contacts).
 
     After ``compute(run)``: ``table`` (dict of COLUMNS -> arrays, one row per snapshot;
     n_in_heap: the particles touching something and slower than max_speed, on which the shape
@@ -51,10 +65,11 @@ class GrowthHistory:
     s, NaN when unknown).
     """
 
-    def __init__(self, flank_window=(0.2, 0.8), max_speed: float = 0.5):
+    def __init__(self, flank_window=(0.2, 0.8), max_speed: float = 0.5, min_per_bin: int = 12):
         if not max_speed > 0:
             raise AnalysisError(f"max_speed must be a positive speed in m/s, got {max_speed}")
         self.flank_window, self.max_speed = flank_window, float(max_speed)
+        self.profile = BasePressureProfile(min_per_bin, fewer_if_needed=True)
 
     def compute(self, run: Run) -> "GrowthHistory":
         snaps = read_snapshots(run.path)
@@ -64,10 +79,11 @@ class GrowthHistory:
             rows["time_s"].append(t)
             rows["n_particles"].append(len(table["id"]))
             held = (np.hypot(table["vx"], table["vy"]) <= self.max_speed) & (np.asarray(table["n_contacts"]) > 0)
+            whole = table
             table = {c: np.asarray(v)[held] for c, v in table.items()}
             rows["n_in_heap"].append(int(held.sum()))
             nan = dict(height_m=np.nan, centre_x_m=np.nan, radius_m=np.nan, left_deg=np.nan,
-                       right_deg=np.nan, mean_deg=np.nan)
+                       right_deg=np.nan, mean_deg=np.nan, dip_bins=np.nan, dip_fit=np.nan)
             if len(table["id"]) >= 2:
                 snap = snapshot_run(run, table)
                 surface = HeapSurface().compute(snap)
@@ -76,6 +92,9 @@ class GrowthHistory:
                     rep = AngleOfRepose(self.flank_window).compute(snap, surface)
                     nan.update(radius_m=rep.radius, left_deg=rep.left_deg, right_deg=rep.right_deg,
                                mean_deg=rep.mean_deg)
+                    if "base_fn" in whole:  # every base contact carries load, the stream's too
+                        p = self.profile.compute(snapshot_run(run, whole), surface, rep)
+                        nan.update(dip_bins=p.dip_ratio_bins, dip_fit=p.dip_ratio_fit)
                 except AnalysisError:
                     pass
             for c, v in nan.items():

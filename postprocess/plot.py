@@ -148,25 +148,32 @@ def plot_ensemble(ensemble, path: Path, title: str = "") -> Path:
 
 def plot_growth(growth, path: Path, title: str = "") -> Path:
     """How the heaps grew (``postprocess.growth``; growth: a DataFrame of configuration, seed,
-    time_s, height_m, radius_m, mean_deg): the heap's height, its foot radius and its mean flank
-    angle against time, the mean over seeds per configuration."""
+    time_s, height_m, radius_m, mean_deg, and dip_fit where the snapshots held base forces): the
+    heap's height, its foot radius, its mean flank angle and (where known) its dip against
+    time, the mean over seeds per configuration."""
     labels = list(dict.fromkeys(growth["configuration"]))
-    fig, axes = plt.subplots(1, 3, figsize=(15.0, 4.4 + 0.25 * ((len(labels) + 3) // 4)))
+    panels = [("height_m", "height h [m]", "height"),
+              ("radius_m", "foot radius R [m]", "foot radius (flank fits, 0.2-0.8 h)"),
+              ("mean_deg", "mean flank angle [deg]", "angle of repose (nothing drawn: no two flanks yet)")]
+    if "dip_fit" in growth and growth["dip_fit"].notna().any():
+        panels.append(("dip_fit", "p(0)/max (fit), one step's base forces", "dip (1: none; dashed: release ends)"))
+    cols = [c for c, _, _ in panels]
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.0 * len(panels), 4.4 + 0.25 * ((len(labels) + 3) // 4)))
     cmap = plt.get_cmap("tab20")
     for k, label in enumerate(labels):
         g = growth[growth["configuration"] == label]
-        mean = g.groupby("time_s", sort=True)[["height_m", "radius_m", "mean_deg"]].mean()
+        mean = g.groupby("time_s", sort=True)[cols].mean()
         seeds = g["seed"].nunique()
-        for ax, col in zip(axes, ("height_m", "radius_m", "mean_deg")):
+        for ax, col in zip(axes, cols):
             ax.plot(mean.index, mean[col], "-", color=cmap(k % 20), lw=1.2,
                     label=f"{label} ({seeds} seed{'s' if seeds > 1 else ''})")
-    for ax, name in zip(axes, ("height h [m]", "foot radius R [m]", "mean flank angle [deg]")):
+        if "dip_fit" in cols and "release_end_s" in g:
+            axes[-1].axvline(float(g["release_end_s"].mean()), color=cmap(k % 20), ls="--", lw=0.8)
+    for ax, (_, name, head) in zip(axes, panels):
         ax.set_xlabel("time [s]")
         ax.set_ylabel(name)
+        ax.set_title(head, fontsize=10)
         ax.grid(True, alpha=0.3)
-    axes[0].set_title("height", fontsize=10)
-    axes[1].set_title("foot radius (flank fits, 0.2-0.8 h)", fontsize=10)
-    axes[2].set_title("angle of repose (nothing drawn: no two flanks yet)", fontsize=10)
     handles, names = axes[0].get_legend_handles_labels()
     fig.legend(handles, names, fontsize=7, loc="lower center", ncol=4, frameon=False)
     return _finish(fig, path, title, dpi=120, rect=(0, 0.04 + 0.035 * ((len(labels) + 3) // 4), 1, 1))

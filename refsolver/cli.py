@@ -23,6 +23,8 @@ HELP = {
     "snapshot_every": "s of simulated time between snapshots of the growing heap (snapshots/ of the run "
                       "directory; 0: none)",
     "gamma_n": "normal damping constant", "g": "gravity, m/s^2",
+    "rocking_damping": "not the paper's law: the normal dashpot also spread along the chord, so that it "
+                       "damps a rocking about the contact, times this (0: the paper's; docs/refsolver.md)",
     "dt": "time step, s (default: dt_fraction of the paper's rule)",
     "integrator": "gear (the paper's 5th-order Gear predictor-corrector, two force evaluations a step) "
                   "or leapfrog (YADE's and LIGGGHTS' velocity Verlet, one)",

@@ -79,6 +79,9 @@ class RunConfig:
     mu: float = 0.6
     mu_base: float | None = None  # the base's friction coefficient; None: mu (the paper has one)
     gamma_n: float = 0.5
+    # the normal dashpot spread along the chord, against rocking (forces.rocking_couple): not the
+    # paper's law, which has 0
+    rocking_damping: float = 0.0
     g: float = 9.81  # m/s^2
     integrator: str = "gear"  # gear (the paper's) | leapfrog (YADE's and LIGGGHTS')
     dt: float | None = None  # s; None: dt_fraction of the paper's rule
@@ -171,6 +174,7 @@ def validate(cfg: RunConfig, m_min: float | None = None):
     need(0 < cfg.max_energy_gain <= 100, f"max_energy_gain = {cfg.max_energy_gain!r} must lie in (0, 100]")
     need(cfg.domain_half_width > 0, f"domain_half_width = {cfg.domain_half_width!r} must be a positive number")
     need(0 <= cfg.gamma_n <= 10, f"gamma_n = {cfg.gamma_n!r} must lie in [0, 10]")
+    need(0 <= cfg.rocking_damping <= 100, f"rocking_damping = {cfg.rocking_damping!r} must lie in [0, 100]")
     need(cfg.release_speed >= 0, f"release_speed = {cfg.release_speed!r} must be >= 0 (downwards)")
     need(0 < cfg.layer_angle_deg < 90, f"layer_angle_deg = {cfg.layer_angle_deg!r} must lie in (0, 90)")
     need(cfg.force_point in ("chord", "centroid"), f"force_point {cfg.force_point!r} is not chord or centroid")

@@ -50,7 +50,7 @@ def _commit(m_pairs, n, hist_area, hist_ft, base_area, base_ft, pair_out, base_o
 def advance_gear(n_steps, motion, pred, corr, vel, body, n_vert, radius, mass, inertia, n,
                  pi, pj, m_pairs, first_of, second_of, of_second, hist_area, hist_ft, pair_sep, base_area,
                  base_ft, ref_x, ref_y, half_skin_sq,
-                 Y, mu, mu_base, gamma_n, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats,
+                 Y, mu, mu_base, gamma_n, rocking, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats,
                  averaging, avg_fn, avg_ft, avg_fnx):
     """Advance the first n particles by up to n_steps Gear steps of dt (s).
 
@@ -67,12 +67,12 @@ def advance_gear(n_steps, motion, pred, corr, vel, body, n_vert, radius, mass, i
         _velocities(pred, dt, n, vel)
         evaluate(pred[0], vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
                  first_of, second_of, of_second, hist_area, hist_ft, pair_sep, base_area, base_ft, Y, mu,
-                 mu_base, gamma_n, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats)
+                 mu_base, gamma_n, rocking, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats)
         correct(pred, acc, dt, n, corr)
         _velocities(corr, dt, n, vel)
         evaluate(corr[0], vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
                  first_of, second_of, of_second, hist_area, hist_ft, pair_sep, base_area, base_ft, Y, mu,
-                 mu_base, gamma_n, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats)
+                 mu_base, gamma_n, rocking, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats)
         correct(pred, acc, dt, n, motion)
         _commit(m_pairs, n, hist_area, hist_ft, base_area, base_ft, pair_out, base_out, averaging,
                 avg_fn, avg_ft, avg_fnx)
@@ -83,7 +83,7 @@ def advance_gear(n_steps, motion, pred, corr, vel, body, n_vert, radius, mass, i
 def advance_leapfrog(n_steps, motion, pred, corr, vel, body, n_vert, radius, mass, inertia, n,
                      pi, pj, m_pairs, first_of, second_of, of_second, hist_area, hist_ft, pair_sep, base_area,
                      base_ft, ref_x, ref_y, half_skin_sq,
-                     Y, mu, mu_base, gamma_n, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc,
+                     Y, mu, mu_base, gamma_n, rocking, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc,
                      stats, averaging, avg_fn, avg_ft, avg_fnx):
     """Advance the first n particles by up to n_steps leapfrog steps of dt (s); as
     ``advance_gear``, but motion's rows 0 and 1 are x_n and dt v_{n-1/2} (refsolver.leapfrog)
@@ -94,7 +94,7 @@ def advance_leapfrog(n_steps, motion, pred, corr, vel, body, n_vert, radius, mas
         _velocities(motion, dt, n, vel)
         evaluate(motion[0], vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs,
                  first_of, second_of, of_second, hist_area, hist_ft, pair_sep, base_area, base_ft, Y, mu,
-                 mu_base, gamma_n, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats)
+                 mu_base, gamma_n, rocking, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats)
         kick_drift(motion, acc, dt, n)
         _commit(m_pairs, n, hist_area, hist_ft, base_area, base_ft, pair_out, base_out, averaging,
                 avg_fn, avg_ft, avg_fnx)

@@ -19,7 +19,7 @@ STAT_MULTI_CROSS = 0  # overlaps whose boundaries cross more than twice
 STAT_NESTED = 1  # overlaps without a crossing (one polygon inside the other)
 N_STATS = 2
 
-PAIR_COLUMNS = 10  # pair_out: A, F_t,el, F_n, F_t, Sx, Sy, nx, ny, and the force on j: Fx, Fy
+PAIR_COLUMNS = 11  # pair_out: A, F_t,el, F_n, F_t, Sx, Sy, nx, ny, the force on j (Fx, Fy), the rocking couple on j
 
 FORCE_POINT_CHORD = 0  # S = middle of the chord (the paper)
 FORCE_POINT_CENTROID = 1  # S = centroid of the overlap polygon (the later book code)
@@ -30,8 +30,31 @@ contact_law = njit(cache=True, error_model="numpy")(contact_law_py)
 
 
 @njit(cache=True, error_model="numpy")
+def rocking_couple(rocking, gamma_n, m_red, Y, inv_l, chord, d_omega, inv_inertia, dt):
+    """The couple (N m) on body j of the normal dashpot spread evenly along the chord, against
+    the relative rotation d_omega = omega_j - omega_i (rad/s); an extension of the paper's law
+    (docs/refsolver.md, "Rocking damping"), off at rocking = 0.
+
+    The paper damps the overlap's rate, gamma_n sqrt(m Y) (dA/dt) / l at one point. dA/dt is the
+    normal relative velocity integrated along the chord, so a rocking about the force point
+    (the relative velocity -d_omega s at a distance s along the chord) leaves it unchanged and
+    is not damped. The same dashpot per unit length, gamma_n sqrt(m Y) / l, spread along the
+    chord of length L (m) gives the couple -gamma_n sqrt(m Y) / l d_omega L^3 / 12; ``rocking``
+    scales it (1: that dashpot).
+
+    A dashpot only slows a motion: the couple is cut to the one that would take half the relative
+    rotation away in one step dt (s), d_omega / (2 dt inv_inertia), with inv_inertia = 1/I_i +
+    1/I_j (1/kg m^2; 1/I for the base). Uncut, an explicit step reverses the rotation once the
+    damping rate exceeds 2 / dt, and the heap blows up.
+    """
+    couple = -rocking * gamma_n * np.sqrt(m_red * Y) * inv_l * d_omega * chord * chord * chord / 12.0
+    most = abs(d_omega) / (2.0 * dt * inv_inertia)
+    return max(-most, min(most, couple))
+
+
+@njit(cache=True, error_model="numpy")
 def _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base_area_prev, base_ft_prev,
-                  Y, Yt, gamma_n, mu, dt, force_point, base_out):
+                  Y, Yt, gamma_n, rocking, mu, dt, force_point, base_out):
     """Particle i on the base (the half-plane y <= 0): writes base_out[i] (A, F_t,el, F_n, F_t,
     Sx, Sy) and returns the force (N) and torque (N m) on the particle."""
     A, ox, oy, x1, y1, x2, y2, n_cross = base_overlap(verts[i], n_vert[i])
@@ -54,13 +77,17 @@ def _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base_area_prev, bas
     base_out[i, 4] = sx
     base_out[i, 5] = sy
     fx, fy = ft, fn  # F_n n - F_t t with n = (0, 1), t = (-1, 0)
-    return fx, fy, rx * fy - ry * fx
+    couple = 0.0
+    if rocking > 0.0 and n_cross == 2:
+        couple = rocking_couple(rocking, gamma_n, mass[i], Y, 1.0 / l1, abs(x2 - x1), vel[i, 2],
+                                1.0 / inertia[i], dt)
+    return fx, fy, rx * fy - ry * fx + couple
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, first_of,
              second_of, of_second, hist_area, hist_ft, pair_sep, base_area_prev, base_ft_prev, Y, mu, mu_base, gamma_n,
-             g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats):
+             rocking, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats):
     """All contact forces at one state; the particles' accelerations.
 
     pos, vel: (N, 3) x, y, theta and their rates (m, m/s, rad/s); body (N, K, 2), n_vert (N,),
@@ -70,11 +97,11 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, 
     hist_area, hist_ft (M,): the pairs' committed history; pair_sep (M,): what the last
     evaluation found for each pair (``geometry.SEP_*``), updated; base_area_prev, base_ft_prev
     (N,): the base contacts' history.
-    Y (N/m), mu between particles, mu_base between a particle and the base, gamma_n, g and g_x
-    (m/s^2), dt (s): the model's parameters.
+    Y (N/m), mu between particles, mu_base between a particle and the base, gamma_n, rocking
+    (``rocking_couple``; 0 in the paper's law), g and g_x (m/s^2), dt (s): the model's parameters.
     Written: verts (N, K, 2), aabb (N, 4) scratch; pair_out (M, PAIR_COLUMNS): per pair A,
-    F_t,el, F_n, F_t, Sx, Sy, nx, ny and the force on j, F_n n - F_t t with t = (-ny, nx), as
-    Fx, Fy; base_out (N, 6): A, F_t,el, F_n, F_t, Sx, Sy; acc (N, 3) m/s^2, rad/s^2 including
+    F_t,el, F_n, F_t, Sx, Sy, nx, ny, the force on j, F_n n - F_t t with t = (-ny, nx), as
+    Fx, Fy, and the rocking couple on j (N m); base_out (N, 6): A, F_t,el, F_n, F_t, Sx, Sy; acc (N, 3) m/s^2, rad/s^2 including
     gravity (g_x, -g); stats (N_STATS,) counters.
     """
     Yt = 2.0 / 7.0 * Y
@@ -149,6 +176,12 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, 
             pair_out[p, 7] = ny
             pair_out[p, 8] = fn * nx + ft * ny
             pair_out[p, 9] = fn * ny - ft * nx
+            couple = 0.0
+            if rocking > 0.0 and n_cross == 2:
+                chord = np.sqrt((x2 - x1) * (x2 - x1) + (y2 - y1) * (y2 - y1))
+                couple = rocking_couple(rocking, gamma_n, m_red, Y, 1.0 / l1 + 1.0 / l2, chord,
+                                        vel[j, 2] - vel[i, 2], 1.0 / inertia[i] + 1.0 / inertia[j], dt)
+            pair_out[p, 10] = couple
 
     # each particle gathers its own forces: the base contact, then its pairs in the order of the
     # list (those where it is second, then those where it is first), so that any thread count
@@ -159,21 +192,21 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, 
             base_out[i, k] = 0.0
         if aabb[i, 2] < 0.0:
             fx_i, fy_i, tq_i = _base_contact(pos, vel, i, verts, n_vert, mass, inertia,
-                                             base_area_prev, base_ft_prev, Y, Yt, gamma_n, mu_base,
-                                             dt, force_point, base_out)
+                                             base_area_prev, base_ft_prev, Y, Yt, gamma_n, rocking,
+                                             mu_base, dt, force_point, base_out)
         for q in range(second_of[i], second_of[i + 1]):
             p = of_second[q]
             if pair_out[p, 0] > 0.0:
                 fx, fy = pair_out[p, 8], pair_out[p, 9]
                 fx_i += fx
                 fy_i += fy
-                tq_i += (pair_out[p, 4] - pos[i, 0]) * fy - (pair_out[p, 5] - pos[i, 1]) * fx
+                tq_i += (pair_out[p, 4] - pos[i, 0]) * fy - (pair_out[p, 5] - pos[i, 1]) * fx + pair_out[p, 10]
         for p in range(first_of[i], first_of[i + 1]):
             if pair_out[p, 0] > 0.0:
                 fx, fy = pair_out[p, 8], pair_out[p, 9]
                 fx_i -= fx
                 fy_i -= fy
-                tq_i -= (pair_out[p, 4] - pos[i, 0]) * fy - (pair_out[p, 5] - pos[i, 1]) * fx
+                tq_i -= (pair_out[p, 4] - pos[i, 0]) * fy - (pair_out[p, 5] - pos[i, 1]) * fx + pair_out[p, 10]
         acc[i, 0] = fx_i / mass[i] + g_x
         acc[i, 1] = fy_i / mass[i] - g
         acc[i, 2] = tq_i / inertia[i]

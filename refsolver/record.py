@@ -37,7 +37,9 @@ def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result
                       "polydisperse": not parts.spec.monodisperse, "seed": cfg.seed,
                       "redrawn": parts.redrawn, "n_requested": cfg.n},
         "material": {"rho2d": cfg.rho2d, "Y": cfg.Y, "mu": cfg.mu, "gamma_n": cfg.gamma_n,
-                     "Y_t": 2.0 / 7.0 * cfg.Y, "force_point": cfg.force_point},
+                     "Y_t": 2.0 / 7.0 * cfg.Y, "force_point": cfg.force_point,
+                     # only when on (so the configurations of the runs before match)
+                     **({"rocking_damping": cfg.rocking_damping} if cfg.rocking_damping else {})},
         # the base's own friction only when it has one (so the configurations of the runs before match)
         **({"base_material": {"mu": base_friction(cfg)}} if cfg.mu_base is not None else {}),
         "g": cfg.g, "dt": dt,

@@ -57,7 +57,7 @@ def _setup(cfg: RunConfig) -> _Setup:
     set_threads(cfg.threads or None)
     material = Material(cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g,
                         FORCE_POINT_CHORD if cfg.force_point == "chord" else FORCE_POINT_CENTROID,
-                        mu_base=cfg.mu_base)
+                        mu_base=cfg.mu_base, rocking=cfg.rocking_damping)
     sim = Simulation(parts, material, dt, skin=cfg.skin * parts.mean_diameter, integrator=cfg.integrator)
     sim.guard = BlowUpGuard(cfg.domain_half_width, 2.0 * cfg.drop_height + 1.0, cfg.max_overlap,
                             cfg.max_energy_gain)

@@ -29,6 +29,7 @@ class Material:
     force_point: int = 0  # 0: middle of the chord (paper), 1: centroid of the overlap
     g_x: float = 0.0  # m/s^2: a horizontal component of gravity (a tilted base, for tests)
     mu_base: float | None = None  # the base's friction coefficient; None: mu
+    rocking: float = 0.0  # the rocking damping of forces.rocking_couple; 0: the paper's law
 
     @property
     def base_mu(self) -> float:
@@ -220,7 +221,7 @@ class Simulation:
                         s.radius, s.mass, s.inertia, s.n_active, s.pi, s.pj, len(s.pi),
                         *self._pair_index, s.hist_area,
                         s.hist_ft, s.pair_sep, s.base_area, s.base_ft, s.ref_x, s.ref_y, (0.5 * self.skin) ** 2,
-                        m.Y, m.mu, m.base_mu, m.gamma_n, m.g, m.g_x, self.dt, m.force_point, self._verts, self._aabb,
+                        m.Y, m.mu, m.base_mu, m.gamma_n, m.rocking, m.g, m.g_x, self.dt, m.force_point, self._verts, self._aabb,
                         self._pair_out, self._base_out, self._acc, s.stats, s.averaging,
                         s.avg_fn, s.avg_ft, s.avg_fnx)
             done += k
@@ -276,6 +277,13 @@ class Simulation:
         ids, _ = self.base_contacts()
         return (np.bincount(ci, minlength=n) + np.bincount(cj, minlength=n)
                 + np.bincount(ids, minlength=n))[:n].astype(np.int64)
+
+    def base_forces(self):
+        """(n_active,) the base's normal force on each particle in the last evaluation (N, 0
+        without a contact) and the x of its force point (m, NaN without one)."""
+        n = self.state.n_active
+        fn = self._base_out[:n, 2].copy()
+        return fn, np.where(self._base_out[:n, 0] > 0.0, self._base_out[:n, 4], np.nan)
 
     def base_contacts(self):
         """The base contacts of the last evaluation: (ids, out (k, 6))."""

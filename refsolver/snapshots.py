@@ -8,7 +8,9 @@ resumed run reads back the ones taken before its checkpoint and goes on taking t
 the uninterrupted run took. Layout: ``postprocess.contract.write_snapshots``.
 
 numpy only: the YADE scripts use it too (any engine of refsolver.protocols' interface with
-``contact_counts()``, the (n_active,) number of contacts of each particle, the base's included).
+``contact_counts()``, the (n_active,) number of contacts of each particle, the base's included;
+an engine with ``base_forces()``, the (n_active,) normal force of the base on each particle (N)
+and the x of its force point (m, NaN without a contact), has them kept too).
 """
 from __future__ import annotations
 
@@ -41,9 +43,11 @@ class SnapshotRecorder:
         if not self.on or sim.time < self._next_time() * (1.0 - 1e-12):
             return
         pos, vel = np.array(sim.positions(), dtype=float), np.array(sim.velocities(), dtype=float)
-        self.snapshots.append((float(sim.time), {"id": np.arange(len(pos)), "x": pos[:, 0], "y": pos[:, 1],
-                                                 "theta": pos[:, 2], "vx": vel[:, 0], "vy": vel[:, 1],
-                                                 "omega": vel[:, 2], "n_contacts": sim.contact_counts()}))
+        table = {"id": np.arange(len(pos)), "x": pos[:, 0], "y": pos[:, 1], "theta": pos[:, 2],
+                 "vx": vel[:, 0], "vy": vel[:, 1], "omega": vel[:, 2], "n_contacts": sim.contact_counts()}
+        if hasattr(sim, "base_forces"):
+            table["base_fn"], table["base_x"] = sim.base_forces()
+        self.snapshots.append((float(sim.time), table))
 
     def write(self, folder: Path):
         write_snapshots(folder, self.snapshots)

@@ -155,3 +155,58 @@ def test_strata_need_release_times_and_take_ties_in_id_order():
     st = _strata_of(np.linspace(-1, 1, 100), np.zeros(100), np.zeros(100))
     assert st.s_q[0.5] == pytest.approx(1.0, abs=0.03)
     assert st.stratum_spread[0] > 1.0 and st.stratum_spread[4] < 0.25  # the far left, then the middle
+
+
+def _poured(tmp_path, path):
+    """A synthetic heap whose particles were released 0.01 s apart in id order, each falling
+    freely (no contact, no sideways speed) in the snapshot of its release and then, one snapshot
+    each, at the points of ``path``, [(fraction of its final x, touching?), ...], and at its final
+    place from then on; snapshots every 0.01 s."""
+    from postprocess.contract import read_run, write_snapshots
+    from postprocess.synthetic import synthetic_heap
+    run = read_run(synthetic_heap(tmp_path / "h", base_particles=24))
+    p = run.particles
+    n = len(p["id"])
+    run.particles["t_release"] = 0.01 * np.arange(n)
+    path = [(0.0, False), *path, (1.0, True)]
+    snaps = []
+    for k in range(n + len(path)):
+        m = min(k + 1, n)  # released by t = 0.01 k
+        step = np.clip(k - np.arange(m), 0, len(path) - 1)
+        frac = np.array([path[j][0] for j in step])
+        touch = np.array([path[j][1] for j in step])
+        snaps.append((0.01 * k + 0.005, {
+            "id": p["id"][:m], "x": frac * p["x"][:m], "y": p["y"][:m], "theta": p["theta"][:m],
+            "vx": np.where(step > 0, 0.1, 0.0), "vy": np.full(m, -1.0), "omega": np.zeros(m),
+            "n_contacts": touch.astype(np.int64)}))
+    write_snapshots(run.path / "snapshots", snaps)
+    return run
+
+
+def test_landings_tell_a_carpet_run_out_along_the_surface_from_one_thrown_in_flight(tmp_path):
+    from postprocess.landing import Landing
+    from postprocess.strata import Strata
+    from postprocess.surface import HeapSurface
+    rolled = _poured(tmp_path / "a", [(0.0, True), (0.5, True)])  # struck at the source, rolled out
+    surface = HeapSurface().compute(rolled)
+    lg = Landing().compute(rolled, surface)
+    assert lg.strike_spread[0.2] < 0.05 < lg.final_spread[0.2]
+    assert lg.final_spread[0.2] == pytest.approx(Strata().compute(rolled, surface).s_q[0.2], rel=1e-9)
+    assert np.allclose(lg.table["path_contact"], np.abs(lg.table["x_final"]))
+    assert np.all(lg.stratum_flight_share == 0.0)
+    flown = Landing().compute(_poured(tmp_path / "b", [(0.0, True), (0.25, False), (0.5, False), (0.75, True)]))
+    x = np.abs(flown.table["x_final"])
+    assert np.allclose(flown.table["path_flight"], 0.25 * x) and np.allclose(flown.table["path_mixed"], 0.5 * x)
+    assert np.allclose(flown.table["path_contact"], 0.25 * x)
+    assert flown.stratum_flight_share == pytest.approx(0.25)
+
+
+def test_landings_need_fine_snapshots(tmp_path):
+    from postprocess.contract import read_snapshots, write_snapshots
+    from postprocess.errors import AnalysisError
+    from postprocess.landing import Landing
+    run = _poured(tmp_path, [])
+    coarse = [(10.0 * t, tab) for t, tab in read_snapshots(run.path)]  # 0.1 s apart
+    write_snapshots(run.path / "snapshots", coarse)
+    with pytest.raises(AnalysisError, match="0.1 s apart; following the particles needs at most 0.02 s"):
+        Landing().compute(run)

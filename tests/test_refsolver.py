@@ -287,3 +287,56 @@ def test_runnable_tasks_are_read_from_proc_loadavg(tmp_path):
     from refsolver.numba_setup import other_runnable
     (tmp_path / "loadavg").write_text("0.50 0.40 0.30 3/250 1234\n")
     assert other_runnable(tmp_path / "loadavg") == 2.0  # two besides the reader
+
+
+def _rolling_heptagon(rocking: float, speed: float = 0.3, gamma_n: float = 4.0, t: float = 1.5) -> float:
+    """A 4 x 5 mm heptagon at rest on the base, set rolling to +x at ``speed`` (m/s; omega =
+    -speed / y_centre); its run-out (m) after t s."""
+    parts = generate("4x5", 1, 1)
+    m = Material(gamma_n=gamma_n, rocking=rocking)
+    sim = Simulation(parts, m, stable_dt(float(parts.mass(m.rho2d)[0]), m.Y, "leapfrog"),
+                     skin=0.3 * parts.mean_diameter, integrator="leapfrog")
+    low = float((parts.vertices[0] @ np.array([math.sin(parts.theta0[0]), math.cos(parts.theta0[0])])).min())
+    sim.activate(0.0, -low + 1e-5, float(parts.theta0[0]), 0.0, 0.0, 0.0, 0.0)
+    sim.run(int(0.2 / sim.dt))
+    x0, y_c = sim.positions()[0, :2]
+    sim.state.motion[1, 0] = (speed * sim.dt, 0.0, -speed / y_c * sim.dt)
+    sim.state.energy_in += 0.5 * float(sim.state.mass[0]) * speed ** 2 * 2.0
+    sim.run(int(t / sim.dt))
+    return float(sim.positions()[0, 0] - x0)
+
+
+def test_rocking_damping_stops_a_rolling_heptagon_that_the_papers_law_lets_roll():
+    """The paper's damping acts on dA/dt, which a rocking about the contact leaves at zero, so a
+    heptagon at 0.3 m/s runs about 2.8 cm (docs/refsolver.md, "Rocking damping"); the dashpot
+    spread along the chord, x10, stops it about where a rigid heptagon whose corners strike
+    plastically would stop, 1.1 cm on (docs/results.md)."""
+    paper, damped = _rolling_heptagon(0.0), _rolling_heptagon(10.0)
+    assert paper > 0.02
+    assert 0.0 < damped < 0.6 * paper and damped < 0.015
+
+
+def test_the_rocking_couple_between_two_particles_opposes_their_relative_rotation():
+    """Two heptagons pressed together, one spinning, no gravity: one leapfrog step with the
+    rocking damping on changes only the spins, by a couple equal and opposite on the two, that
+    slows their relative rotation and scales with the damping."""
+    parts = generate("4x5", 2, 3)
+
+    def spins(rocking):
+        m = Material(gamma_n=2.0, g=0.0, rocking=rocking)
+        sim = Simulation(parts, m, stable_dt(float(parts.mass(m.rho2d).min()), m.Y, "leapfrog"),
+                         skin=0.3 * parts.mean_diameter, integrator="leapfrog")
+        sim.guard = None  # the overlap's spring energy is not brought in by a release
+        sim.activate(0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0)
+        gap = parts.vertices[0][:, 0].max() - parts.vertices[1][:, 0].min() - 2e-4  # overlapping
+        sim.activate(gap, 0.05, 0.0, 0.0, 0.0, 40.0, 0.0)
+        sim.run(1)
+        assert len(sim.contacts()[0]) == 1
+        return sim.velocities(), sim.state.inertia[:2]
+
+    (v0, inertia), (v1, _), (v2, _) = spins(0.0), spins(1.0), spins(2.0)
+    np.testing.assert_array_equal(v1[:, :2], v0[:, :2])  # no force, a couple
+    dL = (v1[:, 2] - v0[:, 2]) * inertia
+    assert dL[1] < 0.0 < dL[0]  # against omega_j - omega_i = 40 rad/s
+    assert dL[0] == pytest.approx(-dL[1], rel=1e-9)
+    assert (v2[:, 2] - v0[:, 2]) * inertia == pytest.approx(2.0 * dL, rel=1e-6)

@@ -135,6 +135,13 @@ def test_snapshots_follow_the_heap_as_it_grows(leapfrog_heap):
     assert np.all(g.table["n_in_heap"] <= n) and g.table["n_in_heap"][-1] == n[-1]  # the stream left out
     assert h[np.isfinite(h)][0] < 0.6 * h[-1]  # it grew
     assert np.isfinite(g.table["mean_deg"][-1])
+    # the base's forces at rest carry the heap's weight, as the final averaged ones do
+    weight = float(np.sum(run.particles["mass"])) * 9.81
+    assert np.sum(last["base_fn"]) == pytest.approx(weight, rel=0.02)
+    assert np.all(np.isnan(last["base_x"]) == (last["base_fn"] == 0.0))
+    final = measure(run, fewer_if_needed=True)
+    assert 0.0 < g.table["dip_fit"][-1] <= 1.0
+    assert g.table["dip_bins"][-1] == pytest.approx(final.profile.dip_ratio_bins, abs=0.15)
 
 
 def test_a_study_of_runs_with_snapshots_writes_their_growth(leapfrog_heap, tmp_path):

@@ -81,6 +81,9 @@ def check(cfg, m_min):
     if cfg.force_point != "centroid":
         raise ConfigError(f"force_point {cfg.force_point!r}: YADE's contact point is the overlap "
                           f"centroid; only 'centroid' can run here")
+    if cfg.rocking_damping:
+        raise ConfigError(f"rocking_damping = {cfg.rocking_damping!r}: only refsolver has the rocking "
+                          f"damping; YADE runs the paper's law (0)")
     if not (isinstance(cfg.thickness, (int, float)) and cfg.thickness > 0):
         raise ConfigError(f"thickness = {cfg.thickness!r} must be a positive number (m)")
 

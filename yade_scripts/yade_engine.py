@@ -167,6 +167,15 @@ class YadeHeap:
                 counts[k] += 1
         return counts
 
+    def base_forces(self):
+        """(n_active,) the base's normal force on each particle in the last step (N, 0 without a
+        contact) and the x of its force point (m, NaN without one)."""
+        fn, x = np.zeros(self.n_active), np.full(self.n_active, np.nan)
+        for k, sx, f, _ in self.law.base:
+            if f > 0.0:
+                fn[k], x[k] = f, sx
+        return fn, x
+
     def base_table(self):
         """base_contacts.csv: averaged over the window if there was one, else the last step."""
         law = self.law
