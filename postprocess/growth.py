@@ -14,12 +14,13 @@ are not part of it yet. (The final heap is measured whole: it has come to rest.)
 A snapshot too small to have two flanks (fewer than three surface columns on a side, or flanks
 that do not slope down) gets NaN for the angles and the foot.
 
-Where the snapshots hold the base's forces (refsolver 0.5 and later), each gets the dip too:
-p(0)/max from the bins and from the fit of ``BasePressureProfile`` on that one step's base
-forces (not averaged over a window, as the final heap's are), with ``min_per_bin`` contacts per
-bin and half or fewer where the snapshot's heap has too few. After the release ends it says how
-the dip changes while the heap settles; before, the stream's impacts are in it. A snapshot
-without base forces or without a heap to bin gets NaN.
+Where the snapshots hold the base's forces (refsolver 0.5 and later), each snapshot taken
+after the release ended gets the dip too: p(0)/max from the bins and from the fit of
+``BasePressureProfile`` on that one step's base forces (not averaged over a window, as the
+final heap's are), with ``min_per_bin`` contacts per bin and half or fewer where the heap has
+too few. It says how the dip changes while the heap settles. (Before the release ends the
+stream's impacts are in the base's forces, and the first snapshots are no heap to bin.) The
+other snapshots, and those without base forces, get NaN.
 """
 from __future__ import annotations
 
@@ -74,6 +75,9 @@ class GrowthHistory:
     def compute(self, run: Run) -> "GrowthHistory":
         snaps = read_snapshots(run.path)
         self.available = bool(snaps)
+        released = np.asarray(run.particles.get("t_release", []), float)
+        self.release_end_s = (float(np.nanmax(released)) if len(released) and np.isfinite(released).any()
+                              else float("nan"))
         rows = {c: [] for c in COLUMNS}
         for t, table in snaps:
             rows["time_s"].append(t)
@@ -92,7 +96,7 @@ class GrowthHistory:
                     rep = AngleOfRepose(self.flank_window).compute(snap, surface)
                     nan.update(radius_m=rep.radius, left_deg=rep.left_deg, right_deg=rep.right_deg,
                                mean_deg=rep.mean_deg)
-                    if "base_fn" in whole:  # every base contact carries load, the stream's too
+                    if "base_fn" in whole and t >= self.release_end_s:  # every base contact carries load
                         p = self.profile.compute(snapshot_run(run, whole), surface, rep)
                         nan.update(dip_bins=p.dip_ratio_bins, dip_fit=p.dip_ratio_fit)
                 except AnalysisError:
@@ -100,6 +104,4 @@ class GrowthHistory:
             for c, v in nan.items():
                 rows[c].append(v)
         self.table = {c: np.asarray(v, dtype=np.int64 if c.startswith("n_") else float) for c, v in rows.items()}
-        t = np.asarray(run.particles.get("t_release", []), float)
-        self.release_end_s = float(np.nanmax(t)) if len(t) and np.isfinite(t).any() else float("nan")
         return self

@@ -162,7 +162,11 @@ def plot_growth(growth, path: Path, title: str = "") -> Path:
     cmap = plt.get_cmap("tab20")
     for k, label in enumerate(labels):
         g = growth[growth["configuration"] == label]
-        mean = g.groupby("time_s", sort=True)[cols].mean()
+        # the seeds' snapshots fall at slightly different times (the protocols' safe points): each
+        # is averaged at the nearest multiple of the configuration's snapshot interval
+        step = float(g.groupby("run")["time_s"].diff().median())
+        t = (g["time_s"] / step).round() * step if step > 0 else g["time_s"]
+        mean = g.groupby(t.rename("t"), sort=True)[cols].mean()
         seeds = g["seed"].nunique()
         for ax, col in zip(axes, cols):
             ax.plot(mean.index, mean[col], "-", color=cmap(k % 20), lw=1.2,

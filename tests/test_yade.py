@@ -102,6 +102,9 @@ def test_small_heap_balances_its_weight(tmp_path):
     # its growth, as refsolver's: snapshots of the prisms in play, each touching something at the end
     snaps = read_snapshots(out)
     assert len(snaps) >= 2 and len(snaps[-1][1]["id"]) == 20 and np.all(snaps[-1][1]["n_contacts"] >= 1)
+    # with the base's forces of that step: near rest they carry the weight
+    last = snaps[-1][1]
+    assert np.sum(last["base_fn"]) == pytest.approx(float(np.sum(run.particles["mass"])) * 9.81, rel=0.05)
 
 
 @pytest.mark.parametrize("flags, message", [
@@ -109,6 +112,7 @@ def test_small_heap_balances_its_weight(tmp_path):
     (["--thickness", "-1"], "thickness = -1.0 must be a positive number"),
     (["--n", "0"], "n = 0 must be a positive integer"),
     (["--integrator", "gear"], "integrator 'gear' is not one of this engine's: leapfrog"),  # YADE's own only
+    (["--rocking-damping", "1"], "only refsolver has the rocking damping"),
 ])
 def test_bad_input_is_one_line_and_writes_nothing(tmp_path, flags, message):
     out = tmp_path / "run"
