@@ -13,7 +13,7 @@ from types import SimpleNamespace
 import numpy as np
 import pandas as pd
 
-from postprocess.reference import paper_heap
+from postprocess.reference import PAPER_PARAMETERS, paper_heap
 from postprocess.summary import Measurement, summary
 
 MEASURES = {  # column -> function of a summary dict
@@ -60,6 +60,8 @@ def configuration(meta: dict) -> tuple[str, str]:
     if meta.get("base_material"):  # a base with a friction of its own (refsolver 0.4 and later)
         cfg["base_material"] = meta["base_material"]
         label += f", base mu {meta['base_material']['mu']:g}"
+    if meta["release"].get("source_gap_m"):  # not the paper's source: always named
+        label += f", source {meta['release']['source_gap_m']:g} m above the heap"
     if meta["material"].get("rocking_damping"):  # not the paper's law: always named
         label += f", rocking damping {meta['material']['rocking_damping']:g}"
     integrator = _chosen_integrator(meta)
@@ -140,12 +142,14 @@ def parameters(meta: dict) -> dict:
 def label_configurations(per_run: pd.DataFrame) -> pd.DataFrame:
     """per_run with its label column made unique per configuration. Configurations that share a
     label are told apart by the parameters (PARAMETER_COLUMNS, where per_run has them) in which
-    each differs from the value most configurations of per_run have ("..., gamma_n 2"); any
-    still alike get their key appended (" #1a2b3c4d")."""
+    each differs from the paper's (``reference.PAPER_PARAMETERS``; for any other, the value most
+    configurations of per_run have): "..., gamma_n 2". Any still alike get their key appended
+    (" #1a2b3c4d")."""
     per_run = per_run.copy()
     named = [c for c, fmt in PARAMETER_COLUMNS.items() if fmt and c in per_run]
     by_key = per_run.groupby("key", sort=False)[named].first() if named else pd.DataFrame()
-    usual = {c: by_key[c].dropna().mode().iloc[0] for c in named if by_key[c].notna().any()}
+    usual = {c: PAPER_PARAMETERS.get(c, by_key[c].dropna().mode().iloc[0] if by_key[c].notna().any() else None)
+             for c in named if by_key[c].notna().any()}
     for label, g in per_run.groupby("label", sort=False):
         keys = list(dict.fromkeys(g["key"]))
         if len(keys) < 2:

@@ -31,3 +31,11 @@ def paper_heap(protocol: str, spec: str | None) -> dict | None:
         if h["protocol"] == protocol and h["spec"] == spec:
             return h
     return None
+
+
+# The parameters of the paper's heaps (its Appendix A and Sec. 2; MODEL.md), as the study's
+# runs.csv names them (postprocess.compare.PARAMETER_COLUMNS), and the release rate, which the
+# paper does not give, at this project's default. A configuration's label names the parameters
+# in which it differs from these.
+PAPER_PARAMETERS = {"drop_height_m": 0.40, "release_speed_m_s": 0.2, "release_rate_per_s": 200.0,
+                    "gamma_n": 0.5, "mu": 0.6, "Y_N_m": 1e7}

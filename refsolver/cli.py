@@ -33,7 +33,9 @@ HELP = {
     "force_dt": "accept a time step above the engine's stability limit",
     "force_point": "chord (paper) or centroid", "drop_height": "release height above the base, m",
     "release_speed": "initial downward speed, m/s", "release_rate": "wedge: particles per second",
-    "source_x": "x of the source, m", "ballistic": "create falling particles low (free-fall state)",
+    "source_x": "x of the source, m",
+    "source_gap": "wedge, not the paper's: raise the source with the heap, this far above its top, m "
+                  "(0: fixed at drop_height)", "ballistic": "create falling particles low (free-fall state)",
     "layer_angle_deg": "layered: angle of the stack of layer widths, degrees",
     "layer_gap": "layered: release height above the surface, mean diameters",
     "layer_settle_time": "layered: settling time per layer, s",

@@ -92,6 +92,9 @@ class RunConfig:
     release_speed: float = 0.2  # m/s downwards
     release_rate: float = 200.0  # particles per second (wedge); not in the paper
     source_x: float = 0.0  # m
+    # wedge: > 0 raises the source with the heap, this far (m) above its top (not the paper's,
+    # whose source stays at drop_height; protocols.rising_source); 0: fixed at drop_height
+    source_gap: float = 0.0
     ballistic: bool = True  # create falling particles low with the free-fall velocity
     layer_angle_deg: float = 45.0  # layered: flanks of the stack of layer widths
     layer_gap: float = 0.25  # layered: release height above the surface, in mean diameters
@@ -176,6 +179,7 @@ def validate(cfg: RunConfig, m_min: float | None = None):
     need(0 <= cfg.gamma_n <= 10, f"gamma_n = {cfg.gamma_n!r} must lie in [0, 10]")
     need(0 <= cfg.rocking_damping <= 100, f"rocking_damping = {cfg.rocking_damping!r} must lie in [0, 100]")
     need(cfg.release_speed >= 0, f"release_speed = {cfg.release_speed!r} must be >= 0 (downwards)")
+    need(0 <= cfg.source_gap <= 1, f"source_gap = {cfg.source_gap!r} m must lie in [0, 1]")
     need(0 < cfg.layer_angle_deg < 90, f"layer_angle_deg = {cfg.layer_angle_deg!r} must lie in (0, 90)")
     need(cfg.force_point in ("chord", "centroid"), f"force_point {cfg.force_point!r} is not chord or centroid")
     need(isinstance(cfg.threads, int) and cfg.threads >= 0, f"threads = {cfg.threads!r} must be >= 0")

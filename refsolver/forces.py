@@ -44,8 +44,8 @@ def rocking_couple(rocking, gamma_n, m_red, Y, inv_l, chord, d_omega, inv_inerti
 
     A dashpot only slows a motion: the couple is cut to the one that would take half the relative
     rotation away in one step dt (s), d_omega / (2 dt inv_inertia), with inv_inertia = 1/I_i +
-    1/I_j (1/kg m^2; 1/I for the base). Uncut, an explicit step reverses the rotation once the
-    damping rate exceeds 2 / dt, and the heap blows up.
+    1/I_j (1/kg m^2; 1/I for the base). Uncut, an explicit step overshoots (reverses the
+    rotation) once the damping rate exceeds 1 / dt and grows without bound past 2 / dt.
     """
     couple = -rocking * gamma_n * np.sqrt(m_red * Y) * inv_l * d_omega * chord * chord * chord / 12.0
     most = abs(d_omega) / (2.0 * dt * inv_inertia)

@@ -36,6 +36,7 @@ from refsolver.config import RunConfig
 FALLING_SPEED = 1.0  # m/s: particles moving down faster than this are in the falling stream
 HEAP_CLEARANCE = 4.0  # circumradii: a falling point is created this far above the heap's top
 STREAM_MARGIN = 0.25  # circumradii beyond touching, to a slowed particle of the stream
+HEAP_SPEED = 0.5  # m/s: a particle that has hit something and moves slower is part of the heap
 
 
 def heap_top(sim, g: float) -> float:
@@ -50,6 +51,22 @@ def heap_top(sim, g: float) -> float:
         return 0.0
     rise = np.maximum(vy, 0.0) ** 2 / (2.0 * g)
     return float(np.max((sim.positions()[:, 1] + sim.radius[:n] + rise)[up]))
+
+
+def heap_surface_top(sim, max_speed: float = HEAP_SPEED) -> float:
+    """Highest point (m) of the particles that make the heap: those that have hit something
+    and move slower than ``max_speed`` (centre y + circumradius); 0 before there are any. A
+    particle still falling from the source has neither a sideways speed nor a spin (it was
+    created with none), so it is left out however slowly it falls; so are the bouncing ones,
+    whose passing rise would make a source that follows this top jump up and down."""
+    n = sim.n_active
+    if n == 0:
+        return 0.0
+    v = sim.velocities()
+    held = ((v[:, 0] != 0.0) | (v[:, 2] != 0.0)) & (np.hypot(v[:, 0], v[:, 1]) < max_speed)
+    if not held.any():
+        return 0.0
+    return float(np.max((sim.positions()[:, 1] + sim.radius[:n])[held]))
 
 
 def stream_top(sim, x: float, y: float, v: float, reach: float) -> float:
@@ -131,6 +148,9 @@ def wedge(sim, cfg: RunConfig, check_every: float = 1e-3):
     exact; one that would be created touching another raises ReleaseError naming the one in the
     way.
     """
+    if cfg.source_gap > 0.0:
+        yield from rising_source(sim, cfg)
+        return
     n_total = len(sim.particles)
     theta0 = sim.particles.theta0
     clearance = HEAP_CLEARANCE * float(sim.radius.max())
@@ -169,6 +189,37 @@ def wedge(sim, cfg: RunConfig, check_every: float = 1e-3):
             next_t = max(next_t, k_next / cfg.release_rate)
         advance_to(sim, next_t)
         yield sim.n_active
+
+
+def rising_source(sim, cfg: RunConfig):
+    """The wedge's point source, raised with the heap (``source_gap`` > 0; not the paper's,
+    whose source stays at drop_height): particle k is created at t_k = k / release_rate at
+    x = source_x, ``source_gap`` above the heap's highest point (``heap_surface_top``; above the
+    base before there is a heap), falling at release_speed. Every particle then falls about
+    source_gap before it strikes the heap, whatever the heap's size. The heap's top drops by a
+    particle or more when one that sat on the apex rolls off, and the source must not come down
+    onto the particle it let go last: it is never lower than a quarter circumradius above the
+    reach of the particles still falling from it (those without a sideways speed or a spin).
+    Yields after each creation (a safe point: the next is n_active, at its own release time)."""
+    theta0 = sim.particles.theta0
+    margin = STREAM_MARGIN * float(sim.radius.max())
+    while sim.n_active < len(sim.particles):
+        k = sim.n_active
+        advance_to(sim, k / cfg.release_rate)
+        y = max(heap_surface_top(sim) + cfg.source_gap, _stream_reach(sim) + float(sim.radius[k]) + margin)
+        _create(sim, cfg, k, y, cfg.release_speed, k / cfg.release_rate, theta0)
+        yield sim.n_active
+
+
+def _stream_reach(sim) -> float:
+    """Highest point (m) of the particles still falling from the source (no sideways speed, no
+    spin: they have hit nothing): centre y + circumradius; 0 when there is none."""
+    n = sim.n_active
+    if n == 0:
+        return 0.0
+    v = sim.velocities()
+    free = (v[:, 0] == 0.0) & (v[:, 2] == 0.0)
+    return float(np.max((sim.positions()[:, 1] + sim.radius[:n])[free])) if free.any() else 0.0
 
 
 def _create(sim, cfg, k, y, v, t_release, theta0):
@@ -232,7 +283,8 @@ def plan_release(sim, cfg: RunConfig):
     for run.json (None for the wedge), and what the progress line needs: the mean release rate
     (particles per second) and the simulated time after the release (s)."""
     if cfg.protocol == "wedge":
-        after = math.sqrt(2 * cfg.drop_height / cfg.g) + cfg.settle_max_time + cfg.average_time
+        fall = cfg.source_gap or cfg.drop_height
+        after = math.sqrt(2 * fall / cfg.g) + cfg.settle_max_time + cfg.average_time
         return wedge(sim, cfg), None, cfg.release_rate, after
     widths, layers = layer_widths(cfg, sim.particles.mean_diameter, layer_spacing(sim))
     rate = cfg.n / (len(widths) * cfg.layer_settle_time)  # particles per second, on average

@@ -47,6 +47,8 @@ def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result
         "release": {"protocol": cfg.protocol, "drop_height_m": cfg.drop_height,
                     "release_speed_m_s": cfg.release_speed, "release_rate_per_s": cfg.release_rate,
                     "source_x_m": cfg.source_x, "ballistic_shortcut": cfg.ballistic,
+                    # only when on (so the configurations of the runs before match)
+                    **({"source_gap_m": cfg.source_gap} if cfg.source_gap else {}),
                     "layers": layers, "layer_gap_d": cfg.layer_gap,
                     "layer_settle_time_s": cfg.layer_settle_time},
         # how near the heap the shortcut creates a particle (refsolver.protocols.wedge); kept out

@@ -22,6 +22,8 @@ FLAGS = [  # (flags, what the message must say)
     (["--mu", "11"], "mu = 11.0 must lie in [0, 10]"),
     (["--gamma-n", "-1"], "gamma_n = -1.0 must lie in [0, 10]"),
     (["--mu-base", "-0.1"], "mu_base = -0.1 must lie in [0, 10]"),
+    (["--source-gap", "-0.1"], "source_gap = -0.1 m must lie in [0, 1]"),
+    (["--rocking-damping", "101"], "rocking_damping = 101.0 must lie in [0, 100]"),
     (["--snapshot-every", "0.001"], "snapshot_every = 0.001 s must be 0 (none) or at least 0.01 s"),
     (["--g", "0"], "g = 0.0 must be a positive number"),
     (["--dt", "1"], "exceeds the stability rule"),

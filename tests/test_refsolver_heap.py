@@ -154,3 +154,23 @@ def test_a_study_of_runs_with_snapshots_writes_their_growth(leapfrog_heap, tmp_p
     assert len(growth) >= 8 and (tmp_path / "study" / "growth.png").is_file()
     assert growth["time_s"].is_monotonic_increasing and growth["n_in_heap"].iloc[-1] == 150
     assert 0.0 < runs["S_0.2"].iloc[0] < 3.0 and runs["gamma_n"].iloc[0] == 0.5
+
+
+def test_a_source_that_rises_with_the_heap_drops_every_particle_from_the_same_gap(tmp_path):
+    """--source-gap: each particle is created source_gap above the highest point of the particles
+    that have hit something, so its first strike comes after a fall of about that gap, while the
+    heap grows (the snapshots follow each particle from its creation)."""
+    from postprocess.contract import read_run, read_snapshots
+    out = _build(["--protocol", "wedge", "--particles", "4x5", "--n", 40, "--seed", 3, "--integrator", "leapfrog",
+                  "--threads", 1, "--source-gap", 0.03, "--release-rate", 50, "--release-speed", 0.5,
+                  "--settle-max-time", 0.5, "--snapshot-every", 0.01], tmp_path / "rise")
+    run = read_run(out)
+    assert run.meta["status"] == "complete" and run.meta["release"]["source_gap_m"] == 0.03
+    first_y = {}
+    for _, tab in read_snapshots(out):  # the first sight of each particle: falling, just created
+        for i, y, vx in zip(tab["id"], tab["y"], tab["vx"]):
+            if int(i) not in first_y and vx == 0.0:
+                first_y[int(i)] = float(y)
+    ys = np.array([first_y[i] for i in sorted(first_y)])
+    assert len(ys) >= 30 and ys[-1] > ys[0] + 0.01  # the source rose with the heap
+    assert np.max(ys) < 0.03 + float(np.max(run.particles["y"])) + 0.02  # never far above it
