@@ -10,7 +10,10 @@ Purpose  A diagnostic, not the model: the lone heptagon of bench/lone_particle.p
            evenly along the chord, -gamma_n sqrt(m Y) / l * omega * L^3 / 12 (L the chord's
            length), x1 and x10. The paper's damping, gamma_n sqrt(m Y) (dA/dt) / l at one
            point, cannot damp a rocking about that point: dA/dt is the integral of the normal
-           velocity along the chord, which a rocking leaves at zero.
+           velocity along the chord, which a rocking leaves at zero. Since refsolver 0.5.0 this
+           is refsolver's own --rocking-damping (forces.rocking_couple, with its cut), kept here
+           on the base's contacts alone; docs/data/law_variants*.md were measured before, with
+           the uncut couple.
          With --wedge N: wedges of N 4 x 5 mm heptagons (the paper's release, leapfrog, gamma_n 4)
          under the paper's law and with the rocking damped x10, run directories in --out, and
          their S_0.2, angle and dip: does a damped rocking change how a wedge grows?
@@ -67,15 +70,15 @@ def _compiled(module, name, replace=(), **bind):
     return njit(error_model="numpy")(ns[name])
 
 
-def advance(law=None, rock=0.0):
-    """refsolver's leapfrog step with the law and the base's rocking damping of a variant."""
+def advance(law=None):
+    """refsolver's leapfrog step with the law of a variant and the rocking damping
+    (``forces.rocking_couple``, set by the material's ``rocking``) on the base's contacts alone."""
     law = law or forces.contact_law
-    base = _compiled(forces, "_base_contact", replace=[(
-        "    return fx, fy, rx * fy - ry * fx",
-        "    chord = abs(x2 - x1) if n_cross == 2 else 0.0\n"
-        "    rocking = ROCK * gamma_n * np.sqrt(mass[i] * Y) / l1 * vel[i, 2] * chord ** 3 / 12.0\n"
-        "    return fx, fy, rx * fy - ry * fx - rocking")], contact_law=law, ROCK=rock)
-    ev = _compiled(forces, "evaluate", contact_law=law, _base_contact=base)
+    base = _compiled(forces, "_base_contact", contact_law=law)
+    ev = _compiled(forces, "evaluate", replace=[(
+        "            if rocking > 0.0 and n_cross == 2:\n                chord",
+        "            if False:  # the base's rocking alone\n                chord")],
+        contact_law=law, _base_contact=base)
     return _compiled(dynamics, "advance_leapfrog", evaluate=ev,
                      kick_drift=njit(leapfrog.kick_drift.py_func))
 
@@ -106,11 +109,11 @@ def main():
           "drop from 0.40 m: run-out [cm] | turns | at rest after 3 s |")
     print("|---|---|---|---|---|---|---|---|")
     for name, v in VARIANTS.items():
-        step = advance(v["law"]() if "law" in v else None, v.get("rock", 0.0))
+        step = advance(v["law"]() if "law" in v else None)
 
         def variant(*args, **kw):
             parts, sim = own(*args, **kw)
-            sim._advance = step
+            sim._advance, sim.material.rocking = step, v.get("rock", 0.0)
             return parts, sim
 
         lone._lone = variant
@@ -137,15 +140,15 @@ def wedges(n: int, seeds, out: Path):
     from refsolver.config import RunConfig
     print("| variant | seed | S_0.1 | S_0.2 | S_0.5 | angle [deg] | height [m] | dip (fit) | settled |")
     print("|---|---|---|---|---|---|---|---|---|")
+    step = advance()
     for name, rock in (("the paper's law", 0.0), ("rocking damped x10", 10.0)):
-        step = advance(None, rock)
         for seed in seeds:
             cfg = RunConfig(protocol="wedge", particles="4x5", n=n, seed=seed, gamma_n=4.0, integrator="leapfrog",
                             threads=1, out=str(out / f"{'paper' if rock == 0 else 'rocking-x10'}-gamma-4" / f"seed-{seed}"),
                             overwrite=True)
             R.validate(cfg)
             setup = R._setup(cfg)
-            setup.sim._advance = step
+            setup.sim._advance, setup.sim.material.rocking = step, rock
             path = R._build(setup, Path(cfg.out), None, time.perf_counter(), None, 1e9, first=True)
             m = measure(read_run(path), 8, fewer_if_needed=True)
             st = m.strata

@@ -148,7 +148,7 @@ def label_configurations(per_run: pd.DataFrame) -> pd.DataFrame:
     per_run = per_run.copy()
     named = [c for c, fmt in PARAMETER_COLUMNS.items() if fmt and c in per_run]
     by_key = per_run.groupby("key", sort=False)[named].first() if named else pd.DataFrame()
-    usual = {c: PAPER_PARAMETERS.get(c, by_key[c].dropna().mode().iloc[0] if by_key[c].notna().any() else None)
+    usual = {c: PAPER_PARAMETERS[c] if c in PAPER_PARAMETERS else by_key[c].dropna().mode().iloc[0]
              for c in named if by_key[c].notna().any()}
     for label, g in per_run.groupby("label", sort=False):
         keys = list(dict.fromkeys(g["key"]))

@@ -59,14 +59,23 @@ def heap_surface_top(sim, max_speed: float = HEAP_SPEED) -> float:
     particle still falling from the source has neither a sideways speed nor a spin (it was
     created with none), so it is left out however slowly it falls; so are the bouncing ones,
     whose passing rise would make a source that follows this top jump up and down."""
-    n = sim.n_active
-    if n == 0:
+    if sim.n_active == 0:
         return 0.0
     v = sim.velocities()
-    held = ((v[:, 0] != 0.0) | (v[:, 2] != 0.0)) & (np.hypot(v[:, 0], v[:, 1]) < max_speed)
-    if not held.any():
+    return _highest(sim, ~_falling_from_source(v) & (np.hypot(v[:, 0], v[:, 1]) < max_speed))
+
+
+def _falling_from_source(v: np.ndarray) -> np.ndarray:
+    """(n,) whether each particle still falls as it left the source: created without a sideways
+    speed or a spin, it has neither until it hits something. v: (n, 3) velocities."""
+    return (v[:, 0] == 0.0) & (v[:, 2] == 0.0)
+
+
+def _highest(sim, which: np.ndarray) -> float:
+    """Highest point (m) of the particles ``which`` (centre y + circumradius); 0 for none."""
+    if not which.any():
         return 0.0
-    return float(np.max((sim.positions()[:, 1] + sim.radius[:n])[held]))
+    return float(np.max((sim.positions()[:, 1] + sim.radius[:sim.n_active])[which]))
 
 
 def stream_top(sim, x: float, y: float, v: float, reach: float) -> float:
@@ -212,14 +221,8 @@ def rising_source(sim, cfg: RunConfig):
 
 
 def _stream_reach(sim) -> float:
-    """Highest point (m) of the particles still falling from the source (no sideways speed, no
-    spin: they have hit nothing): centre y + circumradius; 0 when there is none."""
-    n = sim.n_active
-    if n == 0:
-        return 0.0
-    v = sim.velocities()
-    free = (v[:, 0] == 0.0) & (v[:, 2] == 0.0)
-    return float(np.max((sim.positions()[:, 1] + sim.radius[:n])[free])) if free.any() else 0.0
+    """Highest point (m) of the particles still falling from the source; 0 when there is none."""
+    return _highest(sim, _falling_from_source(sim.velocities())) if sim.n_active else 0.0
 
 
 def _create(sim, cfg, k, y, v, t_release, theta0):
