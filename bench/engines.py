@@ -7,8 +7,11 @@ Purpose  Issue 7. For each N the same heap in every engine, then a fixed number 
            more, then times its steps;
          - spheres (LIGGGHTS): one per heptagon, of its area and mass, on the same lattice
            (spacing 1.01 largest diameters) in the slab of heap_slab.in, settled --settle s.
-         One thread and two: numba threads (refsolver), MPI ranks (LIGGGHTS), yade -j2 (refused
-         by CGAL's SIGFPE on worker threads, docs/yade.md: reported, not run). Engines run one
+         YADE twice: with its polygon2d contact engine (refsolver's kernels in YADE's loop) and
+         with the cgal one (YADE's polyhedra geometry).
+         One thread and two: numba threads (refsolver, YADE's polygon2d), MPI ranks (LIGGGHTS),
+         yade -j2 with cgal (refused by CGAL's SIGFPE on worker threads, docs/yade.md: reported,
+         not run). Engines run one
          after the other, alternating within each repeat, so drift affects all alike; the best
          of --repeat is kept. A YADE point is skipped when its projected time exceeds --budget.
 Run      .venv/bin/python bench/engines.py [--n 200 1000 4000] [--repeat 2] [--out docs]
@@ -39,7 +42,8 @@ sys.path.insert(0, str(ROOT / "bench"))
 from lattice import triangle_sites  # noqa: E402
 
 TARGET_S = 3.0  # wall seconds a timed run should last
-GUESS_US = {"refsolver-gear": 1.0, "refsolver-leapfrog": 0.5, "liggghts": 1.0, "yade": 250.0}  # first guess, us per particle-step
+GUESS_US = {"refsolver-gear": 1.0, "refsolver-leapfrog": 0.5, "liggghts": 1.0, "yade": 8.0,
+            "yade-cgal": 250.0}  # first guess, us per particle-step
 LIGGGHTS_DT = 2e-5  # s, heap_slab.in's time step
 POLYGON_DT = 2.3e-5  # s, about the time-step rule for 4 x 4-5.5 mm heptagons (for projections only)
 PAPER_HEAP = 2600  # particles of the paper's Table 3, first row
@@ -103,13 +107,18 @@ def time_refsolver(integrator):
     return timer
 
 
-def time_yade(n, threads, a, work, guess):
-    steps = _steps("yade", n, guess)
-    r = subprocess.run([str(ROOT / "tools" / "yade-repeatable"), f"-j{threads}", "-n", "-x",
-                        "yade_scripts/bench_steps.py", "--heap", str(_polygon_heap(n, a, work)),
-                        "--steps", str(steps), "--resettle", str(a.resettle)],
-                       cwd=ROOT, capture_output=True, text=True)
-    return _record(r, "yade")
+def time_yade(contact):
+    """The timer of YADE with one of its contact engines (yade_scripts/yade_engine.CONTACTS)."""
+    engine = "yade" if contact == "polygon2d" else f"yade-{contact}"
+
+    def timer(n, threads, a, work, guess):
+        steps = _steps(engine, n, guess)
+        r = subprocess.run([str(ROOT / "tools" / "yade-repeatable"), f"-j{threads}", "-n", "-x",
+                            "yade_scripts/bench_steps.py", "--heap", str(_polygon_heap(n, a, work)),
+                            "--steps", str(steps), "--resettle", str(a.resettle), "--contact", contact],
+                           cwd=ROOT, capture_output=True, text=True)
+        return _record(r, engine)
+    return timer
 
 
 def time_liggghts(n, ranks, a, work, guess):
@@ -143,7 +152,7 @@ def _record(r, engine):
 
 
 TIMERS = {"refsolver-gear": time_refsolver("gear"), "refsolver-leapfrog": time_refsolver("leapfrog"),
-          "liggghts": time_liggghts, "yade": time_yade}
+          "liggghts": time_liggghts, "yade": time_yade("polygon2d"), "yade-cgal": time_yade("cgal")}
 
 
 # ---- workers (run in their own process) -------------------------------------------------------
@@ -233,12 +242,12 @@ def main():
         key = (engine, n, threads)
         if key in skipped:
             continue
-        if engine == "yade" and threads > 1:
+        if engine == "yade-cgal" and threads > 1:
             skipped[key] = "yade -j2: CGAL dies with SIGFPE on OpenMP worker threads (docs/yade.md)"
             continue
         steps = _steps(engine, n, guess[engine]) + a.resettle / POLYGON_DT
         projected = n * steps * guess[engine] * 1e-6  # s
-        if engine == "yade" and projected > 60 * a.budget:
+        if engine.startswith("yade") and projected > 60 * a.budget:
             skipped[key] = f"projected {projected / 60:.0f} min > budget {a.budget:g} min"
             continue
         elapsed = time.perf_counter() - t_start
@@ -362,7 +371,7 @@ def plot(best, path):
     from matplotlib.ticker import NullFormatter, ScalarFormatter
     fig, ax = plt.subplots(figsize=(6, 4.2))
     style = {"refsolver-gear": ("o", "C0"), "refsolver-leapfrog": ("D", "C3"), "liggghts": ("s", "C1"),
-             "yade": ("^", "C2")}
+             "yade": ("^", "C2"), "yade-cgal": ("v", "C4")}
     for e in sorted({k[0] for k in best}, key=list(TIMERS).index):
         marker, colour = style[e]
         for th in (1, 2):

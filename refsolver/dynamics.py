@@ -11,6 +11,10 @@ half step that v_{n-1/2} spans, and the tangential increment Y_t v_t dt is the t
 displacement at S over that step.
 
 Both kernels take the same arguments, so that the caller picks one by name (``ADVANCE``).
+
+``contact_step`` is the force half of a leapfrog step alone, for an engine that integrates by
+itself (YADE's NewtonIntegrator, ``yade_scripts/polygon2d.py``): the forces at the state given,
+then the history committed, as a leapfrog step does before its kick and drift.
 """
 from __future__ import annotations
 
@@ -99,6 +103,29 @@ def advance_leapfrog(n_steps, motion, pred, corr, vel, body, n_vert, radius, mas
         _commit(m_pairs, n, hist_area, hist_ft, base_area, base_ft, pair_out, base_out, averaging,
                 avg_fn, avg_ft, avg_fnx)
     return n_steps
+
+
+@njit(cache=True, error_model="numpy")
+def contact_step(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, first_of,
+                 second_of, of_second, hist_area, hist_ft, pair_sep, base_area, base_ft, ref_x,
+                 ref_y, half_skin_sq, Y, mu, mu_base, gamma_n, rocking, dt, force_point, verts,
+                 aabb, pair_out, base_out, acc, stats, averaging, avg_fn, avg_ft, avg_fnx):
+    """The contact forces at x_n, v_{n-1/2} given by an outside integrator; the history committed.
+
+    pos, vel (N, 3): x, y, theta (m, rad) and their rates (m/s, rad/s); the other arguments as
+    ``advance_leapfrog``'s, without gravity: acc (N, 3) is written with the contacts' force and
+    torque over mass and moment of inertia alone (m/s^2, rad/s^2), for the outside integrator
+    adds gravity itself. Returns False, having computed nothing, when a particle has moved more
+    than half the skin since the neighbour list was built (rebuild it and call again), else True.
+    """
+    if max_displacement_sq(pos[:, 0], pos[:, 1], ref_x, ref_y, n) > half_skin_sq:
+        return False
+    evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, first_of, second_of,
+             of_second, hist_area, hist_ft, pair_sep, base_area, base_ft, Y, mu, mu_base, gamma_n,
+             rocking, 0.0, 0.0, dt, force_point, verts, aabb, pair_out, base_out, acc, stats)
+    _commit(m_pairs, n, hist_area, hist_ft, base_area, base_ft, pair_out, base_out, averaging,
+            avg_fn, avg_ft, avg_fnx)
+    return True
 
 
 ADVANCE = {"gear": advance_gear, "leapfrog": advance_leapfrog}

@@ -17,7 +17,10 @@ The compiled-kernel cache: numba keys a cached kernel on its own file only, so a
 inlines one from another file (evaluate inlines the overlap of geometry.py) kept its old code
 after that file was edited. The cache therefore lives in a directory named after a hash of all
 of refsolver's sources (``refsolver/__pycache__/numba-<hash>``, or under NUMBA_CACHE_DIR when
-that is set): any edit compiles everything afresh.
+that is set): any edit compiles everything afresh. The directory's name carries numba's version
+too, since YADE's scripts compile the same kernels with Debian's numba (``yade_scripts/
+polygon2d.py``): a cache written by one version is discarded by the other, and two versions
+sharing one directory would each recompile everything on every start.
 """
 import hashlib
 import os
@@ -39,7 +42,7 @@ def _sources_hash() -> str:
 
 numba.config.CACHE_DIR = os.path.join(
     os.environ.get("NUMBA_CACHE_DIR") or os.path.join(os.path.dirname(__file__), "__pycache__"),
-    f"numba-{_sources_hash()}")
+    f"numba-{_sources_hash()}-{numba.__version__}")
 
 
 def other_runnable(proc_loadavg=Path("/proc/loadavg")) -> float:

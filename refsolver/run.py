@@ -128,7 +128,7 @@ def _build(setup: _Setup, out: Path, phase, t_wall: float, progress_stream, chec
         if phase_now is not None:
             wall = time.perf_counter() - t_wall
             files["extra_files"][checkpoint.NAME] = lambda p: checkpoint.save(p, sim, phase_now, wall)
-        return write_heap(out, cfg, sim, meta, _base_table(sim), _contact_table(sim), sim.t_release,
+        return write_heap(out, cfg, sim, meta, sim.base_table(), sim.contact_table(), sim.t_release,
                           t_wall, overwrite=overwrite, **files)
 
     def write_so_far(phase_now: dict, overwrite=True):
@@ -169,21 +169,3 @@ def _metadata(setup: _Setup, layers, result: dict) -> dict:
         "performance": {"threads": numba.get_num_threads()},
     })
     return meta
-
-
-def _base_table(sim: Simulation) -> dict:
-    """base_contacts.csv: averaged over the window, or (stopped before it) the last evaluation."""
-    s = sim.state
-    n = s.n_active
-    if s.avg_samples > 0:
-        on = np.flatnonzero(s.avg_fn[:n] > 0.0)
-        return {"particle_id": on, "x": s.avg_fnx[on] / s.avg_fn[on], "fn": s.avg_fn[on] / s.avg_samples,
-                "ft": s.avg_ft[on] / s.avg_samples}
-    on, out_b = sim.base_contacts()
-    return {"particle_id": on, "x": out_b[:, 4], "fn": out_b[:, 2], "ft": out_b[:, 3]}
-
-
-def _contact_table(sim: Simulation) -> dict:
-    ci, cj, co = sim.contacts()
-    return {"i": ci, "j": cj, "x": co[:, 4], "y": co[:, 5], "nx": co[:, 6], "ny": co[:, 7],
-            "fn": co[:, 2], "ft": co[:, 3]}

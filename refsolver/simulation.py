@@ -11,7 +11,7 @@ import numpy as np
 
 from refsolver.blowup import BlowUpGuard
 from refsolver.config import stable_dt  # noqa: F401  (re-exported: the time-step rule)
-from refsolver.dynamics import ADVANCE
+from refsolver.dynamics import ADVANCE, contact_step
 from refsolver.leapfrog import half_step_back
 from refsolver.forces import N_STATS, PAIR_COLUMNS
 from refsolver.geometry import SEP_UNKNOWN
@@ -235,6 +235,36 @@ class Simulation:
                 self.rebuild()
         s.time = s.step * self.dt
 
+    def contact_forces(self, pos: np.ndarray, vel: np.ndarray) -> np.ndarray:
+        """One step of the model's contact forces for an engine that integrates by itself (YADE's
+        NewtonIntegrator, yade_scripts/polygon2d.py): the forces at pos, vel ((n_active, 3):
+        x, y, theta in m, rad and leapfrog's half-step rates v_{n-1/2} in m/s, rad/s), the contact
+        history committed as a leapfrog step commits it, the step counted. Gravity is the outside
+        integrator's. Returns (n_active, 3): the contacts' Fx, Fy (N) and torque (N m) on each
+        particle."""
+        s, m = self.state, self.material
+        n = s.n_active
+        s.motion[0, :n] = pos
+        s.motion[1, :n] = vel * self.dt
+        self._vel[:n] = vel
+        while not contact_step(s.motion[0], self._vel, s.body, s.n_vert, s.radius, s.mass, s.inertia, n,
+                               s.pi, s.pj, len(s.pi), *self._pair_index, s.hist_area, s.hist_ft,
+                               s.pair_sep, s.base_area, s.base_ft, s.ref_x, s.ref_y,
+                               (0.5 * self.skin) ** 2, m.Y, m.mu, m.base_mu, m.gamma_n, m.rocking,
+                               self.dt, m.force_point, self._verts, self._aabb, self._pair_out,
+                               self._base_out, self._acc, s.stats, s.averaging, s.avg_fn, s.avg_ft,
+                               s.avg_fnx):
+            self.rebuild()
+            if self.guard is not None:
+                self.guard.check(self)
+        s.step += 1
+        s.particle_steps += n
+        if s.averaging:
+            s.avg_samples += 1
+        s.time = s.step * self.dt
+        acc = self._acc[:n]
+        return np.stack([acc[:, 0] * s.mass[:n], acc[:, 1] * s.mass[:n], acc[:, 2] * s.inertia[:n]], axis=1)
+
     def start_averaging(self):
         s = self.state
         s.avg_fn[:] = s.avg_ft[:] = s.avg_fnx[:] = 0.0
@@ -290,3 +320,21 @@ class Simulation:
         n = self.state.n_active
         on = self._base_out[:n, 0] > 0.0
         return np.flatnonzero(on), self._base_out[:n][on]
+
+    # --- the run directory's tables (docs/data_contract.md) --------------------------------
+    def base_table(self) -> dict:
+        """base_contacts.csv: averaged over the window, or (stopped before it) the last evaluation."""
+        s = self.state
+        n = s.n_active
+        if s.avg_samples > 0:
+            on = np.flatnonzero(s.avg_fn[:n] > 0.0)
+            return {"particle_id": on, "x": s.avg_fnx[on] / s.avg_fn[on], "fn": s.avg_fn[on] / s.avg_samples,
+                    "ft": s.avg_ft[on] / s.avg_samples}
+        on, out_b = self.base_contacts()
+        return {"particle_id": on, "x": out_b[:, 4], "fn": out_b[:, 2], "ft": out_b[:, 3]}
+
+    def contact_table(self) -> dict:
+        """contacts.csv: the particle contacts of the last evaluation, i < j."""
+        ci, cj, co = self.contacts()
+        return {"i": ci, "j": cj, "x": co[:, 4], "y": co[:, 5], "nx": co[:, 6], "ny": co[:, 7],
+                "fn": co[:, 2], "ft": co[:, 3]}

@@ -1,10 +1,13 @@
-"""YADE with heapdip's area-overlap law (issue 4): forces against independent geometry, the
-shear history kept per contact, a small heap that balances its weight. Marker ``yade``; each
-test runs a YADE script in a subprocess and reads the line it prints."""
+"""YADE with heapdip's area-overlap law (issues 4 and 22): the cgal contact's forces against
+independent geometry and its shear history kept per contact; the polygon2d contact engine's
+heaps against refsolver's; small heaps of both that balance their weight. Marker ``yade``
+(``slow`` too for the cgal heap); each test runs a YADE script in a subprocess and reads the
+line it prints or the run directory it writes."""
 import json
 import math
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -89,10 +92,9 @@ def test_shear_history_is_kept_per_contact():
     print("YADE's own law, |F_t| of the three base contacts:", rep["yade_law"]["ft"])
 
 
-def test_small_heap_balances_its_weight(tmp_path):
-    out = tmp_path / "yade-20"
+def _small_heap(out, *flags, timeout):
     r = _yade("yade_scripts/heap.py", "--n", "20", "--seed", "2", "--out", str(out), "--quiet",
-              "--snapshot-every", "0.25", timeout=1500)
+              "--snapshot-every", "0.1", *flags, timeout=timeout)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     run = read_run(out)
     assert run.meta["status"] == "complete" and run.meta["engine"] == "yade"
@@ -105,14 +107,52 @@ def test_small_heap_balances_its_weight(tmp_path):
     # with the base's forces of that step: near rest they carry the weight
     last = snaps[-1][1]
     assert np.sum(last["base_fn"]) == pytest.approx(float(np.sum(run.particles["mass"])) * 9.81, rel=0.05)
+    return run
+
+
+def test_small_heap_balances_its_weight(tmp_path):
+    run = _small_heap(tmp_path / "yade-20", timeout=300)
+    assert run.meta["yade"]["contact"] == "polygon2d" and run.meta["config"]["force_point"] == "chord"
+
+
+@pytest.mark.slow
+def test_small_cgal_heap_balances_its_weight(tmp_path):
+    run = _small_heap(tmp_path / "yade-20", "--contact", "cgal", timeout=1500)
+    assert run.meta["yade"]["contact"] == "cgal" and run.meta["config"]["force_point"] == "centroid"
+
+
+def test_polygon2d_builds_refsolvers_heap(tmp_path):
+    """The same kernels under YADE's integrator: three prisms dropped into a layered heap
+    (leapfrog at the paper's rule in both) come to rest where refsolver puts them, to rounding.
+    The two leapfrogs round differently (YADE: v += dt a, x += dt v; refsolver: dt v += dt^2 a,
+    x += dt v), and the contacts amplify it: measured, 2e-9 m and 1e-6 rad apart after 0.3 s
+    (one prism: identical to 10 digits; eight: 0.1 mm, a different sample of the same heap)."""
+    flags = ["--n", "3", "--seed", "3", "--settle-max-time", "0.3", "--quiet"]
+    r = _yade("yade_scripts/heap.py", *flags, "--out", str(tmp_path / "yade"), timeout=300)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    yade = read_run(tmp_path / "yade")
+    cfg = yade.meta["config"]
+    ref_flags = ["--protocol", cfg["protocol"], "--particles", cfg["particles"], "--drop-height",
+                 str(cfg["drop_height"]), "--release-speed", str(cfg["release_speed"]),
+                 "--release-rate", str(cfg["release_rate"]), "--average-time", str(cfg["average_time"]),
+                 "--integrator", "leapfrog", "--threads", "1"]
+    r = subprocess.run([sys.executable, "-m", "refsolver", "run", *flags, *ref_flags,
+                        "--out", str(tmp_path / "ref")], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    ref = read_run(tmp_path / "ref")
+    assert ref.meta["dt"] == pytest.approx(yade.meta["dt"], rel=1e-12)
+    for col, tol in (("x", 1e-7), ("y", 1e-7), ("theta", 1e-5)):
+        assert yade.particles[col] == pytest.approx(ref.particles[col], abs=tol), col
+    assert float(np.sum(yade.base_contacts["fn"])) == pytest.approx(float(np.sum(ref.base_contacts["fn"])), rel=1e-4)
 
 
 @pytest.mark.parametrize("flags, message", [
-    (["--force-point", "chord"], "YADE's contact point is the overlap centroid"),
+    (["--contact", "cgal", "--force-point", "chord"], "only 'centroid' can run with --contact cgal"),
+    (["--contact", "voronoi"], "contact 'voronoi' is not one of polygon2d, cgal"),
     (["--thickness", "-1"], "thickness = -1.0 must be a positive number"),
     (["--n", "0"], "n = 0 must be a positive integer"),
     (["--integrator", "gear"], "integrator 'gear' is not one of this engine's: leapfrog"),  # YADE's own only
-    (["--rocking-damping", "1"], "only refsolver has the rocking damping"),
+    (["--contact", "cgal", "--rocking-damping", "1"], "the rocking damping needs --contact polygon2d"),
 ])
 def test_bad_input_is_one_line_and_writes_nothing(tmp_path, flags, message):
     out = tmp_path / "run"
@@ -123,8 +163,9 @@ def test_bad_input_is_one_line_and_writes_nothing(tmp_path, flags, message):
     assert not out.exists()
 
 
-def test_two_threads_are_refused_with_the_reason(tmp_path):
-    r = subprocess.run([YADE, "-j2", "-n", "-x", "yade_scripts/heap.py", "--out", str(tmp_path / "run")],
+def test_two_threads_are_refused_for_cgal_with_the_reason(tmp_path):
+    r = subprocess.run([YADE, "-j2", "-n", "-x", "yade_scripts/heap.py", "--contact", "cgal",
+                        "--out", str(tmp_path / "run")],
                        cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "SIGFPE on OpenMP worker threads" in r.stderr
 
@@ -137,9 +178,23 @@ def test_same_input_gives_the_same_files_when_run_repeatably(tmp_path):
     for k in range(2):
         out = tmp_path / f"run{k}"
         r = _yade("yade_scripts/heap.py", "--n", "6", "--quiet", "--settle-max-time", "0.2",
-                  "--out", str(out), timeout=600)
+                  "--contact", "cgal", "--out", str(out), timeout=600)
         assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
         assert json.loads((out / "run.json").read_text())["yade"]["repeatable"] is True
+        runs.append(out)
+    for name in ("particles.csv", "base_contacts.csv", "contacts.csv"):
+        assert (runs[0] / name).read_bytes() == (runs[1] / name).read_bytes(), name
+
+
+def test_polygon2d_repeats_without_the_wrapper(tmp_path):
+    """polygon2d's kernels do not depend on memory addresses: plain ``yade`` twice, the same files."""
+    runs = []
+    for k in range(2):
+        out = tmp_path / f"run{k}"
+        r = subprocess.run([YADE, "-n", "-x", "yade_scripts/heap.py", "--n", "6", "--quiet",
+                            "--settle-max-time", "0.2", "--out", str(out)],
+                           cwd=ROOT, capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
         runs.append(out)
     for name in ("particles.csv", "base_contacts.csv", "contacts.csv"):
         assert (runs[0] / name).read_bytes() == (runs[1] / name).read_bytes(), name

@@ -18,6 +18,9 @@ if [ -z "${HEAPDIP_NO_ENGINES:-}" ]; then
     command -v yade >/dev/null 2>&1 || missing+=(yade)
     command -v liggghts >/dev/null 2>&1 || command -v lmp >/dev/null 2>&1 || missing+=(liggghts)
     command -v mpirun >/dev/null 2>&1 || missing+=(openmpi-bin)
+    # YADE's polygon2d contact engine compiles refsolver's kernels with Debian's numba
+    # (yade_scripts/polygon2d.py); YADE runs Debian's python3, not .venv's
+    /usr/bin/python3 -c 'import numba' >/dev/null 2>&1 || missing+=(python3-numba)
 fi
 "$PYTHON" -c 'import ensurepip, venv' >/dev/null 2>&1 || missing+=(python3-venv)
 # numba's OpenMP threading layer (refsolver/numba_setup.py) needs GNU OpenMP

@@ -23,27 +23,31 @@ Runs inside YADE (``yade -x``): uses YADE's builtins ``O`` and ``Vector3`` throu
 """
 import math
 
+import numpy as np
+
 from refsolver.contact_law import contact_law
 from refsolver.protocols import EngineError
+from yade_scripts.contact_engine import PyRunnerContacts
 
 YADE_LAW_YOUNG = 1e-30  # Pa: YADE's own volumetric law is left with nothing to do
 CENTROID_SLACK = 1.0 + 1e-9  # a centroid beyond the circumcircle (times this) is a failure
 
 
-class AreaOverlapLaw:
+class AreaOverlapLaw(PyRunnerContacts):
     """The contact law, applied by a PyRunner between YADE's InteractionLoop and its integrator.
 
-    O, Vector3: YADE's Omega and vector type; base_id: the body id of the base wall;
-    index (dict body id -> particle index), mass, inertia, volume, r_in, r_out (per particle
-    index: kg, kg m^2, m^3, inscribed and circumscribed radius m); t: prism thickness (m);
-    Y (N/m), mu, gamma_n, dt (s): the model's parameters; mu_base: the base's friction
-    coefficient (None: mu).
+    O, Vector3: YADE's Omega and vector type; base_id: the body id of the base wall; particles:
+    refsolver.particles.Particles (particle k is the k-th body added); rho2d: kg/m^2; t: prism
+    thickness (m); Y (N/m), mu, gamma_n, dt (s): the model's parameters; mu_base: the base's
+    friction coefficient (None: mu).
     """
 
-    def __init__(self, O, Vector3, base_id, t, Y, mu, gamma_n, dt, mu_base=None):
+    def __init__(self, O, Vector3, base_id, particles, rho2d, t, Y, mu, gamma_n, dt, mu_base=None):
         self.O, self.Vector3, self.base_id = O, Vector3, base_id
         self.t, self.Y, self.Yt, self.mu, self.gamma_n, self.dt = t, Y, 2.0 / 7.0 * Y, mu, gamma_n, dt
         self.mu_base = mu if mu_base is None else mu_base
+        self.particles = particles
+        self.mass_all, self.inertia_all = particles.mass(rho2d), particles.inertia(rho2d)
         self.index, self.states = {}, {}
         self.mass, self.inertia, self.volume, self.r_in, self.r_out = [], [], [], [], []
         self.history = {}  # (id1, id2) -> (A, elastic F_t) of the last step
@@ -54,24 +58,23 @@ class AreaOverlapLaw:
         self.base = []  # the last step's base contacts: (i, Sx, F_n, F_t)
         self.error = None
 
-    def add_particle(self, body_id, mass, inertia, volume, r_in, r_out):
-        self.index[body_id] = len(self.mass)
+    def add_particle(self, body_id, x, y, theta, vx, vy, omega, t_release):
+        """Particle k, the k-th added, is YADE's body ``body_id`` (its state is YADE's)."""
+        k = len(self.mass)
+        self.index[body_id] = k
         self.states[body_id] = self.O.bodies[body_id].state
-        for lst, v in ((self.mass, mass), (self.inertia, inertia), (self.volume, volume),
-                       (self.r_in, r_in), (self.r_out, r_out)):
-            lst.append(v)
+        p = self.particles
+        for lst, v in ((self.mass, self.mass_all[k]), (self.inertia, self.inertia_all[k]),
+                       (self.volume, p.area[k] * self.t), (self.r_in, p.inradius[k]),
+                       (self.r_out, p.circumradius[k])):
+            lst.append(float(v))
+
+    def check(self):
+        """Nothing between steps: ``apply`` checks every overlap as it meets it."""
 
     def start_averaging(self):
         self.avg_fn, self.avg_ft, self.avg_fnx, self.samples = {}, {}, {}, 0
         self.averaging = True
-
-    def apply(self):
-        """One step: the forces of every interaction, added to O.forces (called by a PyRunner)."""
-        try:
-            self._apply()
-        except EngineError as e:
-            self.error = str(e)
-            self.O.pause()
 
     def _apply(self):
         O, V3 = self.O, self.Vector3
@@ -183,3 +186,64 @@ class AreaOverlapLaw:
         if math.hypot(sj.pos[0] - si.pos[0], sj.pos[1] - si.pos[1]) < self.r_in[i] + self.r_in[j]:
             raise EngineError(f"YADE found no overlap of bodies {id1} and {id2}, whose inscribed "
                               f"circles overlap (t = {self.O.time:.5f} s)")
+
+    # --- results -----------------------------------------------------------------------------
+    def contact_counts(self):
+        """(n,) contacts of each particle in the last step, the base's included."""
+        counts = np.zeros(len(self.mass), np.int64)
+        for i, j, *_, fn, ft in self.pairs:
+            if fn > 0.0:
+                counts[i] += 1
+                counts[j] += 1
+        for k, _, fn, _ in self.base:
+            if fn > 0.0:
+                counts[k] += 1
+        return counts
+
+    def base_forces(self):
+        """(n,) the base's normal force on each particle in the last step (N, 0 without a
+        contact) and the x of its force point (m, NaN without one)."""
+        n = len(self.mass)
+        fn, x = np.zeros(n), np.full(n, np.nan)
+        for k, sx, f, _ in self.base:
+            if f > 0.0:
+                fn[k], x[k] = f, sx
+        return fn, x
+
+    def base_table(self):
+        """base_contacts.csv: averaged over the window if there was one, else the last step."""
+        if self.samples > 0:
+            ids = sorted(k for k, f in self.avg_fn.items() if f > 0.0)
+            fn = np.array([self.avg_fn[k] for k in ids]) / self.samples
+            x = np.array([self.avg_fnx[k] / self.avg_fn[k] for k in ids])
+            ft = np.array([self.avg_ft[k] for k in ids]) / self.samples
+            return {"particle_id": np.array(ids, dtype=np.int64), "x": x, "fn": fn, "ft": ft}
+        rows = sorted(b for b in self.base if b[2] > 0.0)
+        return {"particle_id": np.array([r[0] for r in rows], dtype=np.int64),
+                "x": np.array([r[1] for r in rows]), "fn": np.array([r[2] for r in rows]),
+                "ft": np.array([r[3] for r in rows])}
+
+    def contact_table(self):
+        """contacts.csv: the particle contacts of the last step, i < j."""
+        rows = []
+        for i, j, sx, sy, nx, ny, fn, ft in self.pairs:
+            if fn <= 0.0:
+                continue
+            if i > j:  # keep i < j: n and t flip with the order, F_n and F_t stay
+                i, j, nx, ny = j, i, -nx, -ny
+            rows.append((i, j, sx, sy, nx, ny, fn, ft))
+        rows.sort()
+        cols = ("i", "j", "x", "y", "nx", "ny", "fn", "ft")
+        out = {c: np.array([r[m] for r in rows]) for m, c in enumerate(cols)}
+        out["i"] = out["i"].astype(np.int64) if rows else np.zeros(0, np.int64)
+        out["j"] = out["j"].astype(np.int64) if rows else np.zeros(0, np.int64)
+        return out
+
+    def describe(self) -> dict:
+        """run.json's account of the contact engine (under ``yade``)."""
+        return {"contact": "cgal", "contact_point": "centroid of the overlap (YADE)",
+                "normal": "YADE's normal projected into the x-y plane",
+                "overlap_area": "A = V / t",
+                "base": "Wall at y = 0 (Ig2_Wall_Polyhedra_PolyhedraGeom)",
+                "law": "yade_scripts/area_law.py (refsolver.contact_law per interaction)",
+                "yade_law_young_Pa": YADE_LAW_YOUNG}

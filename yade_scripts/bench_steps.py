@@ -4,10 +4,11 @@
 Purpose   The same heap as refsolver's in bench/engines.py: the heptagons of the shared generator
           (spec, seed and settled positions from the --heap file that bench/engines.py wrote),
           extruded to prisms, put there at rest, settled --resettle seconds of simulated time
-          more, then --steps steps timed by the wall clock. Forces are heapdip's area-overlap law
-          (yade_scripts/area_law.py), as in heap.py.
+          more, then --steps steps timed by the wall clock. Forces from the contact engine named
+          by --contact (polygon2d or cgal, as in heap.py; yade_scripts/yade_engine.py).
 Reference Matuttis, Granular Matter 1998, App. A; docs/performance.md.
 Run       tools/yade-repeatable -n -x yade_scripts/bench_steps.py --heap H.npz --steps 20 [--resettle 0.001]
+          [--contact cgal]
 Prints    one line "HEAPDIP-BENCH {json}": n, steps, wall_s, dt_s, contacts (particle-particle
           and particle-base, at the end), threads.
 """
@@ -24,7 +25,7 @@ import time  # noqa: E402
 
 # ---- parameters -------------------------------------------------------------------------------
 DEFAULTS = dict(heap="", steps=20, resettle=0.001, rho2d=5000.0, Y=1e7, mu=0.6, gamma_n=0.5, g=9.81,
-                thickness=0.005, skin=0.3)
+                thickness=0.005, skin=0.3, contact="polygon2d", force_point="centroid")
 
 
 def main(argv, G):
@@ -41,15 +42,15 @@ def main(argv, G):
     parts = generate(str(h["spec"]), int(h["n"]), int(h["seed"]))
     dt = stable_dt(float(parts.mass(a.rho2d).min()), a.Y)
     heap = YadeHeap(parts, a.rho2d, a.Y, a.mu, a.gamma_n, a.g, dt, a.thickness,
-                    a.skin * parts.mean_diameter, G)
+                    a.skin * parts.mean_diameter, G, contact=a.contact, force_point=a.force_point)
     for k in range(len(parts)):
         heap.activate(float(h["x"][k]), float(h["y"][k]), float(h["theta"][k]), 0.0, 0.0, 0.0, 0.0)
     heap.run(round(a.resettle / dt))
     t = time.perf_counter()
     heap.run(a.steps)
     wall = time.perf_counter() - t
-    contacts = len(heap.contact_table()["i"]) + int(sum(1 for b in heap.law.base if b[2] > 0.0))
-    print("HEAPDIP-BENCH " + json.dumps({"engine": "yade", "n": len(parts), "steps": a.steps, "wall_s": wall,
+    contacts = int(heap.contact_counts().sum() + (heap.base_forces()[0] > 0.0).sum()) // 2
+    print("HEAPDIP-BENCH " + json.dumps({"engine": "yade", "contact": a.contact, "n": len(parts), "steps": a.steps, "wall_s": wall,
                                          "dt_s": dt, "contacts": contacts, "threads": G["O"].numThreads}))
 
 

@@ -3,12 +3,17 @@
 
 Purpose   Builds one heap by the wedge or the layered sequence (MODEL.md) out of the very
           heptagons of refsolver's generator (same spec, same seed), extruded in z to prisms of
-          thickness t; YADE computes the overlap geometry (CGAL), yade_scripts/area_law.py the
-          paper's forces; settles, averages the base forces and writes a run directory of the
-          data contract (docs/data_contract.md), to be read by `python -m postprocess`.
+          thickness t, integrated by YADE's NewtonIntegrator; settles, averages the base forces
+          and writes a run directory of the data contract (docs/data_contract.md), to be read
+          by `python -m postprocess`. The contact forces (--contact):
+            polygon2d  the paper's 2D geometry and law, compiled (refsolver's kernels), called
+                       from YADE's loop: yade_scripts/polygon2d.py (default; -jN gives it N threads)
+            cgal       YADE's polyhedra geometry (CGAL) with the paper's law in Python:
+                       yade_scripts/area_law.py (the independent check; 50 times slower; -j1 only)
 Reference Matuttis, Granular Matter 1998, Sec. 2-3 and App. A; ../shared/MODEL.md;
           docs/yade.md for what differs from the reference solver.
 Run       yade -n -x yade_scripts/heap.py [--protocol wedge --n 30 --seed 2 --out runs/yade-30]
+          yade -n -x yade_scripts/heap.py --contact cgal ...
           tools/yade-repeatable -n -x yade_scripts/heap.py ...  (repeatable bit for bit, docs/yade.md)
           make yade-heap N=30 OUT=runs/yade-30
           yade-batch table.txt yade_scripts/heap.py      (any parameter below as a column)
@@ -28,6 +33,7 @@ from typing import ClassVar  # noqa: E402
 
 from refsolver.cli import HELP, add_config_flags, config_from_args  # noqa: E402
 from refsolver.config import ConfigError, RunConfig, time_step, validate  # noqa: E402
+from yade_scripts.yade_engine import CONTACTS  # noqa: E402
 
 
 # --- parameters (flags, a TOML file via --config, or yade-batch table columns) ---------------
@@ -41,7 +47,8 @@ class YadeHeapConfig(RunConfig):
     protocol: str = "layered"
     n: int = 30
     particles: str = "4x4-5.5"
-    force_point: str = "centroid"  # YADE's contact point is the overlap's centroid
+    contact: str = "polygon2d"  # polygon2d | cgal (yade_scripts/yade_engine.CONTACTS)
+    force_point: str = ""  # "": the contact engine's own (polygon2d: chord, the paper's; cgal: centroid)
     drop_height: float = 0.10  # m: low, so that a few dozen prisms make a heap, not a carpet
     release_speed: float = 1.0  # m/s: 10 mm apart at the source at 100/s (no collisions in the air)
     release_rate: float = 100.0  # particles per second
@@ -55,8 +62,11 @@ class YadeHeapConfig(RunConfig):
     out: str = "runs/yade-heap"
 
 
-YADE_HELP = dict(HELP, thickness="prism thickness t, m", threads="ignored (yade -j1 only, docs/yade.md)",
-                 force_point="centroid only (YADE's contact point)",
+YADE_HELP = dict(HELP, thickness="prism thickness t, m", threads="ignored: yade -jN sets the threads",
+                 contact="the contact engine: polygon2d (the paper's 2D geometry, compiled; default) or "
+                         "cgal (YADE's polyhedra geometry; -j1 only)",
+                 force_point="chord (the paper's; polygon2d only) or centroid (YADE's contact point; "
+                             "cgal's only); default: the contact engine's own",
                  integrator="leapfrog only (YADE's NewtonIntegrator)",
                  dt_fraction="time step as a fraction of the paper's rule 0.1 pi sqrt(m_min / Y) "
                              "(default 1: YADE's leapfrog is stable at the paper's rule)")
@@ -73,26 +83,42 @@ def parse_config(argv):
     from yade.params import table
     for f in fields(cfg):  # a yade-batch table overrides; without one these are cfg's own values
         setattr(cfg, f.name, getattr(table, f.name))
+    if cfg.force_point == "":
+        cfg.force_point = "centroid" if cfg.contact == "cgal" else "chord"
     return cfg, args.quiet
 
 
-def check(cfg, m_min):
+def check(cfg, m_min, threads):
     validate(cfg, m_min)
-    if cfg.force_point != "centroid":
-        raise ConfigError(f"force_point {cfg.force_point!r}: YADE's contact point is the overlap "
-                          f"centroid; only 'centroid' can run here")
-    if cfg.rocking_damping:
-        raise ConfigError(f"rocking_damping = {cfg.rocking_damping!r}: only refsolver has the rocking "
-                          f"damping; YADE runs the paper's law (0)")
+    if cfg.contact not in CONTACTS:
+        raise ConfigError(f"contact {cfg.contact!r} is not one of {', '.join(CONTACTS)}")
+    if cfg.contact == "cgal":
+        if cfg.force_point != "centroid":
+            raise ConfigError(f"force_point {cfg.force_point!r}: the cgal contact point is the overlap "
+                              f"centroid; only 'centroid' can run with --contact cgal")
+        if cfg.rocking_damping:
+            raise ConfigError(f"rocking_damping = {cfg.rocking_damping!r}: the cgal contact runs the "
+                              f"paper's law (0); the rocking damping needs --contact polygon2d")
+        if threads > 1:
+            raise ConfigError(f"yade -j{threads}: CGAL in Debian's YADE 2023.02a dies with SIGFPE on "
+                              f"OpenMP worker threads (docs/yade.md); run --contact cgal with -j1")
+    else:
+        try:
+            import numba  # noqa: F401
+        except ImportError as e:
+            raise ConfigError(f"--contact polygon2d compiles refsolver's kernels with numba, which YADE's "
+                              f"python3 cannot import ({e}): apt-get install python3-numba (make setup), "
+                              f"or run --contact cgal") from None
     if not (isinstance(cfg.thickness, (int, float)) and cfg.thickness > 0):
         raise ConfigError(f"thickness = {cfg.thickness!r} must be a positive number (m)")
 
 
-def repeatable() -> dict:
+def repeatable(contact: str) -> dict:
     """What decides whether the same input gives the same files again (docs/yade.md): YADE's
-    geometry depends on memory addresses, which move with address-space randomisation (off under
-    ``setarch -R``) and with IPython's history thread racing the main thread (off under
-    ``tools/yade-repeatable``). Both must be off."""
+    CGAL geometry depends on memory addresses, which move with address-space randomisation (off
+    under ``setarch -R``) and with IPython's history thread racing the main thread (off under
+    ``tools/yade-repeatable``). With --contact cgal both must be off; polygon2d's kernels do not
+    look at addresses."""
     import threading
     try:
         randomized = not int(open("/proc/self/personality").read(), 16) & 0x0040000
@@ -100,7 +126,7 @@ def repeatable() -> dict:
         randomized = True
     history = any(t.name == "IPythonHistorySavingThread" for t in threading.enumerate())
     return {"address_randomization": randomized, "ipython_history_thread": history,
-            "repeatable": not (randomized or history)}
+            "repeatable": contact == "polygon2d" or not (randomized or history)}
 
 
 # --- setup and run -----------------------------------------------------------------------------
@@ -112,39 +138,33 @@ def main(argv, yade_globals):
     from refsolver.record import heap_metadata, refuse_existing, write_heap
     from refsolver.snapshots import SnapshotRecorder
     from yade_scripts.yade_engine import YadeHeap
+    O = yade_globals["O"]
 
     cfg, quiet = parse_config(argv)
-    validate(cfg)
-    if yade_globals["O"].numThreads > 1:
-        raise ConfigError(f"yade -j{yade_globals['O'].numThreads}: CGAL in Debian's YADE 2023.02a dies "
-                          f"with SIGFPE on OpenMP worker threads (docs/yade.md); run with -j1")
+    check(cfg, None, O.numThreads)
     out = refuse_existing(cfg)
     parts = generate(cfg.particles, cfg.n, cfg.seed)
     m_min = float(parts.mass(cfg.rho2d).min())
-    check(cfg, m_min)
+    check(cfg, m_min, O.numThreads)
     dt = time_step(cfg, m_min)
     heap = YadeHeap(parts, cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, dt, cfg.thickness,
-                    cfg.skin * parts.mean_diameter, yade_globals, mu_base=cfg.mu_base)
+                    cfg.skin * parts.mean_diameter, yade_globals, mu_base=cfg.mu_base,
+                    contact=cfg.contact, force_point=cfg.force_point, rocking=cfg.rocking_damping)
     events, layers, rate, after = plan_release(heap, cfg)
-    repeat = repeatable()
+    repeat = repeatable(cfg.contact)
     if not repeat["repeatable"] and not quiet:
-        print("heap.py: note: this run will not repeat bit for bit (YADE's geometry depends on memory "
+        print("heap.py: note: this run will not repeat bit for bit (YADE's CGAL geometry depends on memory "
               "addresses); run it under tools/yade-repeatable to repeat it", file=sys.stderr)
     bar = Progress(heap, cfg.n, rate, after, None if quiet else sys.stderr)
     snapshots = SnapshotRecorder(cfg.snapshot_every)
     result = build_heap(heap, cfg, events, bar, safe_point=(lambda phase, stop: snapshots(heap)) if snapshots.on else None)
 
-    O = yade_globals["O"]
     meta = heap_metadata(cfg, parts, dt, m_min, layers, result, heap)
     meta.update({
         "engine": "yade", "engine_version": yade_globals["version"],
         "integrator": "YADE NewtonIntegrator (leapfrog), damping 0",
         "yade": {"prism_thickness_m": cfg.thickness, "rho3d_kg_m3": cfg.rho2d / cfg.thickness,
-                 "overlap_area": "A = V / t", "contact_point": "centroid of the overlap (YADE)",
-                 "normal": "YADE's normal projected into the x-y plane",
-                 "base": "Wall at y = 0 (Ig2_Wall_Polyhedra_PolyhedraGeom)",
-                 "law": "yade_scripts/area_law.py (refsolver.contact_law per interaction)",
-                 "yade_law_young_Pa": 1e-30, "threads": O.numThreads, **repeat},
+                 **heap.law.describe(), "threads": O.numThreads, **repeat},
         "performance": {"engine_share_percent": heap.engine_shares(), "threads": O.numThreads},
     })
     path = write_heap(out, cfg, heap, meta, heap.base_table(), heap.contact_table(),

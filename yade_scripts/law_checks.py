@@ -49,7 +49,7 @@ def normal_force():
     """Both bodies held still: from the second step of the contact on A_prev = A, so the
     damping is zero and F_n = Y A / l exactly (the collider finds the pair in step 1)."""
     parts = generate("4x5", 2, 1)
-    heap = YadeHeap(parts, RHO2D, args.Y, args.mu, GAMMA_N, 0.0, 1e-6, args.thickness, 1e-3, G)
+    heap = YadeHeap(parts, RHO2D, args.Y, args.mu, GAMMA_N, 0.0, 1e-6, args.thickness, 1e-3, G, contact="cgal")
     x1, y1, t1, x2, y2, t2 = args.pose
     for x, y, th in ((x1, y1, t1), (x2, y2, t2)):
         heap.activate(x, y, th, 0.0, 0.0, 0.0, 0.0)
@@ -83,7 +83,7 @@ def shear_leak():
     parts = generate("4x5", 3, 1)
     dt = 2e-5
     out = {}
-    heap = YadeHeap(parts, RHO2D, args.Y, args.mu, GAMMA_N, G_ACC, dt, args.thickness, 1e-3, G)
+    heap = YadeHeap(parts, RHO2D, args.Y, args.mu, GAMMA_N, G_ACC, dt, args.thickness, 1e-3, G, contact="cgal")
     poses = [flat_on_base(parts.vertices[k]) for k in range(3)]
     for k, x in enumerate((-0.01, 0.0, 0.01)):
         heap.activate(x, poses[k][1], poses[k][0], 0.0, 0.0, 0.0, 0.0)

@@ -3,14 +3,20 @@
 The adapter offers the engine interface of ``refsolver.protocols`` (positions, velocities,
 activate, run, ...), so YADE's heaps are released, settled and averaged by the very code that
 drives the reference solver. What is YADE's own: the prisms (``polyhedra_utils.polyhedra``), the
-overlap geometry (CGAL), the base (a ``Wall``), the leapfrog integrator. The forces are the
-paper's, from ``yade_scripts.area_law``.
+leapfrog integrator (NewtonIntegrator), the scene. The contact forces come from one of two
+contact engines, called by a PyRunner once a step:
+
+- ``polygon2d`` (the default; ``yade_scripts.polygon2d``): the paper's 2D geometry and law in
+  refsolver's compiled kernels, on the state read from YADE; no collider, no CGAL;
+- ``cgal``: YADE's polyhedra geometry (CGAL: overlap volume, centroid, normal) with the paper's
+  law per interaction in Python (``yade_scripts.area_law``), the independent check of the
+  geometry, at 50 times the cost.
 
 Conversion of the 2D model to prisms of thickness t (recorded in run.json under ``yade``):
-rho3D = rho2D / t, so that a prism's mass rho3D A t is the 2D mass rho2D A; the overlap area is
-A = V / t; forces are the 2D forces in N. Mass and moment of inertia about z are set to the 2D
-values exactly (YADE's own agree to about 1e-15, see env_check.py). With the x and y rotations
-blocked, YADE's integrator reads the moment of inertia from ``inertia[2]``.
+rho3D = rho2D / t, so that a prism's mass rho3D A t is the 2D mass rho2D A; forces are the 2D
+forces in N (cgal: the overlap area is A = V / t). Mass and moment of inertia about z are set to
+the 2D values exactly (YADE's own agree to about 1e-15, see env_check.py). With the x and y
+rotations blocked, YADE's integrator reads the moment of inertia from ``inertia[2]``.
 
 Runs inside YADE (``yade -x``); ``O``, ``Vector3`` and the engine classes are YADE's builtins,
 passed in as ``yade_globals``.
@@ -22,23 +28,28 @@ import numpy as np
 from refsolver.protocols import EngineError
 from yade_scripts.area_law import YADE_LAW_YOUNG, AreaOverlapLaw
 
+CONTACTS = ("polygon2d", "cgal")
+
 
 class YadeHeap:
     """A YADE scene holding the base and the particles released so far.
 
     particles: refsolver.particles.Particles; t: prism thickness (m); dt: time step (s);
-    skin: Verlet distance of the collider (m); yade_globals: the builtins of the yade binary.
+    skin: Verlet distance (m); yade_globals: the builtins of the yade binary; contact: the contact
+    engine (``CONTACTS``); force_point: "chord" (the paper's; polygon2d only) or "centroid"
+    (None: polygon2d's chord, cgal's centroid); rocking: refsolver's rocking damping (polygon2d
+    only; 0 is the paper's law).
     """
 
-    def __init__(self, particles, rho2d, Y, mu, gamma_n, g, dt, t, skin, yade_globals, mu_base=None):
-        from yade import log, polyhedra_utils, utils
-        # do_intersect() warns "Unhandled switch case:0" for every new pair (its separating-plane
-        # code starts at 0): noise that floods stderr; its errors still show
-        log.setLevel("Polyhedra_support.cpp", log.ERROR)
+    def __init__(self, particles, rho2d, Y, mu, gamma_n, g, dt, t, skin, yade_globals, mu_base=None,
+                 contact="polygon2d", force_point=None, rocking=0.0):
+        from yade import polyhedra_utils, utils
+        if contact not in CONTACTS:
+            raise ValueError(f"contact {contact!r} is not one of {', '.join(CONTACTS)}")
         self.polyhedra, self.utils = polyhedra_utils.polyhedra, utils
         O = self.O = yade_globals["O"]
         self.Vector3 = yade_globals["Vector3"]
-        self.particles, self.dt, self.t = particles, dt, t
+        self.particles, self.dt, self.t, self.contact, self.g = particles, dt, t, contact, g
         self.rho2d = rho2d
         self.radius = particles.circumradius
         self.mass_all = particles.mass(rho2d)
@@ -47,21 +58,34 @@ class YadeHeap:
         self.material = yade_globals["PolyhedraMat"](density=rho2d / t, young=YADE_LAW_YOUNG,
                                                      poisson=0.0, frictionAngle=0.0)
         O.materials.append(self.material)
+        # the base: a Wall at y = 0 (cgal's contact partner; for polygon2d only drawn, the kernel
+        # has its own half-plane)
         self.base_id = O.bodies.append(utils.wall(0.0, axis=1, sense=0, material=self.material))
-        self.law = AreaOverlapLaw(O, self.Vector3, self.base_id, t, Y, mu, gamma_n, dt, mu_base)
-        import __main__
-        __main__.heapdip_area_law = self.law  # the PyRunner's command runs in __main__
         G = yade_globals
-        O.engines = [
-            G["ForceResetter"](),
-            G["InsertionSortCollider"]([G["Bo1_Polyhedra_Aabb"](), G["Bo1_Wall_Aabb"]()], verletDist=skin),
-            G["InteractionLoop"](
-                [G["Ig2_Polyhedra_Polyhedra_PolyhedraGeom"](), G["Ig2_Wall_Polyhedra_PolyhedraGeom"]()],
-                [G["Ip2_PolyhedraMat_PolyhedraMat_PolyhedraPhys"]()],
-                [G["Law2_PolyhedraGeom_PolyhedraPhys_Volumetric"]()]),
-            G["PyRunner"](command="heapdip_area_law.apply()", iterPeriod=1),
-            G["NewtonIntegrator"](damping=0.0, gravity=(0.0, -g, 0.0)),
-        ]
+        if contact == "cgal":
+            from yade import log
+            # do_intersect() warns "Unhandled switch case:0" for every new pair (its
+            # separating-plane code starts at 0): noise that floods stderr; its errors still show
+            log.setLevel("Polyhedra_support.cpp", log.ERROR)
+            self.law = AreaOverlapLaw(O, self.Vector3, self.base_id, particles, rho2d, t, Y, mu,
+                                      gamma_n, dt, mu_base)
+            geometry = [G["InsertionSortCollider"]([G["Bo1_Polyhedra_Aabb"](), G["Bo1_Wall_Aabb"]()], verletDist=skin),
+                        G["InteractionLoop"](
+                            [G["Ig2_Polyhedra_Polyhedra_PolyhedraGeom"](), G["Ig2_Wall_Polyhedra_PolyhedraGeom"]()],
+                            [G["Ip2_PolyhedraMat_PolyhedraMat_PolyhedraPhys"]()],
+                            [G["Law2_PolyhedraGeom_PolyhedraPhys_Volumetric"]()])]
+        else:
+            # imported here: cgal runs never load numba (its start moves YADE's memory layout,
+            # and cgal's results follow addresses; docs/yade.md)
+            from yade_scripts.polygon2d import Polygon2DContacts
+            self.law = Polygon2DContacts(O, particles, self.base_id + 1, rho2d, Y, mu, gamma_n, g, dt,
+                                         skin, mu_base, rocking, force_point or "chord", O.numThreads)
+            geometry = []
+        import __main__
+        __main__.heapdip_contacts = self.law  # the PyRunner's command runs in __main__
+        O.engines = [G["ForceResetter"](), *geometry,
+                     G["PyRunner"](command="heapdip_contacts.apply()", iterPeriod=1),
+                     G["NewtonIntegrator"](damping=0.0, gravity=(0.0, -g, 0.0))]
         O.dt = dt
         O.timingEnabled = True  # per-engine wall time, for run.json's performance entry
         self.ids = []  # body id of particle k
@@ -94,17 +118,23 @@ class YadeHeap:
         h = 0.5 * self.t
         b = self.polyhedra(self.material, v=[V3(px, py, z) for z in (-h, h) for px, py in v2], fixed=False)
         b.state.blockedDOFs = "zXY"
+        # at (x, y) exactly: polyhedra() puts the body at the centroid it computes with CGAL,
+        # within 1e-18 m of it but rounded differently from one process to the next (the hull's
+        # order follows memory addresses), which a chaotic heap amplifies
+        b.state.pos = V3(x, y, 0.0)
         b.state.mass = float(self.mass_all[k])
         j = float(self.inertia_all[k])
         b.state.inertia = V3(j, j, j)
-        b.state.vel = V3(vx, vy, 0.0)
+        # NewtonIntegrator takes state.vel for the velocity half a step back, v_{-1/2}: created
+        # with v - dt a / 2 (a = gravity), a prism's free flight is exact, x(t) = x0 + v t + a t^2
+        # / 2, as in refsolver (refsolver.leapfrog.half_step_back)
+        b.state.vel = V3(vx, vy + 0.5 * self.dt * self.g, 0.0)
         b.state.angVel = V3(0.0, 0.0, omega)
         bid = self.O.bodies.append(b)
         self.ids.append(bid)
         self.ori0.append(b.state.ori.conjugate())
         self.theta_created.append(theta)
-        self.law.add_particle(bid, float(self.mass_all[k]), j, float(self.particles.area[k]) * self.t,
-                              float(self.particles.inradius[k]), float(self.radius[k]))
+        self.law.add_particle(bid, x, y, theta, vx, vy, omega, t_release)
         self.t_release.append(t_release)
         return k
 
@@ -121,6 +151,7 @@ class YadeHeap:
         self.particle_steps += done * self.n_active
         if self.law.error:
             raise EngineError(self.law.error)
+        self.law.check()
         if done < n_steps:
             raise EngineError(f"YADE stopped after {done} of {n_steps} steps")
 
@@ -157,51 +188,17 @@ class YadeHeap:
 
     def contact_counts(self):
         """(n_active,) contacts of each particle in the last step, the base's included."""
-        counts = np.zeros(self.n_active, np.int64)
-        for i, j, *_, fn, ft in self.law.pairs:
-            if fn > 0.0:
-                counts[i] += 1
-                counts[j] += 1
-        for k, _, fn, _ in self.law.base:
-            if fn > 0.0:
-                counts[k] += 1
-        return counts
+        return self.law.contact_counts()
 
     def base_forces(self):
         """(n_active,) the base's normal force on each particle in the last step (N, 0 without a
         contact) and the x of its force point (m, NaN without one)."""
-        fn, x = np.zeros(self.n_active), np.full(self.n_active, np.nan)
-        for k, sx, f, _ in self.law.base:
-            if f > 0.0:
-                fn[k], x[k] = f, sx
-        return fn, x
+        return self.law.base_forces()
 
     def base_table(self):
         """base_contacts.csv: averaged over the window if there was one, else the last step."""
-        law = self.law
-        if law.samples > 0:
-            ids = sorted(k for k, f in law.avg_fn.items() if f > 0.0)
-            fn = np.array([law.avg_fn[k] for k in ids]) / law.samples
-            x = np.array([law.avg_fnx[k] / law.avg_fn[k] for k in ids])
-            ft = np.array([law.avg_ft[k] for k in ids]) / law.samples
-            return {"particle_id": np.array(ids, dtype=np.int64), "x": x, "fn": fn, "ft": ft}
-        rows = sorted(b for b in law.base if b[2] > 0.0)
-        return {"particle_id": np.array([r[0] for r in rows], dtype=np.int64),
-                "x": np.array([r[1] for r in rows]), "fn": np.array([r[2] for r in rows]),
-                "ft": np.array([r[3] for r in rows])}
+        return self.law.base_table()
 
     def contact_table(self):
         """contacts.csv: the particle contacts of the last step, i < j."""
-        rows = []
-        for i, j, sx, sy, nx, ny, fn, ft in self.law.pairs:
-            if fn <= 0.0:
-                continue
-            if i > j:  # keep i < j: n and t flip with the order, F_n and F_t stay
-                i, j, nx, ny = j, i, -nx, -ny
-            rows.append((i, j, sx, sy, nx, ny, fn, ft))
-        rows.sort()
-        cols = ("i", "j", "x", "y", "nx", "ny", "fn", "ft")
-        out = {c: np.array([r[m] for r in rows]) for m, c in enumerate(cols)}
-        out["i"] = out["i"].astype(np.int64) if rows else np.zeros(0, np.int64)
-        out["j"] = out["j"].astype(np.int64) if rows else np.zeros(0, np.int64)
-        return out
+        return self.law.contact_table()
