@@ -117,7 +117,7 @@ def time_yade(contact):
                             "yade_scripts/bench_steps.py", "--heap", str(_polygon_heap(n, a, work)),
                             "--steps", str(steps), "--resettle", str(a.resettle), "--contact", contact],
                            cwd=ROOT, capture_output=True, text=True)
-        return _record(r, engine)
+        return {**_record(r, engine), "engine": engine}  # the worker names YADE alone
     return timer
 
 

@@ -8,6 +8,7 @@ Purpose  For each N and seed, the layered heap of yade_scripts/heap.py (4 x 4-5.
          wall time and the cost per particle-step. Runs already complete are read, not rebuilt
          (resumable; Ctrl-C stops between heaps).
 Run      .venv/bin/python bench/yade_contacts.py [--n 30 60 150] [--seeds 1 2 3] [--out runs/yade-contacts]
+         [--read-only]   (tabulate what is built)
 Prints   a Markdown table per heap and one of the means, for docs/yade.md; writes
          docs/data/yade_contacts.csv.
 """
@@ -64,13 +65,15 @@ def main():
     ap.add_argument("--contacts", nargs="+", default=list(CONTACTS), choices=CONTACTS)
     ap.add_argument("--out", default=str(ROOT / "runs" / "yade-contacts"))
     ap.add_argument("--csv", default=str(ROOT / "docs" / "data" / "yade_contacts.csv"))
+    ap.add_argument("--read-only", action="store_true", help="tabulate the heaps already built, build none")
     a = ap.parse_args()
     plan = [(n, s, c) for n in a.n for s in a.seeds for c in a.contacts]
     rows = []
     for k, (n, seed, contact) in enumerate(plan):
         out = Path(a.out) / f"{contact}-{n}-seed-{seed}"
-        print(f"[{k + 1}/{len(plan)}] {out.name}", file=sys.stderr, flush=True)
-        build(out, n, seed, contact)
+        if not a.read_only:
+            print(f"[{k + 1}/{len(plan)}] {out.name}", file=sys.stderr, flush=True)
+            build(out, n, seed, contact)
         if (out / "run.json").exists():
             rows.append(row(out, n, seed, contact))
     cols = list(rows[0]) if rows else []

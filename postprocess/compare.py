@@ -64,6 +64,11 @@ def configuration(meta: dict) -> tuple[str, str]:
         label += f", source {meta['release']['source_gap_m']:g} m above the heap"
     if meta["material"].get("rocking_damping"):  # not the paper's law: always named
         label += f", rocking damping {meta['material']['rocking_damping']:g}"
+    if meta.get("yade", {}).get("contact") == "polygon2d":
+        # YADE's compiled contact engine (issue 22); cgal's runs, and those written before the
+        # choice, keep their keys
+        cfg["contact"] = "polygon2d"
+        label += ", polygon2d"
     integrator = _chosen_integrator(meta)
     if integrator is not None:
         cfg["integrator"] = integrator

@@ -156,6 +156,17 @@ def test_refsolvers_leapfrog_is_a_configuration_of_its_own_and_gear_keeps_its_ol
     assert configuration(yade) == configuration({**yade, "config": {}})  # YADE has no choice to record
 
 
+def test_yades_polygon2d_heaps_are_a_configuration_of_their_own_and_cgal_keeps_its_old_key(tmp_path):
+    from postprocess.compare import configuration
+    meta = json.loads((synthetic_heap(tmp_path / "s", base_particles=40, seed=1) / "run.json").read_text())
+    old = {**meta, "engine": "yade", "yade": {"prism_thickness_m": 0.005}}  # before the choice: cgal
+    cgal = {**old, "yade": {**old["yade"], "contact": "cgal"}}
+    polygon2d = {**old, "yade": {**old["yade"], "contact": "polygon2d"}}
+    assert configuration(cgal) == configuration(old)
+    assert configuration(polygon2d)[1] != configuration(cgal)[1]
+    assert configuration(polygon2d)[0] == configuration(cgal)[0] + ", polygon2d"
+
+
 def test_configurations_that_share_a_label_are_named_by_the_parameters_they_change():
     import pandas as pd
     from postprocess.compare import label_configurations

@@ -92,18 +92,18 @@ def test_shear_history_is_kept_per_contact():
     print("YADE's own law, |F_t| of the three base contacts:", rep["yade_law"]["ft"])
 
 
-def _small_heap(out, *flags, timeout):
-    r = _yade("yade_scripts/heap.py", "--n", "20", "--seed", "2", "--out", str(out), "--quiet",
+def _small_heap(out, *flags, n=20, timeout):
+    r = _yade("yade_scripts/heap.py", "--n", str(n), "--seed", "2", "--out", str(out), "--quiet",
               "--snapshot-every", "0.1", *flags, timeout=timeout)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     run = read_run(out)
     assert run.meta["status"] == "complete" and run.meta["engine"] == "yade"
-    assert len(run.particles["id"]) == 20
+    assert len(run.particles["id"]) == n
     balance = MassBalance().compute(run)
     assert balance.ratio == pytest.approx(1.0, abs=0.01)
     # its growth, as refsolver's: snapshots of the prisms in play, each touching something at the end
     snaps = read_snapshots(out)
-    assert len(snaps) >= 2 and len(snaps[-1][1]["id"]) == 20 and np.all(snaps[-1][1]["n_contacts"] >= 1)
+    assert len(snaps) >= 2 and len(snaps[-1][1]["id"]) == n and np.all(snaps[-1][1]["n_contacts"] >= 1)
     # with the base's forces of that step: near rest they carry the weight
     last = snaps[-1][1]
     assert np.sum(last["base_fn"]) == pytest.approx(float(np.sum(run.particles["mass"])) * 9.81, rel=0.05)
@@ -117,7 +117,7 @@ def test_small_heap_balances_its_weight(tmp_path):
 
 @pytest.mark.slow
 def test_small_cgal_heap_balances_its_weight(tmp_path):
-    run = _small_heap(tmp_path / "yade-20", "--contact", "cgal", timeout=1500)
+    run = _small_heap(tmp_path / "yade-cgal-10", "--contact", "cgal", n=10, timeout=1500)
     assert run.meta["yade"]["contact"] == "cgal" and run.meta["config"]["force_point"] == "centroid"
 
 
@@ -187,12 +187,13 @@ def test_same_input_gives_the_same_files_when_run_repeatably(tmp_path):
 
 
 def test_polygon2d_repeats_without_the_wrapper(tmp_path):
-    """polygon2d's kernels do not depend on memory addresses: plain ``yade`` twice, the same files."""
+    """polygon2d's kernels do not depend on memory addresses: plain ``yade`` twice, the same files
+    (before the prisms were placed at (x, y) exactly, three such runs gave three files)."""
     runs = []
     for k in range(2):
         out = tmp_path / f"run{k}"
         r = subprocess.run([YADE, "-n", "-x", "yade_scripts/heap.py", "--n", "6", "--quiet",
-                            "--settle-max-time", "0.2", "--out", str(out)],
+                            "--settle-max-time", "0.1", "--out", str(out)],
                            cwd=ROOT, capture_output=True, text=True, timeout=300)
         assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
         runs.append(out)

@@ -23,7 +23,7 @@ fi
 $PY -m postprocess profile "$OUT/wedge-150" --min-per-bin 3
 $PY -m postprocess plot "$OUT/wedge-150" --min-per-bin 3
 
-echo "== the same 20 heptagons in both engines: a layered heap (YADE: a few minutes)"
+echo "== the same 20 heptagons in both engines: a layered heap (YADE: under a minute)"
 if [ -f "$OUT/layered-20-refsolver/run.json" ]; then
     echo "keeping the existing $OUT/layered-20-refsolver (make clean to rebuild)"
 else
@@ -33,7 +33,7 @@ fi
 if [ -f "$OUT/layered-20-yade/run.json" ]; then
     echo "keeping the existing $OUT/layered-20-yade (make clean to rebuild)"
 else
-    tools/yade-repeatable -n -x yade_scripts/heap.py --protocol layered --particles 4x4-5.5 --n 20 --seed 2 \
+    tools/yade-repeatable -n -x yade_scripts/heap.py --protocol layered --particles 4x4-5.5 --n 20 --seed 2 --force-point centroid \
         --out "$OUT/layered-20-yade" 2>&1 | grep -E "^wrote|error" || true
 fi
 for r in "$OUT/layered-20-refsolver" "$OUT/layered-20-yade"; do

@@ -50,3 +50,21 @@ if [ ! -f "$STAMP" ] || [ "$(cat "$STAMP")" != "$want" ]; then
 else
     say "$VENV up to date"
 fi
+
+# --- 3. YADE's polygon2d kernels ----------------------------------------------
+# compiled once per version of refsolver's sources by Debian's numba (about 10 min of one core;
+# yade_scripts/polygon2d.py), here rather than inside the first YADE heap or test
+if [ -z "${HEAPDIP_NO_ENGINES:-}" ]; then
+    cache=$(/usr/bin/python3 -c 'import sys; sys.path.insert(0, "."); import numba, refsolver.numba_setup; print(numba.config.CACHE_DIR)')
+    if ls "$cache"/*/dynamics.contact_step-*.nbi >/dev/null 2>&1; then
+        say "YADE's polygon2d kernels compiled"
+    else
+        say "compiling YADE's polygon2d kernels with Debian's numba (once; about 10 min)"
+        warm=$(mktemp -d)
+        if ! yade -n -x yade_scripts/heap.py --n 2 --settle-max-time 0.01 --average-time 0.001 --quiet \
+                --out "$warm/run" >"$warm/log" 2>&1; then
+            say "compiling YADE's polygon2d kernels failed: $(tail -n 1 "$warm/log")"; rm -rf "$warm"; exit 1
+        fi
+        rm -rf "$warm"
+    fi
+fi

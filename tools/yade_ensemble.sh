@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The YADE cross-check of the paper study (issue 8): the paper's four configurations at small N in
-# YADE (heap.py's defaults otherwise: the overlap-centroid force point, a drop of 0.10 m at 1 m/s,
-# 100 per second), one heap per seed, repeatable (tools/yade-repeatable); heaps already written
+# YADE on CGAL's geometry (--contact cgal, as the committed rows were built; heap.py's defaults
+# otherwise: a drop of 0.10 m at 1 m/s, 100 per second; the overlap-centroid force point, cgal's
+# only one), one heap per seed, repeatable (tools/yade-repeatable); heaps already written
 # (complete or failed) are kept, so it can be re-run. YADE has no checkpoints: an interrupted heap
 # starts again.
 # usage: tools/yade_ensemble.sh N OUTROOT [extra heap.py flags...]
@@ -33,7 +34,7 @@ for seed in $SEEDS; do
         mkdir -p "$(dirname "$out")"
         t0=$(date +%s)
         tools/yade-repeatable -n -x yade_scripts/heap.py --protocol "$protocol" --particles "$spec" --n "$N" \
-            --seed "$seed" --quiet --overwrite --out "$out" "$@" 2>&1 | grep -E "^wrote|error" \
+            --seed "$seed" --contact cgal --quiet --overwrite --out "$out" "$@" 2>&1 | grep -E "^wrote|error" \
             && echo "$out: $(( $(date +%s) - t0 )) s"
     done
 done

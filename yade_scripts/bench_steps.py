@@ -40,7 +40,7 @@ def main(argv, G):
     a = ap.parse_args(argv)
     h = np.load(a.heap)
     parts = generate(str(h["spec"]), int(h["n"]), int(h["seed"]))
-    dt = stable_dt(float(parts.mass(a.rho2d).min()), a.Y)
+    dt = stable_dt(float(parts.mass(a.rho2d).min()), a.Y, "leapfrog")  # heap.py's: the paper's rule
     heap = YadeHeap(parts, a.rho2d, a.Y, a.mu, a.gamma_n, a.g, dt, a.thickness,
                     a.skin * parts.mean_diameter, G, contact=a.contact, force_point=a.force_point)
     for k in range(len(parts)):
