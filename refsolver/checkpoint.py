@@ -16,28 +16,29 @@ from __future__ import annotations
 
 import json
 import os
-import sys
-import time
 import zipfile
 from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
 
-from refsolver import __version__, same_heaps
+from refsolver import __version__, resumable, same_heaps
 from refsolver.config import ConfigError
 from refsolver.simulation import State
 
-NAME = "checkpoint.npz"
+NAME = resumable.NAME
 FORMAT = 1
 _SCALARS = {"int": int, "float": float, "bool": bool}
 
 
-def save(path: Path, sim, phase: dict, wall_time_s: float):
-    """Write the checkpoint of ``sim`` at a safe point of ``phase`` to path, fsynced."""
+def save(path: Path, sim, phase: dict, wall_time_s: float, extra: dict | None = None):
+    """Write the checkpoint of ``sim`` at a safe point of ``phase`` to path, fsynced. ``extra``:
+    arrays of an engine that drives ``sim`` from outside (YADE's scene, yade_scripts/
+    checkpoint.py), stored as ``extra.<name>`` and read back by ``read_extra``."""
     header = {"format": FORMAT, "heapdip_version": __version__, "n": len(sim.particles),
               "dt": sim.dt, "integrator": sim.integrator, "phase": phase, "wall_time_s": wall_time_s}
     arrays = {f"state.{f.name}": np.asarray(getattr(sim.state, f.name)) for f in fields(State)}
+    arrays.update({f"extra.{k}": np.asarray(v) for k, v in (extra or {}).items()})
     with open(path, "wb") as fh:
         np.savez(fh, header=np.array(json.dumps(header)), **arrays)
         fh.flush()
@@ -86,25 +87,7 @@ def load(path: Path, sim, protocol: str) -> tuple[dict, float]:
     return header["phase"], float(header["wall_time_s"])
 
 
-class Checkpointer:
-    """The ``safe_point`` of ``build_heap``: calls ``write(phase)`` every ``every_s`` seconds of
-    wall time, and at once when a signal asks to stop. A write that fails (a full disk) leaves
-    the previous checkpoint in place: one line on ``stream`` (default stderr) says so, and the
-    run goes on."""
-
-    def __init__(self, write, every_s: float, stream=None):
-        self.write, self.every_s, self.stream = write, every_s, stream
-        self.last = time.perf_counter()
-        self.written = self.failed = 0
-
-    def __call__(self, phase: dict, stop: bool):
-        now = time.perf_counter()
-        if stop or now - self.last >= self.every_s:
-            try:
-                self.write(phase)
-                self.written += 1
-            except OSError as e:
-                self.failed += 1
-                print(f"\nrefsolver: warning: checkpoint not written ({e}); the previous one is kept",
-                      file=self.stream or sys.stderr)
-            self.last = time.perf_counter()
+def read_extra(path: Path) -> dict:
+    """The ``extra`` arrays of the checkpoint at path (after ``load`` has checked it)."""
+    with np.load(path, allow_pickle=False) as z:
+        return {k[len("extra."):]: z[k] for k in z.files if k.startswith("extra.")}

@@ -15,15 +15,18 @@ So the default thread count is the cores that the tasks running now leave idle (
 
 The compiled-kernel cache: numba keys a cached kernel on its own file only, so a kernel that
 inlines one from another file (evaluate inlines the overlap of geometry.py) kept its old code
-after that file was edited. The cache therefore lives in a directory named after a hash of all
-of refsolver's sources (``refsolver/__pycache__/numba-<hash>``, or under NUMBA_CACHE_DIR when
-that is set): any edit compiles everything afresh. The directory's name carries numba's version
+after that file was edited. The cache therefore lives in a directory named after a hash of the
+sources numba compiles (``kernel_sources``: the modules that jit, and the refsolver modules
+they import), ``refsolver/__pycache__/numba-<hash>``, or under NUMBA_CACHE_DIR when that is
+set: an edit of any of them compiles everything afresh, an edit elsewhere (the orchestration,
+the CLI) nothing. The directory's name carries numba's version
 too, since YADE's scripts compile the same kernels with Debian's numba (``yade_scripts/
 polygon2d.py``): a cache written by one version is discarded by the other, and two versions
 sharing one directory would each recompile everything on every start.
 """
 import hashlib
 import os
+import re
 from pathlib import Path
 
 import numba
@@ -32,10 +35,24 @@ if "NUMBA_THREADING_LAYER" not in os.environ:
     numba.config.THREADING_LAYER = "omp"
 
 
+def kernel_sources(here: Path = Path(__file__).parent) -> list[Path]:
+    """The modules numba compiles: those of refsolver that jit a function, and the refsolver
+    modules they import, transitively (contact_law.py is jitted by forces.py)."""
+    imports = re.compile(r"^(?:from refsolver\.(\w+) import|import refsolver\.(\w+))", re.M)
+    todo = [f for f in here.glob("*.py") if re.search(r"\b(njit|jit)\(|@(njit|jit)\b", f.read_text())]
+    found = set()
+    while todo:
+        f = todo.pop()
+        if f in found or not f.is_file():
+            continue
+        found.add(f)
+        todo += [here / f"{a or b}.py" for a, b in imports.findall(f.read_text())]
+    return sorted(found)
+
+
 def _sources_hash() -> str:
-    here = Path(__file__).parent
     h = hashlib.sha1()
-    for f in sorted(here.glob("*.py")):
+    for f in kernel_sources():
         h.update(f.name.encode() + b"\0" + f.read_bytes())
     return h.hexdigest()[:12]
 

@@ -14,14 +14,15 @@ from refsolver.config import ConfigError, RunConfig, base_friction, dt_rule
 from refsolver.protocols import HEAP_CLEARANCE, STREAM_MARGIN
 
 
-def refuse_existing(cfg: RunConfig) -> Path:
-    """The output directory, refused when missing or already holding files (unless overwrite)."""
+def refuse_existing(cfg: RunConfig, resume_command: str = "python -m refsolver resume") -> Path:
+    """The output directory, refused when missing or already holding files (unless overwrite);
+    resume_command: the engine's, named when the directory holds an unfinished run."""
     if not cfg.out:
         raise ConfigError("out: no output directory given")
     out = Path(cfg.out)
     if out.exists() and any(out.iterdir()) and not cfg.overwrite:
         if (out / "checkpoint.npz").is_file():
-            raise ConfigError(f"{out} holds an unfinished run; `python -m refsolver resume {out}` goes on "
+            raise ConfigError(f"{out} holds an unfinished run; `{resume_command} {out}` goes on "
                               f"with it, --overwrite starts afresh")
         raise ConfigError(f"{out} already holds files; refusing to overwrite (use --overwrite)")
     return out

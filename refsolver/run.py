@@ -9,14 +9,12 @@ goes), ``failed`` (the last good checkpoint stays) or ``interrupted`` (resume it
 """
 from __future__ import annotations
 
-import json
 import sys
 import time
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 
 import numba
-import numpy as np
 
 from postprocess.contract import clear_cut_short_writes
 from refsolver import __version__, checkpoint
@@ -25,11 +23,9 @@ from refsolver.config import ConfigError, RunConfig, validate, time_step
 from refsolver.forces import FORCE_POINT_CENTROID, FORCE_POINT_CHORD, STAT_MULTI_CROSS, STAT_NESTED
 from refsolver.numba_setup import busy_machine_note, set_threads
 from refsolver.particles import Particles, generate
-from refsolver.progress import Progress
-from refsolver.record import heap_metadata, refuse_existing, write_heap
-from refsolver.snapshots import SnapshotRecorder
+from refsolver.record import heap_metadata, refuse_existing
 from refsolver.run_lock import hold
-from refsolver.protocols import build_heap, plan_release
+from refsolver.resumable import build_resumable, interrupted_config
 from refsolver.simulation import Material, Simulation
 
 CHECKPOINT_EVERY = 300.0  # s of wall time between checkpoints, by default
@@ -87,22 +83,7 @@ def resume(path, progress_stream=sys.stderr, checkpoint_every: float = CHECKPOIN
 
 
 def _resume(path: Path, t_wall: float, progress_stream, checkpoint_every: float, threads) -> Path:
-    try:
-        meta = json.loads((path / "run.json").read_text())
-    except (OSError, ValueError) as e:
-        raise ConfigError(f"{path / 'run.json'}: cannot read it ({type(e).__name__}: {e})") from None
-    if meta.get("engine") != "refsolver":
-        raise ConfigError(f"{path}: a run of {meta.get('engine')!r}, not of refsolver")
-    if meta.get("status") != "interrupted":
-        kept = " (its last good checkpoint is kept)" if (path / checkpoint.NAME).is_file() else ""
-        raise ConfigError(f"{path}: status {meta.get('status')!r}{kept}; only an interrupted run resumes")
-    names = {f.name for f in fields(RunConfig)}
-    unknown = sorted(set(meta.get("config", {})) - names)
-    if unknown or "config" not in meta:
-        raise ConfigError(f"{path / 'run.json'}: config from an unknown version of heapdip "
-                          f"(unknown key(s) {', '.join(unknown) or 'config missing'})")
-    cfg = RunConfig(**meta["config"])
-    cfg.out, cfg.overwrite = str(path), True
+    cfg = interrupted_config(path, "refsolver", RunConfig)
     if threads is not None:
         cfg.threads = threads
     validate(cfg)
@@ -115,45 +96,12 @@ def _resume(path: Path, t_wall: float, progress_stream, checkpoint_every: float,
 def _build(setup: _Setup, out: Path, phase, t_wall: float, progress_stream, checkpoint_every: float,
            first: bool = False) -> Path:
     """Run the protocol from ``phase`` (None: from the start) with checkpoints; write the end."""
-    cfg, sim = setup.cfg, setup.sim
-    events, layers, rate, after = plan_release(sim, cfg)
-    snapshots = SnapshotRecorder(cfg.snapshot_every)
-    if phase is not None:  # resumed: the snapshots taken before the checkpoint
-        snapshots.reload(out, sim.time)
-    resume_hint = f"`python -m refsolver resume {out}` goes on from its checkpoint"
-
-    def write(result: dict, phase_now: dict | None = None, keep=(), overwrite=True) -> Path:
-        meta = _metadata(setup, layers, result)
-        files = {"keep_files": keep, "extra_files": snapshots.files()}
-        if phase_now is not None:
-            wall = time.perf_counter() - t_wall
-            files["extra_files"][checkpoint.NAME] = lambda p: checkpoint.save(p, sim, phase_now, wall)
-        return write_heap(out, cfg, sim, meta, sim.base_table(), sim.contact_table(), sim.t_release,
-                          t_wall, overwrite=overwrite, **files)
-
-    def write_so_far(phase_now: dict, overwrite=True):
-        write({"status": "interrupted", "settle": phase_now.get("settle", {"reached": False}),
-               "averaging_window": None,
-               "status_reason": f"running, or stopped without a word, at step {sim.step}, t = "
-                                f"{sim.time:.4f} s, {sim.n_active}/{cfg.n} particles released; "
-                                f"{resume_hint}"}, phase_now, overwrite=overwrite)
-
-    if first:  # the run directory exists, resumable, from the first step on
-        write_so_far({"name": "release"}, overwrite=cfg.overwrite)
-    note = busy_machine_note()
-    if note and progress_stream is not None:
-        print(note, file=progress_stream)
-    bar = Progress(sim, cfg.n, rate, after, progress_stream)
-    checkpointer = checkpoint.Checkpointer(write_so_far, checkpoint_every)
-
-    def safe_point(phase_now: dict, stop: bool):
-        snapshots(sim)
-        checkpointer(phase_now, stop)
-
-    result = build_heap(sim, cfg, events, bar, phase, safe_point)
-    if result["status"] == "interrupted":
-        result["status_reason"] += f"; {resume_hint}"
-    return write(result, keep=() if result["status"] == "complete" else (checkpoint.NAME,))
+    sim = setup.sim
+    return build_resumable(sim, setup.cfg, out, phase, t_wall, progress_stream, checkpoint_every,
+                           metadata=lambda layers, result: _metadata(setup, layers, result),
+                           save=lambda p, phase_now, wall: checkpoint.save(p, sim, phase_now, wall),
+                           resume_hint=f"`python -m refsolver resume {out}` goes on from its checkpoint",
+                           first=first, note=busy_machine_note())
 
 
 def _metadata(setup: _Setup, layers, result: dict) -> dict:

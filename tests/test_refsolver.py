@@ -340,3 +340,12 @@ def test_the_rocking_couple_between_two_particles_opposes_their_relative_rotatio
     assert dL[1] < 0.0 < dL[0]  # against omega_j - omega_i = 40 rad/s
     assert dL[0] == pytest.approx(-dL[1], rel=1e-9)
     assert (v2[:, 2] - v0[:, 2]) * inertia == pytest.approx(2.0 * dL, rel=1e-6)
+
+
+def test_the_kernel_cache_follows_the_compiled_sources_only():
+    """The compiled-kernel cache is keyed on the modules numba compiles, what they import
+    included (forces.py jits contact_law.py's law), and not on the orchestration around them."""
+    from refsolver.numba_setup import kernel_sources
+    names = {f.name for f in kernel_sources()}
+    assert {"contact_law.py", "geometry.py", "forces.py", "dynamics.py", "leapfrog.py", "gear.py"} <= names
+    assert not names & {"run.py", "cli.py", "resumable.py", "record.py", "simulation.py", "sweep.py"}

@@ -15,10 +15,13 @@ Reference Matuttis, Granular Matter 1998, Sec. 2-3 and App. A; ../shared/MODEL.m
 Run       yade -n -x yade_scripts/heap.py [--protocol wedge --n 30 --seed 2 --out runs/yade-30]
           yade -n -x yade_scripts/heap.py --contact cgal ...
           tools/yade-repeatable -n -x yade_scripts/heap.py ...  (repeatable bit for bit, docs/yade.md)
+          yade -n -x yade_scripts/heap.py --resume runs/yade-30  (an interrupted polygon2d run)
           make yade-heap N=30 OUT=runs/yade-30
           yade-batch table.txt yade_scripts/heap.py      (any parameter below as a column)
 Exit      0 complete, 1 failed (one line says why; the run directory is marked failed),
-          2 bad input (nothing written), 130 interrupted (Ctrl-C; the run so far is written).
+          2 bad input (nothing written), 130 interrupted (Ctrl-C or SIGTERM; the run so far
+          is written, polygon2d's with a checkpoint to --resume from; one is also written every
+          --checkpoint-every seconds).
 """
 import os
 import sys
@@ -27,8 +30,10 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
 
 import argparse  # noqa: E402
+import json  # noqa: E402
 import time  # noqa: E402
 from dataclasses import dataclass, fields  # noqa: E402
+from pathlib import Path  # noqa: E402
 from typing import ClassVar  # noqa: E402
 
 from refsolver.cli import HELP, add_config_flags, config_from_args  # noqa: E402
@@ -72,11 +77,25 @@ YADE_HELP = dict(HELP, thickness="prism thickness t, m", threads="ignored: yade 
                              "(default 1: YADE's leapfrog is stable at the paper's rule)")
 
 
+RESUME = "yade -n -x yade_scripts/heap.py --resume"
+
+
 def parse_config(argv):
+    """(config, options): the config from flags, a TOML file or a yade-batch table; options
+    quiet, resume (a run directory or None) and checkpoint_every (s)."""
     ap = argparse.ArgumentParser(prog="heap.py", description=__doc__.splitlines()[1])
     add_config_flags(ap, YadeHeapConfig, YADE_HELP)
     ap.add_argument("--quiet", action="store_true", help="no progress line")
+    ap.add_argument("--resume", metavar="DIR", default=None,
+                    help="go on with the interrupted polygon2d run in DIR from its checkpoint, with its own "
+                         "config (the other parameters are ignored)")
+    ap.add_argument("--checkpoint-every", type=float, default=300.0, metavar="SECONDS",
+                    help="wall time between checkpoints (default 300; also at Ctrl-C and SIGTERM; polygon2d only)")
     args = ap.parse_args(argv)
+    if not args.checkpoint_every > 0:
+        raise ConfigError(f"checkpoint_every = {args.checkpoint_every!r} must be a positive number of seconds")
+    if args.resume is not None:
+        return resumed_config(Path(args.resume)), args
     cfg = config_from_args(args, YadeHeapConfig)
     from yade import utils
     utils.readParamsFromTable(noTableOk=True, **{f.name: getattr(cfg, f.name) for f in fields(cfg)})
@@ -85,7 +104,18 @@ def parse_config(argv):
         setattr(cfg, f.name, getattr(table, f.name))
     if cfg.force_point == "":
         cfg.force_point = "centroid" if cfg.contact == "cgal" else "chord"
-    return cfg, args.quiet
+    return cfg, args
+
+
+def resumed_config(path: Path) -> YadeHeapConfig:
+    """The config of the interrupted YADE run in path; one-line ConfigErrors when it is not one."""
+    from refsolver.resumable import interrupted_config
+    if not path.is_dir():
+        raise ConfigError(f"{path}: no such run directory")
+    cfg = interrupted_config(path, "yade", YadeHeapConfig)
+    if cfg.contact != "polygon2d":
+        raise ConfigError(f"{path}: a --contact {cfg.contact} run; only polygon2d runs have checkpoints")
+    return cfg
 
 
 def check(cfg, m_min, threads):
@@ -133,43 +163,59 @@ def repeatable(contact: str) -> dict:
 def main(argv, yade_globals):
     t_wall = time.perf_counter()
     from refsolver.particles import generate
-    from refsolver.progress import Progress
-    from refsolver.protocols import build_heap, plan_release
-    from refsolver.record import heap_metadata, refuse_existing, write_heap
-    from refsolver.snapshots import SnapshotRecorder
+    from refsolver.record import heap_metadata, refuse_existing
+    from refsolver.resumable import NAME, build_resumable
+    from refsolver.run_lock import hold
     from yade_scripts.yade_engine import YadeHeap
     O = yade_globals["O"]
 
-    cfg, quiet = parse_config(argv)
+    cfg, opts = parse_config(argv)
     check(cfg, None, O.numThreads)
-    out = refuse_existing(cfg)
+    out = Path(cfg.out) if opts.resume else refuse_existing(cfg, RESUME)
     parts = generate(cfg.particles, cfg.n, cfg.seed)
     m_min = float(parts.mass(cfg.rho2d).min())
     check(cfg, m_min, O.numThreads)
     dt = time_step(cfg, m_min)
-    heap = YadeHeap(parts, cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, dt, cfg.thickness,
-                    cfg.skin * parts.mean_diameter, yade_globals, mu_base=cfg.mu_base,
-                    contact=cfg.contact, force_point=cfg.force_point, rocking=cfg.rocking_damping)
-    events, layers, rate, after = plan_release(heap, cfg)
-    repeat = repeatable(cfg.contact)
-    if not repeat["repeatable"] and not quiet:
-        print("heap.py: note: this run will not repeat bit for bit (YADE's CGAL geometry depends on memory "
-              "addresses); run it under tools/yade-repeatable to repeat it", file=sys.stderr)
-    bar = Progress(heap, cfg.n, rate, after, None if quiet else sys.stderr)
-    snapshots = SnapshotRecorder(cfg.snapshot_every)
-    result = build_heap(heap, cfg, events, bar, safe_point=(lambda phase, stop: snapshots(heap)) if snapshots.on else None)
+    with hold(out):  # held until the heap is built: no other process writes here meanwhile
+        heap = YadeHeap(parts, cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, dt, cfg.thickness,
+                        cfg.skin * parts.mean_diameter, yade_globals, mu_base=cfg.mu_base,
+                        contact=cfg.contact, force_point=cfg.force_point, rocking=cfg.rocking_damping)
+        phase = None
+        if opts.resume:
+            from postprocess.contract import clear_cut_short_writes
+            from yade_scripts import scene_checkpoint
+            phase, wall_before = scene_checkpoint.load(out / NAME, heap, cfg.protocol)
+            clear_cut_short_writes(out)
+            t_wall -= wall_before
+        else:
+            refuse_existing(cfg, RESUME)  # again, now that no other process can start here
+        repeat = repeatable(cfg.contact)
+        if not repeat["repeatable"] and not opts.quiet:
+            print("heap.py: note: this run will not repeat bit for bit (YADE's CGAL geometry depends on memory "
+                  "addresses); run it under tools/yade-repeatable to repeat it", file=sys.stderr)
 
-    meta = heap_metadata(cfg, parts, dt, m_min, layers, result, heap)
-    meta.update({
-        "engine": "yade", "engine_version": yade_globals["version"],
-        "integrator": "YADE NewtonIntegrator (leapfrog), damping 0",
-        "yade": {"prism_thickness_m": cfg.thickness, "rho3d_kg_m3": cfg.rho2d / cfg.thickness,
-                 **heap.law.describe(), "threads": O.numThreads, **repeat},
-        "performance": {"engine_share_percent": heap.engine_shares(), "threads": O.numThreads},
-    })
-    path = write_heap(out, cfg, heap, meta, heap.base_table(), heap.contact_table(),
-                      heap.t_release, t_wall, extra_files=snapshots.files())
-    print(f"wrote {path} ({result['status']}{': ' + result['status_reason'] if result['status_reason'] else ''})")
+        def metadata(layers, result):
+            meta = heap_metadata(cfg, parts, dt, m_min, layers, result, heap)
+            meta.update({
+                "engine": "yade", "engine_version": yade_globals["version"],
+                "integrator": "YADE NewtonIntegrator (leapfrog), damping 0",
+                "yade": {"prism_thickness_m": cfg.thickness, "rho3d_kg_m3": cfg.rho2d / cfg.thickness,
+                         **heap.law.describe(), "threads": O.numThreads, **repeat},
+                "performance": {"engine_share_percent": heap.engine_shares(), "threads": O.numThreads},
+            })
+            return meta
+
+        save = None  # cgal: no checkpoints (its law keeps Python objects per interaction)
+        if cfg.contact == "polygon2d":
+            from yade_scripts import scene_checkpoint
+            save = lambda path, phase_now, wall: scene_checkpoint.save(path, heap, phase_now, wall)  # noqa: E731
+        path = build_resumable(heap, cfg, out, phase, t_wall, None if opts.quiet else sys.stderr,
+                               opts.checkpoint_every, metadata, save,
+                               resume_hint=f"`{RESUME} {out}` goes on from its checkpoint",
+                               first=not opts.resume)
+    result = json.loads((path / "run.json").read_text())
+    reason = result.get("status_reason") or ""
+    print(f"wrote {path} ({result['status']}{': ' + reason if reason else ''})")
     return {"complete": 0, "failed": 1, "interrupted": 130}[result["status"]]
 
 

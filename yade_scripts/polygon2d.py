@@ -22,8 +22,8 @@ a compiled O(N) kernel (docs/yade.md, "Speed").
 Runs inside YADE (``yade -x``), with Debian's python3-numba. ``O`` is YADE's Omega.
 """
 import math
-import threading
 
+import numba
 import numpy as np
 from numba import njit
 
@@ -73,7 +73,7 @@ class Polygon2DContacts(PyRunnerContacts):
         self.v0 = np.zeros((n, 3))
         self._theta = np.zeros(n)
         self.error = None
-        self.threads, self._thread = threads, None
+        self.threads = threads
 
     @property
     def n(self) -> int:
@@ -103,6 +103,16 @@ class Polygon2DContacts(PyRunnerContacts):
     def start_averaging(self):
         self.sim.start_averaging()
 
+    def restore(self, n: int, saved: dict):
+        """Take up the n prisms of a scene O.load has just restored, with the arrays a
+        checkpoint saved (yade_scripts/scene_checkpoint.py); the kernel's state is restored
+        already."""
+        self.forces = self.O.forces  # the loaded scene's
+        self.body_ids = list(range(self.first_id, self.first_id + n))
+        self.states = [self.O.bodies[bid].state for bid in self.body_ids]
+        for name in ("ori0", "theta0", "last", "fresh", "v0"):
+            getattr(self, name)[:n] = saved[name]
+
     # --- one step --------------------------------------------------------------------------
     def read_positions(self) -> np.ndarray:
         """(n, 3) x, y, theta of every prism now (m, m, rad); theta within pi of the creation's."""
@@ -121,13 +131,14 @@ class Polygon2DContacts(PyRunnerContacts):
         n = self.n
         if n == 0:
             return
-        if self._thread != threading.get_ident():
+        if numba.get_num_threads() != self.threads:
             # numba's thread count is per calling thread, and YADE runs its loop (this PyRunner) in
-            # a thread of its own: left at numba's default (all cores), OpenMP threads spin
-            # against each other and against YADE (5-10 times slower at -j1 on 2 cores)
-            import numba
+            # a thread it starts afresh at every O.run: left at numba's default (all cores), OpenMP
+            # threads wait for each other at every step, and on a core shared with other work that
+            # cost 12 ms per step (a 12-prism heap beside a refsolver heap: 1170 us per
+            # particle-step). Checked at every step, not once per thread id: a new thread can get
+            # the id of the one before, with numba's default again.
             numba.set_num_threads(self.threads)
-            self._thread = threading.get_ident()
         pos = self.read_positions()
         vel = (pos - self.last[:n]) / self.dt
         # a turn read as theta + 2 pi k: the step's rotation is far below pi

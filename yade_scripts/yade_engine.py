@@ -48,7 +48,7 @@ class YadeHeap:
             raise ValueError(f"contact {contact!r} is not one of {', '.join(CONTACTS)}")
         self.polyhedra, self.utils = polyhedra_utils.polyhedra, utils
         O = self.O = yade_globals["O"]
-        self.Vector3 = yade_globals["Vector3"]
+        self.Vector3, self.Quaternion = yade_globals["Vector3"], yade_globals["Quaternion"]
         self.particles, self.dt, self.t, self.contact, self.g = particles, dt, t, contact, g
         self.rho2d = rho2d
         self.radius = particles.circumradius
@@ -137,6 +137,20 @@ class YadeHeap:
         self.law.add_particle(bid, x, y, theta, vx, vy, omega, t_release)
         self.t_release.append(t_release)
         return k
+
+    def restore(self, n: int, saved: dict):
+        """Take up the scene O.load has just restored, with its n prisms, and polygon2d's arrays
+        ``saved`` (yade_scripts/scene_checkpoint.py)."""
+        O, first = self.O, self.base_id + 1
+        self.material = O.materials[0]
+        O.timingEnabled = True
+        self.ids = list(range(first, first + n))
+        Q = self.Quaternion
+        self.ori0 = [Q(*map(float, q)) for q in saved["ori0"]]  # (w, x, y, z): the conjugates at creation
+        self.theta_created = [float(t) for t in saved["theta0"]]
+        self.t_release = self.law.sim.state.t_release[:n].tolist()
+        self.particle_steps = int(saved["particle_steps"])
+        self.law.restore(n, saved)
 
     def run(self, n_steps):
         n_steps = int(n_steps)
