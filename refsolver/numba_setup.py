@@ -47,7 +47,7 @@ def kernel_sources(here: Path = Path(__file__).parent) -> list[Path]:
             continue
         found.add(f)
         todo += [here / f"{a or b}.py" for a, b in imports.findall(f.read_text())]
-    return sorted(found)
+    return sorted(found - {Path(__file__)})  # this module sets numba up; it compiles nothing
 
 
 def _sources_hash() -> str:

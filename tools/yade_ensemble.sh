@@ -3,7 +3,7 @@
 # YADE on CGAL's geometry (--contact cgal, as the committed rows were built; heap.py's defaults
 # otherwise: a drop of 0.10 m at 1 m/s, 100 per second; the overlap-centroid force point, cgal's
 # only one), one heap per seed, repeatable (tools/yade-repeatable); heaps already written
-# (complete or failed) are kept, so it can be re-run. YADE has no checkpoints: an interrupted heap
+# (complete or failed) are kept, so it can be re-run. cgal heaps have no checkpoints: an interrupted heap
 # starts again.
 # usage: tools/yade_ensemble.sh N OUTROOT [extra heap.py flags...]
 #   writes OUTROOT/yade-<protocol>-<spec>-N/seed-S

@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from refsolver.protocols import EngineError
+from refsolver.protocols import EngineError, Interrupted
 from yade_scripts.area_law import YADE_LAW_YOUNG, AreaOverlapLaw
 
 CONTACTS = ("polygon2d", "cgal")
@@ -157,8 +157,12 @@ class YadeHeap:
         if n_steps <= 0:
             return
         it0 = self.O.iter
+        # O.run in YADE's loop thread, not O.step() n times here: a 1000-prism heap cost 20 us per
+        # particle-step by O.step() against 3 by O.run (measured side by side)
         try:
             self.O.run(n_steps, True)
+        except Interrupted:  # Ctrl-C or SIGTERM without a safe point (cgal without snapshots)
+            raise
         except Exception as e:  # YADE reports errors in the loop (CGAL, a PyRunner) as one exception
             raise EngineError("YADE: " + " ".join(str(e).split())[:300]) from None
         done = self.O.iter - it0
