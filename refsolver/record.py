@@ -4,6 +4,8 @@ it too; each engine adds its own entries (engine, integrator, conversions, event
 """
 from __future__ import annotations
 
+import json
+import os
 import time
 from pathlib import Path
 
@@ -15,17 +17,38 @@ from refsolver.protocols import HEAP_CLEARANCE, STREAM_MARGIN
 
 
 def refuse_existing(cfg: RunConfig, resume_command: str = "python -m refsolver resume") -> Path:
-    """The output directory, refused when missing or already holding files (unless overwrite);
+    """The output directory, refused in one line when it cannot take a new run: missing, a
+    file, in a place that cannot be written, or already holding files (without overwrite; with
+    it, unless the files are a heapdip run directory, which alone --overwrite replaces).
     resume_command: the engine's, named when the directory holds an unfinished run."""
     if not cfg.out:
         raise ConfigError("out: no output directory given")
     out = Path(cfg.out)
-    if out.exists() and any(out.iterdir()) and not cfg.overwrite:
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"{out} is a file, not a directory; --out names the run directory to write")
+    existing = out.exists() and any(out.iterdir())
+    if existing and not cfg.overwrite:
         if (out / "checkpoint.npz").is_file():
             raise ConfigError(f"{out} holds an unfinished run; `{resume_command} {out}` goes on "
                               f"with it, --overwrite starts afresh")
         raise ConfigError(f"{out} already holds files; refusing to overwrite (use --overwrite)")
+    if existing and not is_run_directory(out):
+        names = sorted(q.name for q in out.iterdir())
+        shown = ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+        raise ConfigError(f"{out} holds files that are not a heapdip run ({shown}); --overwrite replaces "
+                          f"only a run directory: move them, or choose another --out")
+    parent = next((q for q in (out, *out.parents) if q.exists()), Path("."))
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ConfigError(f"{out}: cannot write in {parent}")
     return out
+
+
+def is_run_directory(path: Path) -> bool:
+    """Whether path holds a heapdip run directory: a run.json that names its contract version."""
+    try:
+        return "contract_version" in json.loads((Path(path) / "run.json").read_text())
+    except (OSError, ValueError, TypeError, UnicodeDecodeError):
+        return False
 
 
 def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result: dict, sim) -> dict:

@@ -64,8 +64,8 @@ def run(cfg: RunConfig, progress_stream=sys.stderr, checkpoint_every: float = CH
     """Build the heap described by cfg and write its run directory; return its path."""
     t_wall = time.perf_counter()
     validate(cfg)
+    setup = _setup(cfg)  # every value checked (the time step needs the particles) before the out check
     out = refuse_existing(cfg)
-    setup = _setup(cfg)
     with hold(out):  # held until the heap is built: no other process writes here meanwhile
         refuse_existing(cfg)  # again, now that no other process can start here
         return _build(setup, out, None, t_wall, progress_stream, checkpoint_every, first=True)

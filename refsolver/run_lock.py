@@ -19,8 +19,9 @@ from refsolver.config import ConfigError
 
 
 def lock_file(path) -> Path:
-    """The lock file of the run directory ``path``."""
-    path = Path(path)
+    """The lock file of the run directory ``path``, beside its real path: a symlink to a run
+    directory, or a path through one, takes the same lock."""
+    path = Path(path).resolve()
     return path.parent / f".{path.name}.lock"
 
 

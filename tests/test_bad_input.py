@@ -99,3 +99,34 @@ def test_no_traceback_from_the_process(tmp_path):
                         str(tmp_path / "run")], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "Traceback" not in r.stderr and r.stderr.count("\n") == 1
     assert not (tmp_path / "run").exists()
+
+
+def test_overwrite_replaces_only_a_run_directory(capsys, tmp_path):
+    """--overwrite on a directory of someone's files refuses, names them and deletes nothing."""
+    out = _untouched_out(tmp_path)
+    code = main(["run", "--quiet", "--n", "5", "--overwrite", "--out", str(out)])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and err.count("\n") == 0 and "not a heapdip run (keep.txt)" in err, err
+    assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]
+
+
+def test_out_that_is_a_file_is_one_line(capsys, tmp_path):
+    out = tmp_path / "notes.txt"
+    out.write_text("mine\n")
+    code = main(["run", "--quiet", "--n", "5", "--overwrite", "--out", str(out)])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and err.count("\n") == 0 and "is a file, not a directory" in err, err
+    assert out.read_text() == "mine\n"
+
+
+def test_the_lock_is_the_same_through_a_symlink(tmp_path):
+    from refsolver.config import ConfigError
+    from refsolver.run_lock import hold
+    real = tmp_path / "runs" / "heap"
+    real.mkdir(parents=True)
+    (tmp_path / "alias").symlink_to(real)
+    with hold(real):
+        with pytest.raises(ConfigError, match="another process is building this heap"):
+            with hold(tmp_path / "alias"):
+                pass
+    assert not (tmp_path / ".alias.lock").exists()  # no stray entry beside the symlink

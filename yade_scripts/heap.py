@@ -171,11 +171,11 @@ def main(argv, yade_globals):
 
     cfg, opts = parse_config(argv)
     check(cfg, None, O.numThreads)
-    out = Path(cfg.out) if opts.resume else refuse_existing(cfg, RESUME)
     parts = generate(cfg.particles, cfg.n, cfg.seed)
     m_min = float(parts.mass(cfg.rho2d).min())
-    check(cfg, m_min, O.numThreads)
+    check(cfg, m_min, O.numThreads)  # every value checked (the time step needs the masses) before --out
     dt = time_step(cfg, m_min)
+    out = Path(cfg.out) if opts.resume else refuse_existing(cfg, RESUME)
     with hold(out):  # held until the heap is built: no other process writes here meanwhile
         heap = YadeHeap(parts, cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, dt, cfg.thickness,
                         cfg.skin * parts.mean_diameter, yade_globals, mu_base=cfg.mu_base,
