@@ -24,15 +24,18 @@ class Progress:
 
     The cost of a step grows with the particles in play, so the ETA projects the work left in
     particle-steps (particles still to come enter at the release rate) at the cost per
-    particle-step measured so far. It counts the whole settle_max_time; settling usually ends
-    sooner.
+    particle-step of the last ``window`` seconds of wall time (the cost per particle-step itself
+    changes as the heap grows: YADE's falls with N, so the whole run's average overestimated a
+    2600-prism wedge's rest by 70 %). It counts the whole settle_max_time; settling usually
+    ends sooner.
     """
 
     def __init__(self, sim, total_particles: int, release_rate: float, after_release_time: float,
-                 stream=sys.stderr, every: float = 1.0):
+                 stream=sys.stderr, every: float = 1.0, window: float = 120.0, clock=time.perf_counter):
         self.sim, self.total, self.rate = sim, total_particles, release_rate
-        self.after, self.every = after_release_time, every
-        self.stream, self.t0, self.last = stream, time.perf_counter(), 0.0
+        self.after, self.every, self.window, self.clock = after_release_time, every, window, clock
+        self.stream, self.t0, self.last = stream, clock(), 0.0
+        self.samples = []  # (wall, particle_steps) at each refresh within the window
         self.enabled = stream is not None
         self.step0, self.work0 = sim.step, sim.particle_steps  # a resumed run starts from these
         self.release_end = None  # simulated time at the end of the release
@@ -47,15 +50,29 @@ class Progress:
             return release + self.after / sim.dt * self.total
         return max(self.after - (sim.time - self.release_end), 0.0) / sim.dt * sim.n_active
 
+    def cost(self, now: float) -> float:
+        """s per particle-step over the last ``window`` s (over the whole run until it spans that)."""
+        sim = self.sim
+        self.samples.append((now, sim.particle_steps))
+        while len(self.samples) > 2 and now - self.samples[1][0] >= self.window:
+            self.samples.pop(0)
+        t_then, work_then = self.samples[0]
+        if now - t_then < self.window:
+            t_then, work_then = self.t0, self.work0
+        work = sim.particle_steps - work_then
+        return (now - t_then) / work if work else math.nan
+
+    def eta(self, now: float) -> float:
+        """Seconds of wall time still to go, at the recent cost per particle-step."""
+        return self.particle_steps_left() * self.cost(now)
+
     def update(self, phase: str, force: bool = False):
-        now = time.perf_counter()
+        now = self.clock()
         if not self.enabled or (now - self.last < self.every and not force):
             return
         self.last = now
         sim, wall = self.sim, now - self.t0
-        work = sim.particle_steps - self.work0
-        cost = wall / work if work else math.nan  # s per particle-step
-        eta = 0.0 if phase == "done" else self.particle_steps_left() * cost
+        eta = 0.0 if phase == "done" else self.eta(now)
         eta_txt = hms(eta)
         self.stream.write(f"\r{phase:<9} released {sim.n_active}/{self.total}  t = {sim.time:7.3f} s  "
                           f"{(sim.step - self.step0) / wall if wall else 0:8.0f} steps/s  ETA ~{eta_txt}   ")

@@ -107,3 +107,20 @@ def test_a_caged_heap_rests_at_the_default_dt_and_keeps_turning_at_the_papers_ru
 
 def test_a_caged_heap_rests_under_leapfrog_at_the_papers_rule():
     assert _median_turn_deg(_caged_heap("leapfrog"), 1.0) < 0.02
+
+
+def test_progress_eta_follows_the_recent_cost_per_particle_step():
+    """The ETA projects the work left at the last window's cost: a heap whose cost per
+    particle-step halved an hour in is not projected at the run's average."""
+    from types import SimpleNamespace
+    sim = SimpleNamespace(time=0.0, dt=1e-5, n_active=1000, step=0, particle_steps=0)
+    clock = {"t": 0.0}
+    bar = Progress(sim, 2000, 200.0, 5.0, None, window=120.0, clock=lambda: clock["t"])
+    for second in range(1, 7201):  # an hour at 10 us per particle-step, then an hour at 5 us
+        sim.particle_steps += int(1e5 if second <= 3600 else 2e5)
+        clock["t"] = float(second)
+        eta = bar.eta(clock["t"])
+    assert eta == pytest.approx(bar.particle_steps_left() * 5e-6, rel=0.01)
+    early = Progress(sim, 2000, 200.0, 5.0, None, window=120.0, clock=lambda: 7200.0)
+    sim.particle_steps += 1000
+    assert early.cost(7210.0) == pytest.approx(10.0 / 1000)  # shorter than the window: the run so far
