@@ -34,7 +34,7 @@ _SCALARS = {"int": int, "float": float, "bool": bool}
 def save(path: Path, sim, phase: dict, wall_time_s: float, extra: dict | None = None):
     """Write the checkpoint of ``sim`` at a safe point of ``phase`` to path, fsynced. ``extra``:
     arrays of an engine that drives ``sim`` from outside (YADE's scene, yade_scripts/
-    checkpoint.py), stored as ``extra.<name>`` and read back by ``read_extra``."""
+    scene_checkpoint.py), stored as ``extra.<name>`` and read back by ``read_extra``."""
     header = {"format": FORMAT, "heapdip_version": __version__, "n": len(sim.particles),
               "dt": sim.dt, "integrator": sim.integrator, "phase": phase, "wall_time_s": wall_time_s}
     arrays = {f"state.{f.name}": np.asarray(getattr(sim.state, f.name)) for f in fields(State)}

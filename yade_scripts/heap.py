@@ -180,10 +180,12 @@ def main(argv, yade_globals):
         heap = YadeHeap(parts, cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, dt, cfg.thickness,
                         cfg.skin * parts.mean_diameter, yade_globals, mu_base=cfg.mu_base,
                         contact=cfg.contact, force_point=cfg.force_point, rocking=cfg.rocking_damping)
-        phase = None
-        if opts.resume:
-            from postprocess.contract import clear_cut_short_writes
+        phase, save = None, None  # cgal: no checkpoints (its law keeps Python objects per interaction)
+        if cfg.contact == "polygon2d":
             from yade_scripts import scene_checkpoint
+            save = lambda path, phase_now, wall: scene_checkpoint.save(path, heap, phase_now, wall)  # noqa: E731
+        if opts.resume:  # a polygon2d run (resumed_config)
+            from postprocess.contract import clear_cut_short_writes
             phase, wall_before = scene_checkpoint.load(out / NAME, heap, cfg.protocol)
             clear_cut_short_writes(out)
             t_wall -= wall_before
@@ -205,10 +207,6 @@ def main(argv, yade_globals):
             })
             return meta
 
-        save = None  # cgal: no checkpoints (its law keeps Python objects per interaction)
-        if cfg.contact == "polygon2d":
-            from yade_scripts import scene_checkpoint
-            save = lambda path, phase_now, wall: scene_checkpoint.save(path, heap, phase_now, wall)  # noqa: E731
         path = build_resumable(heap, cfg, out, phase, t_wall, None if opts.quiet else sys.stderr,
                                opts.checkpoint_every, metadata, save,
                                resume_hint=f"`{RESUME} {out}` goes on from its checkpoint",
