@@ -87,7 +87,7 @@ def cmd_compare(args):
             continue
         ms.append(_measure(path, args))
     if not ms:
-        raise SystemExit(f"{PROG}: error: no complete run to compare")
+        raise AnalysisError("no complete run to compare")
     table, groups = compare(ms)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -118,7 +118,7 @@ def cmd_study(args):
     for path, status, why in study.left_out:
         print(f"{PROG}: leaving out {path}: status {status!r} ({why})", file=sys.stderr)
     if study.per_run.empty:
-        raise SystemExit(f"{PROG}: error: no complete run among {len(runs)}")
+        raise AnalysisError(f"no complete run among {len(runs)}")
     if study.carried:
         print(f"{PROG}: carrying {len(study.carried)} heaps measured before from {out} "
               "(their run directories are not here)", file=sys.stderr)
@@ -297,9 +297,9 @@ def main(argv=None) -> int:
     args = parser().parse_args(argv)
     try:
         args.func(args)
-    except USER_ERRORS as e:
+    except USER_ERRORS as e:  # 2: a value or a path the command cannot take; 1: data it cannot read or measure
         print(f"{PROG}: error: {e}", file=sys.stderr)
-        return 1
+        return 2 if isinstance(e, ConfigError) else 1
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130

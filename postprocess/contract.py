@@ -166,8 +166,15 @@ def write_run(path, meta: dict, particles: Table, base_contacts: Table, shapes: 
     ``units`` and ``counts`` are filled in here.
     """
     path = Path(path)
-    if path.exists() and any(path.iterdir()) and not overwrite:
+    if path.exists() and not path.is_dir():
+        raise ContractError(f"{path}: is a file, not a directory; a run directory is written there")
+    existing = sorted(q.name for q in path.iterdir()) if path.exists() else []
+    if existing and not overwrite:
         raise ContractError(f"{path}: already holds files; refusing to overwrite (use overwrite)")
+    if existing and not is_run_directory(path):
+        shown = ", ".join(existing[:3]) + (f" and {len(existing) - 3} more" if len(existing) > 3 else "")
+        raise ContractError(f"{path}: holds files that are not a heapdip run ({shown}); only a run "
+                            f"directory is replaced")
     meta = dict(meta)
     meta["contract_version"] = CONTRACT_VERSION
     meta.setdefault("units", dict(SI_UNITS))
@@ -264,6 +271,15 @@ def _fail(path: Path, problem: str):
     raise ContractError(f"{path}: {problem}")
 
 
+def is_run_directory(path) -> bool:
+    """Whether path holds a heapdip run directory: a run.json that names its contract version
+    (of any version: an older run is still a run, and may be replaced)."""
+    try:
+        return "contract_version" in json.loads((Path(path) / "run.json").read_bytes().decode("utf-8"))
+    except (OSError, ValueError, TypeError):
+        return False
+
+
 def read_meta(path) -> dict:
     """Read and check run.json of a run directory (no tables)."""
     path = Path(path)
@@ -273,7 +289,9 @@ def read_meta(path) -> dict:
     if not f.is_file():
         _fail(f, "missing (not a heapdip run directory)")
     try:
-        meta = json.loads(f.read_text())
+        meta = json.loads(f.read_bytes().decode("utf-8"))
+    except UnicodeDecodeError:
+        _fail(f, "is not UTF-8 text (corrupted?)")
     except json.JSONDecodeError as e:
         _fail(f, f"not valid JSON (truncated or corrupted?): {e.msg} at line {e.lineno}")
     if not isinstance(meta, dict):
@@ -323,7 +341,10 @@ def _read_table(path: Path, name: str, expected_rows, tables=TABLES) -> Table:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
         _fail(f, "is not UTF-8 text (corrupted?)")
-    rows = list(csv.reader(text.splitlines()))
+    try:
+        rows = list(csv.reader(text.splitlines()))
+    except csv.Error as e:  # a field past the csv module's limit, a NUL byte
+        _fail(f, f"is not a CSV table ({e})")
     header = rows[0]
     absent = [c for c in columns if c not in header]
     if absent:

@@ -96,6 +96,9 @@ def _atomic_write(path: Path, text: str):
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would hide the results from the group
         os.replace(tmp, path)
     except BaseException:
         os.unlink(tmp)

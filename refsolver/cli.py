@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from dataclasses import fields
 
@@ -119,6 +120,8 @@ def _sweep(args) -> int:
         v = getattr(args, name)
         if v is not None and v < 1:
             raise ConfigError(f"{name} = {v} must be a positive integer")
+    if args.threads is not None and args.threads > (os.cpu_count() or 1):
+        raise ConfigError(f"threads = {args.threads} exceeds this machine's {os.cpu_count()} cores")
     if args.hours is not None and not args.hours > 0:
         raise ConfigError(f"hours = {args.hours!r} must be a positive number")
     counts = run_sweep(args.file, args.workers, args.threads, args.hours, args.scheduler,

@@ -7,6 +7,7 @@ checks every value before any work starts and raises ConfigError with one line n
 from __future__ import annotations
 
 import math
+import os
 import tomllib
 from dataclasses import asdict, dataclass, fields
 from typing import ClassVar
@@ -23,6 +24,12 @@ LEAPFROG_DT_FRACTION = 1.0  # leapfrog's: the paper's rule itself
 # which is also its default time step (docs/refsolver.md, "The time step")
 DT_LIMIT_FRACTION = {"gear": GEAR_DT_FRACTION, "leapfrog": LEAPFROG_DT_FRACTION}
 MIN_SNAPSHOT_EVERY = 0.01  # s: the protocols' safe points come every 1-10 ms; finer would be noise
+# Bounds on sizes, so that a typing slip ends in one line instead of a run that allocates for
+# minutes or never ends (issue 24). The paper's heaps: 2000-4000 particles of 2-5.5 mm, dt 1e-5 s.
+MAX_PARTICLES = 100_000  # 25 times the paper's largest heap: weeks of one core for refsolver
+MIN_AXIS = 0.1e-3  # m: a full ellipse axis; below it dt falls under MIN_DT at the paper's Y
+MAX_AXIS_OF_DROP = 0.25  # the largest full axis, as a fraction of the drop height (a particle must fall)
+MIN_DT = 1e-7  # s: 100 times below the paper's smallest step; a heap would take > 1e8 steps
 
 
 def paper_dt(m_min: float, Y: float) -> float:
@@ -66,6 +73,16 @@ def dt_rule(cfg: "RunConfig", m_min: float) -> dict:
     return {"formula": _formula(fraction), "fraction_of_paper_rule": fraction,
             "paper_rule_s": paper, "value_s": fraction * paper,
             "explicit_dt": cfg.dt is not None, "forced": cfg.force_dt}
+
+
+def read_toml(path) -> dict:
+    """The tables of a TOML file; a one-line ConfigError when it cannot be read or decoded."""
+    try:
+        return tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: cannot read TOML: not UTF-8 text") from None
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        raise ConfigError(f"{path}: cannot read TOML: {e}") from None
 
 
 @dataclass
@@ -117,10 +134,7 @@ class RunConfig:
 
     @classmethod
     def from_toml(cls, path, base: "RunConfig | None" = None) -> "RunConfig":
-        try:
-            data = tomllib.loads(Path(path).read_text())
-        except (OSError, tomllib.TOMLDecodeError) as e:
-            raise ConfigError(f"{path}: cannot read TOML: {e}") from None
+        data = read_toml(path)
         cfg = base or cls()
         names = {f.name for f in fields(cls)}
         for key, value in data.items():
@@ -160,15 +174,22 @@ def validate(cfg: RunConfig, m_min: float | None = None):
             need(isinstance(v, str), f"{f.name} = {v!r} must be a string")
     need(cfg.protocol in ("wedge", "layered"), f"protocol {cfg.protocol!r} is not wedge or layered")
     try:
-        ParticleSpec.parse(cfg.particles)
+        spec = ParticleSpec.parse(cfg.particles)
     except ValueError as e:
         raise ConfigError(str(e)) from None
     need(isinstance(cfg.n, int) and cfg.n >= 1, f"n = {cfg.n!r} must be a positive integer")
+    need(cfg.n <= MAX_PARTICLES, f"n = {cfg.n} exceeds the bound of {MAX_PARTICLES} particles")
     need(isinstance(cfg.seed, int) and cfg.seed >= 0, f"seed = {cfg.seed!r} must be a non-negative integer")
     for name in ("rho2d", "Y", "g", "drop_height", "release_rate", "settle_speed", "settle_ke",
                  "settle_max_time", "average_time", "skin", "layer_settle_time", "layer_gap"):
         v = getattr(cfg, name)
         need(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, f"{name} = {v!r} must be a positive number")
+    smallest, largest = min(spec.a_range[0], spec.b_range[0]), max(spec.a_range[1], spec.b_range[1])
+    need(smallest >= MIN_AXIS, f"particles {cfg.particles!r}: an axis of {smallest * 1e3:g} mm is below "
+         f"the bound of {MIN_AXIS * 1e3:g} mm")
+    need(largest <= MAX_AXIS_OF_DROP * cfg.drop_height,
+         f"particles {cfg.particles!r}: an axis of {largest * 1e3:g} mm exceeds {MAX_AXIS_OF_DROP:g} of the "
+         f"drop height {cfg.drop_height:g} m")
     need(0 <= cfg.mu <= 10, f"mu = {cfg.mu!r} must lie in [0, 10]")
     need(cfg.mu_base is None or 0 <= cfg.mu_base <= 10, f"mu_base = {cfg.mu_base!r} must lie in [0, 10]")
     need(cfg.snapshot_every == 0 or MIN_SNAPSHOT_EVERY <= cfg.snapshot_every,
@@ -183,6 +204,8 @@ def validate(cfg: RunConfig, m_min: float | None = None):
     need(0 < cfg.layer_angle_deg < 90, f"layer_angle_deg = {cfg.layer_angle_deg!r} must lie in (0, 90)")
     need(cfg.force_point in ("chord", "centroid"), f"force_point {cfg.force_point!r} is not chord or centroid")
     need(isinstance(cfg.threads, int) and cfg.threads >= 0, f"threads = {cfg.threads!r} must be >= 0")
+    cores = os.cpu_count() or 1
+    need(cfg.threads <= cores, f"threads = {cfg.threads} exceeds this machine's {cores} cores")
     need(cfg.integrator in cfg.INTEGRATORS,
          f"integrator {cfg.integrator!r} is not one of this engine's: {', '.join(cfg.INTEGRATORS)}")
     need(cfg.dt_fraction is None or cfg.dt_fraction > 0, f"dt_fraction = {cfg.dt_fraction!r} must be a positive number")
@@ -192,7 +215,12 @@ def validate(cfg: RunConfig, m_min: float | None = None):
          f"{cfg.integrator} integrator, {limit:g} of it (use --force-dt to run anyway)")
     if cfg.dt is not None:
         need(isinstance(cfg.dt, (int, float)) and cfg.dt > 0, f"dt = {cfg.dt!r} must be a positive number")
+        need(cfg.dt >= MIN_DT, f"dt = {cfg.dt:g} s is below the bound of {MIN_DT:g} s")
         if m_min is not None and not cfg.force_dt:
             most = limit * paper_dt(m_min, cfg.Y)
             need(cfg.dt <= most * (1 + 1e-12), f"dt = {cfg.dt:g} s exceeds the stability rule "
                  f"{_formula(limit)} = {most:.4g} s of the {cfg.integrator} integrator (use --force-dt to run anyway)")
+    if m_min is not None:
+        dt = time_step(cfg, m_min)
+        need(dt >= MIN_DT, f"the time step {dt:.3g} s (from the particles, Y and the dt rule) is below the "
+             f"bound of {MIN_DT:g} s")

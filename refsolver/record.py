@@ -4,16 +4,17 @@ it too; each engine adds its own entries (engine, integrator, conversions, event
 """
 from __future__ import annotations
 
-import json
 import os
 import time
 from pathlib import Path
 
 import numpy as np
 
-from postprocess.contract import ContractError, write_run
+from postprocess.contract import ContractError, is_run_directory, write_run
 from refsolver.config import ConfigError, RunConfig, base_friction, dt_rule
 from refsolver.protocols import HEAP_CLEARANCE, STREAM_MARGIN
+
+NAME_MAX, PATH_MAX = 255, 4096  # bytes: Linux's limits on one name and on a whole path
 
 
 def refuse_existing(cfg: RunConfig, resume_command: str = "python -m refsolver resume") -> Path:
@@ -24,6 +25,11 @@ def refuse_existing(cfg: RunConfig, resume_command: str = "python -m refsolver r
     if not cfg.out:
         raise ConfigError("out: no output directory given")
     out = Path(cfg.out)
+    too_long = next((part for part in out.parts if len(os.fsencode(part)) > NAME_MAX), None)
+    if too_long or len(os.fsencode(str(out.absolute()))) > PATH_MAX:
+        what = f"the name {too_long[:20]}... is longer than {NAME_MAX} bytes" if too_long else \
+            f"the path is longer than {PATH_MAX} bytes"
+        raise ConfigError(f"out: {what}; choose a shorter --out")
     if out.exists() and not out.is_dir():
         raise ConfigError(f"{out} is a file, not a directory; --out names the run directory to write")
     existing = out.exists() and any(out.iterdir())
@@ -41,14 +47,6 @@ def refuse_existing(cfg: RunConfig, resume_command: str = "python -m refsolver r
     if not os.access(parent, os.W_OK | os.X_OK):
         raise ConfigError(f"{out}: cannot write in {parent}")
     return out
-
-
-def is_run_directory(path: Path) -> bool:
-    """Whether path holds a heapdip run directory: a run.json that names its contract version."""
-    try:
-        return "contract_version" in json.loads((Path(path) / "run.json").read_text())
-    except (OSError, ValueError, TypeError, UnicodeDecodeError):
-        return False
 
 
 def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result: dict, sim) -> dict:

@@ -24,7 +24,7 @@ from refsolver.forces import FORCE_POINT_CENTROID, FORCE_POINT_CHORD, STAT_MULTI
 from refsolver.numba_setup import busy_machine_note, set_threads
 from refsolver.particles import Particles, generate
 from refsolver.record import heap_metadata, refuse_existing
-from refsolver.run_lock import hold
+from refsolver.run_lock import hold, lock_file
 from refsolver.resumable import build_resumable, interrupted_config
 from refsolver.simulation import Material, Simulation
 
@@ -78,15 +78,23 @@ def resume(path, progress_stream=sys.stderr, checkpoint_every: float = CHECKPOIN
     path = Path(path)
     if not path.is_dir():
         raise ConfigError(f"{path}: no such run directory")
+    if not lock_file(path).exists():
+        _resumable_config(path, threads)  # refused here, before a lock file is made beside it
     with hold(path):  # held until the heap is built: no other process resumes it meanwhile
         return _resume(path, t_wall, progress_stream, checkpoint_every, threads)
 
 
-def _resume(path: Path, t_wall: float, progress_stream, checkpoint_every: float, threads) -> Path:
+def _resumable_config(path: Path, threads: int | None) -> RunConfig:
+    """The checked config of the interrupted run in path, with ``threads`` if given."""
     cfg = interrupted_config(path, "refsolver", RunConfig)
     if threads is not None:
         cfg.threads = threads
     validate(cfg)
+    return cfg
+
+
+def _resume(path: Path, t_wall: float, progress_stream, checkpoint_every: float, threads) -> Path:
+    cfg = _resumable_config(path, threads)  # again, now that no other process can change it
     setup = _setup(cfg)
     phase, wall_before = checkpoint.load(path / checkpoint.NAME, setup.sim, cfg.protocol)
     clear_cut_short_writes(path)

@@ -30,8 +30,11 @@ def hold(path):
     """Hold the lock of the run directory ``path`` for the duration of the ``with``; a
     ConfigError if another process holds it."""
     lock = lock_file(path)
-    lock.parent.mkdir(parents=True, exist_ok=True)
-    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
+    try:
+        lock.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError as e:  # a read-only or pseudo file system (/proc), a full disk
+        raise ConfigError(f"{path}: cannot write in {lock.parent} ({e.strerror})") from None
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)

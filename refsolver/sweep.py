@@ -36,12 +36,11 @@ import signal
 import subprocess
 import sys
 import time
-import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 
 from refsolver import __version__, same_heaps
-from refsolver.config import ConfigError, RunConfig, validate
+from refsolver.config import ConfigError, RunConfig, read_toml, validate
 from refsolver.progress import hms
 from refsolver.run_lock import is_held
 
@@ -112,10 +111,7 @@ class Job:
 def expand(path, only: list[str] | None = None) -> list[Job]:
     """The jobs of a sweep file, every configuration and grid point, each seed; with ``only``,
     those of the named [[config]] tables alone."""
-    try:
-        data = tomllib.loads(Path(path).read_text())
-    except (OSError, tomllib.TOMLDecodeError) as e:
-        raise ConfigError(f"{path}: cannot read TOML: {e}") from None
+    data = read_toml(path)
     unknown = sorted(set(data) - {"sweep", "base", "grid", "config"})
     if unknown:
         raise ConfigError(f"{path}: unknown table(s) {', '.join(unknown)} (sweep, base, grid, config)")

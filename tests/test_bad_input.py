@@ -1,61 +1,18 @@
-"""Bad input to `python -m refsolver run` (issue 6, item 3): every case, from a flag or a TOML key,
-ends in one line naming the problem and exit status 2, before anything is written; an existing
-output directory stays as it was."""
+"""Bad input (issues 6 and 24): every case of the table (tests/bad_inputs.py, docs/bad_input.md) ends
+in one line naming the problem and its exit status, before anything is written; whatever was in
+the working directory stays as it was."""
+import hashlib
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
+from postprocess import cli as post_cli
 from refsolver.cli import main
+from tests.bad_inputs import CASES, FLAGS, TOML
 
 ROOT = Path(__file__).resolve().parents[1]
-
-FLAGS = [  # (flags, what the message must say)
-    (["--n", "0"], "n = 0 must be a positive integer"),
-    (["--seed", "-1"], "seed = -1 must be a non-negative integer"),
-    (["--particles", "4x"], "particle spec '4x' is not of the form"),
-    (["--particles", "0x5"], "range of a must be positive"),
-    (["--particles", "2-1x5"], "range of a must be positive and ascending"),
-    (["--rho2d", "0"], "rho2d = 0.0 must be a positive number"),
-    (["--Y", "nan"], "Y = nan must be a finite number"),
-    (["--mu", "11"], "mu = 11.0 must lie in [0, 10]"),
-    (["--gamma-n", "-1"], "gamma_n = -1.0 must lie in [0, 10]"),
-    (["--mu-base", "-0.1"], "mu_base = -0.1 must lie in [0, 10]"),
-    (["--source-gap", "-0.1"], "source_gap = -0.1 m must lie in [0, 1]"),
-    (["--rocking-damping", "101"], "rocking_damping = 101.0 must lie in [0, 100]"),
-    (["--snapshot-every", "0.001"], "snapshot_every = 0.001 s must be 0 (none) or at least 0.01 s"),
-    (["--g", "0"], "g = 0.0 must be a positive number"),
-    (["--dt", "1"], "exceeds the stability rule"),
-    (["--dt-fraction", "1"], "dt_fraction = 1 of the paper's rule exceeds the stability rule of the gear integrator, 0.5"),
-    (["--integrator", "leapfrog", "--dt-fraction", "1.2"],
-     "dt_fraction = 1.2 of the paper's rule exceeds the stability rule of the leapfrog integrator, 1"),
-    (["--integrator", "verlet"], "integrator 'verlet' is not one of this engine's: gear, leapfrog"),
-    (["--dt-fraction", "0"], "dt_fraction = 0.0 must be a positive number"),
-    (["--drop-height", "0"], "drop_height = 0.0 must be a positive number"),
-    (["--release-speed", "-1"], "release_speed = -1.0 must be >= 0"),
-    (["--release-rate", "0"], "release_rate = 0.0 must be a positive number"),
-    (["--protocol", "heap"], "protocol 'heap' is not wedge or layered"),
-    (["--force-point", "middle"], "force_point 'middle' is not chord or centroid"),
-    (["--settle-ke", "-1"], "settle_ke = -1.0 must be a positive number"),
-    (["--average-time", "0"], "average_time = 0.0 must be a positive number"),
-    (["--skin", "0"], "skin = 0.0 must be a positive number"),
-    (["--threads", "-1"], "threads = -1 must be >= 0"),
-    (["--layer-angle-deg", "90"], "layer_angle_deg = 90.0 must lie in (0, 90)"),
-]
-TOML = [  # (file text, what the message must say)
-    ('mu = "x"\n', "mu = 'x' must be a number"),
-    ('n = 2.5\n', "n = 2.5 must be an integer"),
-    ('gamma_n = true\n', "gamma_n = True must be a number"),
-    ('particles = 45\n', "particles = 45 must be a string"),
-    ('ballistic = "maybe"\n', "ballistic = 'maybe' must be true or false"),
-    ('Y = [1]\n', "Y = [1] must be a number"),
-    ('integrator = 2\n', "integrator = 2 must be a string"),
-    ('foo = 1\n', "unknown key 'foo'"),
-    ('n = \n', "cannot read TOML"),
-    ('dt = 1.0\n', "exceeds the stability rule"),
-]
-
 
 def _untouched_out(tmp_path):
     out = tmp_path / "run"
@@ -130,3 +87,28 @@ def test_the_lock_is_the_same_through_a_symlink(tmp_path):
             with hold(tmp_path / "alias"):
                 pass
     assert not (tmp_path / ".alias.lock").exists()  # no stray entry beside the symlink
+
+
+def tree(top: Path) -> dict:
+    """Every entry under top: a file's hash, a directory's None (what a refused command must keep)."""
+    return {str(p.relative_to(top)): (hashlib.sha256(p.read_bytes()).hexdigest() if p.is_file() else None)
+            for p in sorted(top.rglob("*"))}
+
+
+RUNNABLE = [c for c in CASES if c.engine != "yade"]  # YADE's: tools/bad_input_table.py and test_yade.py
+
+
+@pytest.mark.parametrize("case", RUNNABLE, ids=[f"{c.klass}: {c.what}" for c in RUNNABLE])
+def test_every_case_of_the_table(capsys, tmp_path, case):
+    case.prepare(tmp_path)
+    before = tree(tmp_path)
+    words = case.words(tmp_path)
+    if case.engine == "python":  # in this process: `python -m refsolver|postprocess ARGS`
+        entry = {"refsolver": main, "postprocess": post_cli.main}[words[2]]
+        status = entry(words[3:])
+        err = capsys.readouterr().err.strip()
+    else:
+        r = subprocess.run(words, cwd=ROOT, capture_output=True, text=True, timeout=30)
+        status, err = r.returncode, r.stderr.strip()
+    assert status == case.status and case.message in err and err.count("\n") == 0, (status, err)
+    assert tree(tmp_path) == before

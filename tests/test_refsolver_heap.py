@@ -1,7 +1,6 @@
 """A small wedge heap built by the reference solver, end to end (integration tier: ~1 minute)."""
 import filecmp
 import json
-import os
 import subprocess
 import sys
 
@@ -10,7 +9,7 @@ import pytest
 
 from postprocess.contract import read_run
 from postprocess.summary import measure
-from refsolver.numba_setup import idle_cores, other_runnable
+from tests.engines import skip_unless_two_idle_cores
 
 def wedge(n, settle_max_time):
     """Flags of a small wedge heap: from 10 cm at 1 m/s (from the paper's 40 cm they scatter)."""
@@ -54,10 +53,7 @@ def leapfrog_heap(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def thread_pair(tmp_path_factory):
-    busy = other_runnable()
-    if idle_cores(busy) < 2:
-        pytest.skip(f"{busy:.0f} other tasks running on {os.cpu_count()} cores: two threads would wait "
-                    "for a core at every parallel region (docs/performance.md); run it on an idle machine")
+    skip_unless_two_idle_cores()
     d = tmp_path_factory.mktemp("pair")
     return {t: _build([*PAIR, "--threads", t], d / f"t{t}") for t in (1, 2)}
 

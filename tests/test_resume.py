@@ -12,6 +12,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.engines import skip_unless_two_idle_cores
+
 ROOT = Path(__file__).resolve().parents[1]
 # a small wedge heap, checkpointed every 0.1 s of wall time (about a second of work)
 WEDGE = ["--protocol", "wedge", "--n", "30", "--seed", "3", "--settle-max-time", "0.3",
@@ -21,7 +23,6 @@ LAYERED = ["--protocol", "layered", "--particles", "4x4-5.5", "--n", "20", "--se
            "--threads", "1", "--quiet"]
 FILES = ("particles.csv", "base_contacts.csv", "contacts.csv", "shapes.csv")
 WEDGE_FILES = (*FILES, "snapshots/index.csv", "snapshots/positions.csv")  # the wedge takes snapshots
-KILL_POINTS = 5
 INTEGRATORS = ("gear", "leapfrog")  # checkpoints hold either's state: both resume bit for bit
 
 
@@ -75,17 +76,18 @@ def _steps_written(out):
         return -1
 
 
-def test_runs_killed_at_random_moments_resume_to_the_same_files(reference, tmp_path):
+@pytest.mark.parametrize("kills", [2, pytest.param(5, marks=pytest.mark.slow)])
+def test_runs_killed_at_random_moments_resume_to_the_same_files(reference, tmp_path, kills):
     reference, args = reference
-    rng = random.Random(6)
+    rng = random.Random(6 + kills)
     steps = _meta(reference)["steps"]
     killed_at = []
-    for k in range(KILL_POINTS):
+    for k in range(kills):
         out = tmp_path / f"kill{k}"
         p = _start(args, out)
-        # one kill in each fifth of the run, by its progress rather than by the clock (a loaded
+        # one kill in each part of the run (1 / kills of it), by its progress rather than by the clock (a loaded
         # machine is slower), and at a random moment between two checkpoints (0.1 s apart)
-        target = steps * (k + rng.uniform(0.2, 0.9)) / KILL_POINTS
+        target = steps * (k + rng.uniform(0.2, 0.9)) / kills
         while _steps_written(out) < target and p.poll() is None:
             time.sleep(0.002)
         time.sleep(rng.uniform(0.0, 0.1))
@@ -97,20 +99,17 @@ def test_runs_killed_at_random_moments_resume_to_the_same_files(reference, tmp_p
         else:
             assert meta["status"] == "interrupted" and (out / "checkpoint.npz").is_file()
             killed_at.append(meta["steps"])
-            # the last one resumes on two threads: the files are the same (docs/refsolver.md)
-            threads = ["--threads", 2] if k == KILL_POINTS - 1 else []
-            r = _refsolver("resume", out, "--quiet", *threads)
+            r = _refsolver("resume", out, "--quiet")
             assert r.returncode == 0, r.stderr[-2000:]
         assert _meta(out)["status"] == "complete"
         assert not (out / "checkpoint.npz").exists()
         assert _same_files(reference, out, WEDGE_FILES) == [], f"kill {k} at step {killed_at[-1]}"
     print("killed at steps", killed_at, "of", steps)
-    assert sum(0 < s < steps for s in killed_at) >= 3, killed_at  # most kills land mid-run
+    assert sum(0 < s < steps for s in killed_at) >= kills - 1, killed_at  # most kills land mid-run
 
 
-@pytest.mark.parametrize("integrator", INTEGRATORS)
-def test_sigterm_checkpoints_at_a_safe_point_and_resume_finishes_it(tmp_path, integrator):
-    args = [*LAYERED, "--integrator", integrator]
+def _stopped(args, tmp_path):
+    """(an uninterrupted run, the same run stopped by SIGTERM 40 % of the way through)."""
     ref = tmp_path / "ref"
     assert _refsolver("run", *args, "--out", ref).returncode == 0
     out = tmp_path / "stopped"
@@ -120,6 +119,13 @@ def test_sigterm_checkpoints_at_a_safe_point_and_resume_finishes_it(tmp_path, in
     p.send_signal(signal.SIGTERM)
     _, err = p.communicate()
     assert p.returncode == 130, err[-2000:]
+    return ref, out
+
+
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_sigterm_checkpoints_at_a_safe_point_and_resume_finishes_it(tmp_path, integrator):
+    args = [*LAYERED, "--integrator", integrator]
+    ref, out = _stopped(args, tmp_path)
     meta = _meta(out)
     assert meta["status"] == "interrupted" and meta["status_reason"].startswith("SIGTERM at step ")
     assert "refsolver resume" in meta["status_reason"]
@@ -128,6 +134,16 @@ def test_sigterm_checkpoints_at_a_safe_point_and_resume_finishes_it(tmp_path, in
     r = _refsolver("resume", out, "--quiet")
     assert r.returncode == 0, r.stderr[-2000:]
     assert _same_files(ref, out) == []
+
+
+def test_a_run_resumed_on_two_threads_writes_the_same_files(tmp_path):
+    """The kernels' sums do not depend on the thread count (docs/refsolver.md), so a heap may
+    resume on other threads than it started on (skipped on a busy machine, where it takes minutes)."""
+    skip_unless_two_idle_cores()
+    ref, out = _stopped([*LAYERED, "--integrator", "gear"], tmp_path)
+    r = _refsolver("resume", out, "--quiet", "--threads", 2)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert _meta(out)["performance"]["threads"] == 2 and _same_files(ref, out) == []
 
 
 def _error(r):

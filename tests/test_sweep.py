@@ -105,6 +105,7 @@ def test_a_sweep_runs_each_heap_as_run_would_and_skips_the_complete_ones(tmp_pat
     assert {j.out: (j.out / "run.json").stat().st_mtime_ns for j in jobs} == stamps  # nothing rerun
 
 
+@pytest.mark.slow
 def test_a_sweep_stopped_by_sigterm_resumes_to_the_same_files(tmp_path):
     f = _sweep_file(tmp_path, settle=1.0, speed=1e-9, n1=30, n2=40)  # ~2 s each, never settled early
     p = subprocess.Popen([sys.executable, "-m", "refsolver", "sweep", str(f), "--workers", "2", "--quiet"],
@@ -132,6 +133,7 @@ def test_a_sweep_stopped_by_sigterm_resumes_to_the_same_files(tmp_path):
     assert all(filecmp.cmp(reference / n, jobs[1].out / n, shallow=False) for n in FILES)
 
 
+@pytest.mark.slow
 def test_a_sweep_runs_on_a_dask_cluster(tmp_path):
     distributed = pytest.importorskip("distributed", reason="dask.distributed not installed (pip install distributed)")
     f = _sweep_file(tmp_path)

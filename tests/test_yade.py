@@ -176,6 +176,7 @@ def test_two_threads_are_refused_for_cgal_with_the_reason(tmp_path):
     assert r.returncode == 2 and "SIGFPE on OpenMP worker threads" in r.stderr
 
 
+@pytest.mark.slow  # two cgal heaps: over a minute
 @pytest.mark.skipif(not HAS_SETARCH, reason="setarch (util-linux) not found")
 def test_same_input_gives_the_same_files_when_run_repeatably(tmp_path):
     if not _addresses_are_fixed():

@@ -4,7 +4,15 @@
 # The deck's own output (dump, run.txt, log) goes to OUT.liggghts/; the run directory to OUT.
 set -uo pipefail
 cd "$(dirname "$0")/.."
+die() { echo "liggghts-heap: error: $*" >&2; exit 2; }
+[ $# -ge 3 ] || die "usage: tools/liggghts_heap.sh N OUT NP [-var NAME VALUE ...] (got $# arguments)"
 N=$1; OUT=$2; NP=$3; shift 3
+[[ "$N" =~ ^[1-9][0-9]*$ ]] && [ "${#N}" -le 6 ] && [ "$N" -le 100000 ] ||
+    die "N = $N must be a whole number of spheres from 1 to 100000"
+CORES=$(nproc)
+[[ "$NP" =~ ^[1-9][0-9]*$ ]] && [ "${#NP}" -le 4 ] && [ "$NP" -le "$CORES" ] ||
+    die "NP = $NP must be a whole number of MPI ranks from 1 to this machine's $CORES cores"
+[ -e "$OUT" ] && [ ! -d "$OUT" ] && die "$OUT is a file, not a directory; OUT names the run directory to write"
 RAW="$OUT.liggghts"
 if [ -e "$OUT" ] && [ -n "$(ls -A "$OUT" 2>/dev/null)" ]; then
     echo "liggghts-heap: error: $OUT already holds files; refusing to overwrite" >&2; exit 2

@@ -51,7 +51,25 @@ else
     say "$VENV up to date"
 fi
 
-# --- 3. YADE's polygon2d kernels ----------------------------------------------
+# --- 3. refsolver's kernels ----------------------------------------------------
+# compiled once per version of their sources by .venv's numba (about 30 s of one core), here
+# rather than inside the first heap or test; a 3-particle heap of each integrator does it
+cache=$("$VENV/bin/python" -c 'import refsolver.numba_setup, numba; print(numba.config.CACHE_DIR)')
+if ls "$cache"/*/dynamics.advance_gear-*.nbi "$cache"/*/dynamics.advance_leapfrog-*.nbi >/dev/null 2>&1; then
+    say "refsolver's kernels compiled"
+else
+    say "compiling refsolver's kernels (once; about 30 s)"
+    warm=$(mktemp -d)
+    for integrator in gear leapfrog; do
+        if ! "$VENV/bin/python" -m refsolver run --n 3 --integrator "$integrator" --settle-max-time 0.01 \
+                --average-time 0.001 --threads 1 --quiet --out "$warm/$integrator" >"$warm/log" 2>&1; then
+            say "compiling refsolver's kernels failed: $(tail -n 1 "$warm/log")"; rm -rf "$warm"; exit 1
+        fi
+    done
+    rm -rf "$warm"
+fi
+
+# --- 4. YADE's polygon2d kernels ----------------------------------------------
 # compiled once per version of refsolver's sources by Debian's numba (about 10 min of one core;
 # yade_scripts/polygon2d.py), here rather than inside the first YADE heap or test
 if [ -z "${HEAPDIP_NO_ENGINES:-}" ]; then

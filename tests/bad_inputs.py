@@ -1,0 +1,291 @@
+"""The bad inputs tried on every command (issue 24): each is what a user could type or hand over,
+with the exit status it must get and a part of the one line it must print.
+
+`tests/test_bad_input.py` runs the refsolver, postprocess and wrapper cases; `tools/bad_input_table.py`
+runs all of them, YADE's included, as subprocesses from a shell and writes what each got to
+`docs/bad_input.md`. In every case the command must leave its working directory as it found it:
+nothing written, nothing deleted.
+
+A case's command is a list of words; ``{tmp}`` stands for its working directory, in which
+``prepare`` (a function of that directory) first puts whatever the case needs.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from postprocess.synthetic import synthetic_heap
+
+REFSOLVER = ["python", "-m", "refsolver"]
+POST = ["python", "-m", "postprocess"]
+YADE = ["yade", "-n", "-x", "yade_scripts/heap.py"]
+LIGGGHTS_HEAP = ["bash", "tools/liggghts_heap.sh"]
+
+
+@dataclass(frozen=True)
+class Case:
+    klass: str  # the class of bad input (the issue's, and our own)
+    what: str  # the input, in words
+    command: list  # the words typed; {tmp} is the case's directory
+    status: int  # the exit status it must get
+    message: str  # a part of the one line it must print
+    prepare: Callable[[Path], None] = lambda tmp: None
+
+    @property
+    def engine(self) -> str:
+        return {"python": "python", "yade": "yade", "bash": "shell"}[self.command[0]]
+
+    def words(self, tmp: Path) -> list[str]:
+        return [w.replace("{tmp}", str(tmp)) for w in self.command]
+
+
+# ------------------------------------------------------------------ what the cases start from
+
+def keep(tmp: Path):
+    """A directory of someone's own files, given as --out."""
+    (tmp / "keep").mkdir()
+    (tmp / "keep" / "keep.txt").write_text("an earlier result\n")
+
+
+def notes(tmp: Path):
+    """A file, given as --out."""
+    (tmp / "notes.txt").write_text("mine\n")
+
+
+def write(name: str, data: bytes | str):
+    def prepare(tmp: Path):
+        f = tmp / name
+        f.parent.mkdir(parents=True, exist_ok=True)
+        f.write_bytes(data.encode() if isinstance(data, str) else data)
+    return prepare
+
+
+def run(damage: Callable[[Path], None] | None = None):
+    """A small synthetic run directory at {tmp}/run, then damaged."""
+    def prepare(tmp: Path):
+        synthetic_heap(tmp / "run", base_particles=30, seed=5)
+        if damage:
+            damage(tmp / "run")
+    return prepare
+
+
+def edit_json(**changes):
+    def damage(path: Path):
+        meta = json.loads((path / "run.json").read_text())
+        meta.update(changes)
+        (path / "run.json").write_text(json.dumps(meta))
+    return damage
+
+
+def replace_field(name: str, column: str, value: str):
+    def damage(path: Path):
+        lines = (path / name).read_text().splitlines()
+        header, row = lines[0].split(","), lines[1].split(",")
+        row[header.index(column)] = value
+        lines[1] = ",".join(row)
+        (path / name).write_text("\n".join(lines) + "\n")
+    return damage
+
+
+def truncate(name: str, keep_bytes: Callable[[int], int]):
+    def damage(path: Path):
+        data = (path / name).read_bytes()
+        (path / name).write_bytes(data[:keep_bytes(len(data))])
+    return damage
+
+
+def interrupted(config: dict):
+    """A run directory that says it is an interrupted refsolver run, with this config."""
+    return write("run/run.json", json.dumps({"contract_version": "1.0", "engine": "refsolver",
+                                             "status": "interrupted", "config": config}))
+
+
+def sweep_file(text: str):
+    return write("s.toml", f'[sweep]\nout = "runs"\nseeds = [1]\n{text}')
+
+
+def both(*prepares):
+    def prepare(tmp: Path):
+        for p in prepares:
+            p(tmp)
+    return prepare
+
+
+FLAGS = [  # (flags, what the message must say)
+    (["--n", "0"], "n = 0 must be a positive integer"),
+    (["--seed", "-1"], "seed = -1 must be a non-negative integer"),
+    (["--particles", "4x"], "particle spec '4x' is not of the form"),
+    (["--particles", "0x5"], "range of a must be positive"),
+    (["--particles", "2-1x5"], "range of a must be positive and ascending"),
+    (["--rho2d", "0"], "rho2d = 0.0 must be a positive number"),
+    (["--Y", "nan"], "Y = nan must be a finite number"),
+    (["--mu", "11"], "mu = 11.0 must lie in [0, 10]"),
+    (["--gamma-n", "-1"], "gamma_n = -1.0 must lie in [0, 10]"),
+    (["--mu-base", "-0.1"], "mu_base = -0.1 must lie in [0, 10]"),
+    (["--source-gap", "-0.1"], "source_gap = -0.1 m must lie in [0, 1]"),
+    (["--rocking-damping", "101"], "rocking_damping = 101.0 must lie in [0, 100]"),
+    (["--snapshot-every", "0.001"], "snapshot_every = 0.001 s must be 0 (none) or at least 0.01 s"),
+    (["--g", "0"], "g = 0.0 must be a positive number"),
+    (["--dt", "1"], "exceeds the stability rule"),
+    (["--dt-fraction", "1"], "dt_fraction = 1 of the paper's rule exceeds the stability rule of the gear integrator, 0.5"),
+    (["--integrator", "leapfrog", "--dt-fraction", "1.2"],
+     "dt_fraction = 1.2 of the paper's rule exceeds the stability rule of the leapfrog integrator, 1"),
+    (["--integrator", "verlet"], "integrator 'verlet' is not one of this engine's: gear, leapfrog"),
+    (["--dt-fraction", "0"], "dt_fraction = 0.0 must be a positive number"),
+    (["--drop-height", "0"], "drop_height = 0.0 must be a positive number"),
+    (["--release-speed", "-1"], "release_speed = -1.0 must be >= 0"),
+    (["--release-rate", "0"], "release_rate = 0.0 must be a positive number"),
+    (["--protocol", "heap"], "protocol 'heap' is not wedge or layered"),
+    (["--force-point", "middle"], "force_point 'middle' is not chord or centroid"),
+    (["--settle-ke", "-1"], "settle_ke = -1.0 must be a positive number"),
+    (["--average-time", "0"], "average_time = 0.0 must be a positive number"),
+    (["--skin", "0"], "skin = 0.0 must be a positive number"),
+    (["--threads", "-1"], "threads = -1 must be >= 0"),
+    (["--layer-angle-deg", "90"], "layer_angle_deg = 90.0 must lie in (0, 90)"),
+]
+TOML = [  # (file text, what the message must say)
+    ('mu = "x"\n', "mu = 'x' must be a number"),
+    ('n = 2.5\n', "n = 2.5 must be an integer"),
+    ('gamma_n = true\n', "gamma_n = True must be a number"),
+    ('particles = 45\n', "particles = 45 must be a string"),
+    ('ballistic = "maybe"\n', "ballistic = 'maybe' must be true or false"),
+    ('Y = [1]\n', "Y = [1] must be a number"),
+    ('integrator = 2\n', "integrator = 2 must be a string"),
+    ('foo = 1\n', "unknown key 'foo'"),
+    ('n = \n', "cannot read TOML"),
+    ('dt = 1.0\n', "exceeds the stability rule"),
+]
+
+RUN = [*REFSOLVER, "run", "--quiet", "--out", "{tmp}/r"]  # a run to {tmp}/r, flags after it
+A_SWEEP = '[[config]]\nname = "a"\nn = 5\n'
+
+CASES = [
+    # ---------------------------------------------------------------- values out of range
+    *(Case("value", " ".join(flags), [*RUN, *flags], 2, message) for flags, message in FLAGS),
+    *(Case("value", f"the config file's line `{text.strip()}`", [*RUN, "--config", "{tmp}/c.toml"], 2, message,
+           write("c.toml", text)) for text, message in TOML),
+    # ---------------------------------------------------------------- sizes beyond reason
+    Case("size", "a hundred million particles", [*RUN, "--n", "100000000"], 2,
+         "n = 100000000 exceeds the bound of 100000 particles"),
+    Case("size", "particles of 0.01 mm", [*RUN, "--particles", "0.01x5"], 2,
+         "an axis of 0.01 mm is below the bound of 0.1 mm"),
+    Case("size", "particles of 20 cm, dropped from 40 cm", [*RUN, "--particles", "200x200"], 2,
+         "an axis of 200 mm exceeds 0.25 of the drop height 0.4 m"),
+    Case("size", "a time step of 1 ns, forced", [*RUN, "--dt", "1e-9", "--force-dt"], 2,
+         "dt = 1e-09 s is below the bound of 1e-07 s"),
+    Case("size", "a stiffness that makes the time step 1 ns", [*RUN, "--Y", "1e15"], 2,
+         "(from the particles, Y and the dt rule) is below the bound of 1e-07 s"),
+    Case("size", "64 numba threads on this machine", [*RUN, "--threads", "64"], 2,
+         "threads = 64 exceeds this machine's"),
+    Case("size", "64 numba threads per heap of a sweep", [*REFSOLVER, "sweep", "{tmp}/s.toml", "--threads", "64"],
+         2, "threads = 64 exceeds this machine's", sweep_file(A_SWEEP)),
+    Case("size", "no sweep workers", [*REFSOLVER, "sweep", "{tmp}/s.toml", "--workers", "0"], 2,
+         "workers = 0 must be a positive integer", sweep_file(A_SWEEP)),
+    Case("size", "a checkpoint interval of 0 s", [*RUN, "--checkpoint-every", "0"], 2,
+         "checkpoint_every = 0.0 must be a positive number of seconds"),
+    Case("size", "a YADE heap of a hundred million prisms",
+         [*YADE, "--n", "100000000", "--out", "{tmp}/r"], 2, "n = 100000000 exceeds the bound"),
+    Case("size", "a LIGGGHTS heap of no spheres", [*LIGGGHTS_HEAP, "0", "{tmp}/r", "1"], 2,
+         "N = 0 must be a whole number of spheres from 1 to 100000"),
+    Case("size", "a LIGGGHTS heap on 9 MPI ranks", [*LIGGGHTS_HEAP, "30", "{tmp}/r", "9"], 2,
+         "NP = 9 must be a whole number of MPI ranks from 1 to this machine's"),
+    # ---------------------------------------------------------------- files it cannot decode
+    Case("undecodable", "a config file that is not text", [*RUN, "--config", "{tmp}/bad.toml"], 2,
+         "cannot read TOML: not UTF-8 text", write("bad.toml", b"\xff\xfe\x00\x01")),
+    Case("undecodable", "a config file cut mid-line", [*RUN, "--config", "{tmp}/bad.toml"], 2,
+         "cannot read TOML", write("bad.toml", 'mu = 0.6\nn = ')),
+    Case("undecodable", "a sweep file that is not text", [*REFSOLVER, "sweep", "{tmp}/s.toml"], 2,
+         "s.toml", write("s.toml", b"\xff\xfe\x00\x01")),
+    Case("undecodable", "a run.json that is not text", [*POST, "profile", "{tmp}/run"], 1,
+         "run.json: is not UTF-8 text", run(lambda p: (p / "run.json").write_bytes(b"\xff\xfe{"))),
+    Case("undecodable", "a run.json that is not text, resumed", [*REFSOLVER, "resume", "{tmp}/run"], 2,
+         "run.json: cannot read it", run(lambda p: (p / "run.json").write_bytes(b"\xff\xfe{"))),
+    Case("undecodable", "a CSV field of 200 000 characters", [*POST, "profile", "{tmp}/run"], 1,
+         "particles.csv: is not a CSV table (field larger than field limit",
+         run(replace_field("particles.csv", "x", '"' + "1" * 200_000 + '"'))),
+    Case("undecodable", "a NUL byte in a table", [*POST, "check", "{tmp}/run"], 1,
+         "base_contacts.csv: line 2, column fn: '1\\x00' is not a number",
+         run(replace_field("base_contacts.csv", "fn", "1\x00"))),
+    Case("undecodable", "a table that is not text", [*POST, "check", "{tmp}/run"], 1,
+         "shapes.csv: is not UTF-8 text", run(lambda p: (p / "shapes.csv").write_bytes(b"\xff\xfe\n"))),
+    # ---------------------------------------------------------------- --out it cannot use
+    Case("out", "--out a file", [*REFSOLVER, "run", "--n", "5", "--out", "{tmp}/notes.txt"], 2,
+         "is a file, not a directory", notes),
+    Case("out", "--out inside a file", [*REFSOLVER, "run", "--n", "5", "--out", "{tmp}/notes.txt/run"], 2,
+         "cannot write in", notes),
+    Case("out", "--out a name of 300 characters", [*REFSOLVER, "run", "--n", "5", "--out", "{tmp}/" + "a" * 300],
+         2, "is longer than 255 bytes; choose a shorter --out"),
+    Case("out", "--out in /proc", [*REFSOLVER, "run", "--n", "5", "--out", "/proc/heapdip-run"], 2,
+         "cannot write in /proc"),
+    Case("out", "no --out at all", [*REFSOLVER, "run", "--n", "5"], 2, "no output directory given"),
+    Case("out", "a synthetic run written over a file", [*POST, "synthetic", "{tmp}/notes.txt"], 1,
+         "is a file, not a directory", notes),
+    Case("out", "a YADE heap with --out a file", [*YADE, "--n", "5", "--out", "{tmp}/notes.txt"], 2,
+         "is a file, not a directory", notes),
+    Case("out", "a LIGGGHTS heap with OUT a file", [*LIGGGHTS_HEAP, "30", "{tmp}/notes.txt", "1"], 2,
+         "is a file, not a directory", notes),
+    # ---------------------------------------------------------------- what must not be lost
+    Case("data loss", "--out a directory of one's own files", [*REFSOLVER, "run", "--n", "5", "--out", "{tmp}/keep"],
+         2, "already holds files; refusing to overwrite", keep),
+    Case("data loss", "--overwrite on a directory of one's own files",
+         [*REFSOLVER, "run", "--n", "5", "--overwrite", "--out", "{tmp}/keep"], 2,
+         "holds files that are not a heapdip run (keep.txt)", keep),
+    Case("data loss", "a synthetic run --overwrite on one's own files",
+         [*POST, "synthetic", "{tmp}/keep", "--overwrite"], 1, "holds files that are not a heapdip run (keep.txt)",
+         keep),
+    Case("data loss", "a new run over an unfinished one", [*REFSOLVER, "run", "--n", "5", "--out", "{tmp}/run"], 2,
+         "holds an unfinished run; `python -m refsolver resume", both(run(), write("run/checkpoint.npz", b"x"))),
+    Case("data loss", "a YADE heap over one's own files", [*YADE, "--n", "5", "--out", "{tmp}/keep"], 2,
+         "already holds files", keep),
+    Case("data loss", "a YADE heap --overwrite on one's own files",
+         [*YADE, "--n", "5", "--overwrite", "--out", "{tmp}/keep"], 2, "not a heapdip run (keep.txt)", keep),
+    Case("data loss", "a LIGGGHTS heap over one's own files", [*LIGGGHTS_HEAP, "30", "{tmp}/keep", "1"], 2,
+         "already holds files; refusing to overwrite", keep),
+    # ---------------------------------------------------------------- resume
+    Case("resume", "resume a directory that does not exist", [*REFSOLVER, "resume", "{tmp}/nothing"], 2,
+         "nothing: no such run directory"),
+    Case("resume", "resume a complete run", [*REFSOLVER, "resume", "{tmp}/run"], 2,
+         "a run of 'synthetic', not of refsolver", run()),
+    Case("resume", "resume a run of an unknown version", [*REFSOLVER, "resume", "{tmp}/run"], 2,
+         "config from an unknown version of heapdip (unknown key(s) wobble)", interrupted({"wobble": 1})),
+    Case("resume", "resume with 64 threads", [*REFSOLVER, "resume", "{tmp}/run", "--threads", "64"], 2,
+         "threads = 64 exceeds this machine's", interrupted({"n": 5})),
+    Case("resume", "a YADE resume of a refsolver run", [*YADE, "--resume", "{tmp}/run"], 2,
+         "not of yade", interrupted({"n": 5})),
+    # ---------------------------------------------------------------- run directories broken
+    Case("broken run", "no run.json", [*POST, "profile", "{tmp}/run"], 1, "run.json: missing",
+         run(lambda p: (p / "run.json").unlink())),
+    Case("broken run", "run.json cut in half", [*POST, "profile", "{tmp}/run"], 1, "not valid JSON (truncated",
+         run(truncate("run.json", lambda n: n // 2))),
+    Case("broken run", "an unknown contract version", [*POST, "profile", "{tmp}/run"], 1,
+         "unknown contract_version '9.9'", run(edit_json(contract_version="9.9"))),
+    Case("broken run", "base_contacts.csv cut mid-line", [*POST, "profile", "{tmp}/run"], 1,
+         "last line is incomplete (file truncated)", run(truncate("base_contacts.csv", lambda n: n - 7))),
+    Case("broken run", "a NaN force", [*POST, "profile", "{tmp}/run"], 1, "column fn: nan (NaN or infinite)",
+         run(replace_field("base_contacts.csv", "fn", "nan"))),
+    Case("broken run", "lengths in mm", [*POST, "check", "{tmp}/run"], 1, "are not the contract's SI units",
+         run(edit_json(units={"length": "mm"}))),
+    Case("broken run", "a plot of a directory that is no run", [*POST, "plot", "{tmp}/keep"], 1,
+         "run.json: missing (not a heapdip run directory)", keep),
+    Case("broken run", "a study of a directory without runs", [*POST, "study", "{tmp}/keep", "--out", "{tmp}/study"],
+         1, "no complete run among 0", keep),
+    Case("broken run", "a study of a path that is not there", [*POST, "study", "{tmp}/nothing", "--out", "{tmp}/study"],
+         2, "neither a run directory nor a directory holding runs"),
+    # ---------------------------------------------------------------- sweeps and wrappers
+    Case("sweep", "a sweep key that is no parameter", [*REFSOLVER, "sweep", "{tmp}/s.toml"], 2,
+         "config 'a': unknown key(s) wobble", sweep_file('[[config]]\nname = "a"\nwobble = 1\n')),
+    Case("sweep", "a sweep without seeds", [*REFSOLVER, "sweep", "{tmp}/s.toml"], 2, "[sweep] needs seeds",
+         write("s.toml", '[sweep]\nout = "runs"\nseeds = []\n[[config]]\nname = "a"\n')),
+    Case("sweep", "--only a configuration that is not there", [*REFSOLVER, "sweep", "{tmp}/s.toml", "--only", "c"],
+         2, "no [[config]] named 'c' (there are a)", sweep_file(A_SWEEP)),
+    Case("wrapper", "the LIGGGHTS wrapper with no arguments", [*LIGGGHTS_HEAP], 2,
+         "usage: tools/liggghts_heap.sh N OUT NP"),
+    Case("wrapper", "the LIGGGHTS wrapper with N not a number", [*LIGGGHTS_HEAP, "30x", "{tmp}/r", "1"], 2,
+         "N = 30x must be a whole number"),
+    Case("value", "a YADE heap on a contact engine that does not exist",
+         [*YADE, "--contact", "gjk", "--n", "5", "--out", "{tmp}/r"], 2, "contact 'gjk' is not one of"),
+    Case("value", "a YADE heap of particles 200 mm wide",
+         [*YADE, "--particles", "200x200", "--n", "5", "--out", "{tmp}/r"], 2, "exceeds 0.25 of the drop height"),
+]
