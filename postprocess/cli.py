@@ -1,7 +1,8 @@
 """Command line: ``python -m postprocess`` or ``heapdip-post``.
 
     profile RUN           base pressure profile, dip, angle of repose, mass balance
-    plot RUN...           profile.png and heap.png of each run
+    plot RUN...           profile.png, heap.png and force_chains.png of each run
+    vtk RUN               the run as VTK files for ParaView and OVITO
     compare RUN...        one table and one plot across runs, beside the paper's values
     liggghts RAW OUT      the LIGGGHTS deck's output -> a run directory
     check RUN...          check run directories against the data contract
@@ -53,20 +54,32 @@ def cmd_profile(args):
 
 
 def cmd_plot(args):
-    from postprocess.plot import plot_heap, plot_profile
+    from postprocess.plot import plot_force_chains, plot_heap, plot_profile
     for path in args.runs:
         run = read_run(path)
         out = Path(args.out) if args.out else run.path
         out.mkdir(parents=True, exist_ok=True)
         stem = "" if not args.out else f"{run.path.name}-"
+        chains = plot_force_chains(run, out / f"{stem}force_chains.png")
         try:
             m = _measure(path, args)
         except AnalysisError:  # still draw the particles: the picture shows what went wrong
-            print(f"wrote {plot_heap(run, out / f'{stem}heap.png')}")
+            print(f"wrote {plot_heap(run, out / f'{stem}heap.png')} and {chains}")
             raise
         a = plot_profile(m, out / f"{stem}profile.png")
         b = plot_heap(run, out / f"{stem}heap.png", m)
-        print(f"wrote {a} and {b}")
+        print(f"wrote {a}, {b} and {chains}")
+
+
+def cmd_vtk(args):
+    from postprocess.vtk_export import write_vtk
+    run = read_run(args.run)
+    out = Path(args.out) if args.out else run.path / "vtk"
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"{out} is a file, not a directory; --out names the folder for the VTK files")
+    files = write_vtk(run, out)
+    print(f"wrote {len(files)} files to {out}: " + ", ".join(f.name for f in files)
+          + " (ParaView: File > Open; docs/paraview.md)")
 
 
 def cmd_liggghts(args):
@@ -249,11 +262,15 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("run")
     _measure_args(p)
     p.set_defaults(func=cmd_profile)
-    p = sub.add_parser("plot", help="profile.png and heap.png of each run")
+    p = sub.add_parser("plot", help="profile.png, heap.png and force_chains.png of each run")
     p.add_argument("runs", nargs="+")
     p.add_argument("--out", help="directory for the PNGs (default: each run directory)")
     _measure_args(p)
     p.set_defaults(func=cmd_plot)
+    p = sub.add_parser("vtk", help="the run as VTK files for ParaView and OVITO (particles, contacts, base, growth)")
+    p.add_argument("run")
+    p.add_argument("--out", help="folder for the files (default: RUN/vtk)")
+    p.set_defaults(func=cmd_vtk)
     p = sub.add_parser("compare", help="one table and plot across runs and engines")
     p.add_argument("runs", nargs="+")
     p.add_argument("--out", default="runs/compare", help="output directory (default runs/compare)")

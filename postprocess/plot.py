@@ -1,5 +1,5 @@
 """All of heapdip's figures: pressure profiles (paper Figs. 6-7), heaps shaded by release time
-(Fig. 8) and comparisons across runs."""
+(Fig. 8), force chains, and comparisons across runs."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -40,6 +40,24 @@ def plot_profile(m: Measurement, path: Path) -> Path:
     return path
 
 
+def _heap_axes(outlines, width: float = 9.0):
+    """A figure ``width`` inches wide whose height fits the heap drawn to scale; (fig, ax, the
+    points per metre of the drawing, about)."""
+    xy = np.concatenate(outlines)
+    x0, x1, y1 = xy[:, 0].min(), xy[:, 0].max(), xy[:, 1].max()
+    fig, ax = plt.subplots(figsize=(width, 1.6 + 0.8 * width * max(y1, 1e-9) / max(x1 - x0, 1e-9)))
+    return fig, ax, 72.0 * width * 0.85 / max(x1 - x0, 1e-9)
+
+
+def _base_and_axes(ax):
+    """The base line, equal scales, axes in m."""
+    ax.axhline(0, color="k", lw=1.0)
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+
+
 def plot_heap(run, path: Path, m: Measurement | None = None, bands: int = 10, label: str = "") -> Path:
     """Every particle as its polygon (or disc), shaded by release time in ``bands`` strata of
     equal particle count, alternately lighter and darker, so that the strata show as in the
@@ -53,10 +71,7 @@ def plot_heap(run, path: Path, m: Measurement | None = None, bands: int = 10, la
     shade = np.where((np.arange(len(base)) % 2 == 1)[:, None], 0.55 * base + 0.45, base)  # odd bands lighter
     shade[:, 3] = 1.0
     outlines = run.world_outlines()
-    xy = np.concatenate(outlines)
-    x0, x1, y1 = xy[:, 0].min(), xy[:, 0].max(), xy[:, 1].max()
-    width = 9.0
-    fig, ax = plt.subplots(figsize=(width, 1.6 + 0.8 * width * max(y1, 1e-9) / max(x1 - x0, 1e-9)))
+    fig, ax, points_per_m = _heap_axes(outlines)
     ax.add_collection(PolyCollection(outlines, facecolors=shade[band], edgecolors="k", linewidths=0.1))
     if m is not None:
         xs = np.r_[m.repose.foot_left, m.surface.centre, m.repose.foot_right]
@@ -64,11 +79,7 @@ def plot_heap(run, path: Path, m: Measurement | None = None, bands: int = 10, la
         ax.plot(xs[1:], np.polyval(m.repose.fits["right"], xs[1:]), "r--", lw=0.8,
                 label=f"flank fits: {m.repose.left_deg:.1f} / {m.repose.right_deg:.1f} deg")
         ax.legend(fontsize=8, loc="upper right")
-    ax.axhline(0, color="k", lw=1.0)
-    ax.set_aspect("equal")
-    ax.autoscale_view()
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    _base_and_axes(ax)
     meta = run.meta
     label = label or f"{meta['engine']} {meta['protocol']} {meta['particles'].get('spec', '')}"
     if meta["particles"].get("seed") is not None:
@@ -76,6 +87,49 @@ def plot_heap(run, path: Path, m: Measurement | None = None, bands: int = 10, la
     ax.set_title(f"{label}: {len(t)} particles, "
                  f"{len(edges) - 1} strata of equal count by release time, {edges[0]:.1f}-{edges[-1]:.1f} s",
                  fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def plot_force_chains(run, path: Path, label: str = "") -> Path:
+    """The contact network as in granular papers: a line from centre to centre for every
+    particle contact (and to the force point for every base contact), its width proportional to
+    the normal force fn, over the particles in light grey. Needs contacts.csv (the engines that
+    write it: refsolver and YADE); without it the base contacts alone are drawn, and the title
+    says so."""
+    from matplotlib.collections import LineCollection
+    p, b = run.particles, run.base_contacts
+    row = {int(i): k for k, i in enumerate(p["id"])}
+    centre = np.column_stack([p["x"], p["y"]])
+    segs, fn = [], []
+    c = run.contacts
+    if c is not None:
+        for i, j, f in zip(c["i"], c["j"], c["fn"]):
+            segs.append((centre[row[int(i)]], centre[row[int(j)]]))
+            fn.append(f)
+    for i, x, f in zip(b["particle_id"], b["x"], b["fn"]):
+        if int(i) in row:
+            segs.append((centre[row[int(i)]], (x, 0.0)))
+            fn.append(f)
+    fn = np.asarray(fn, dtype=float)
+    outlines = run.world_outlines()
+    fig, ax, points_per_m = _heap_axes(outlines)
+    ax.add_collection(PolyCollection(outlines, facecolors="0.92", edgecolors="0.75", linewidths=0.1))
+    mean = float(fn[fn > 0].mean()) if np.any(fn > 0) else 1.0
+    # widths in points, scaled to the particles as drawn: a mean force a quarter of a mean
+    # particle's diameter, none wider than a particle
+    diameter = 2.0 * float(np.sqrt(np.mean(p["area"]) / np.pi))
+    d_points = diameter * points_per_m
+    ax.add_collection(LineCollection(segs, linewidths=np.clip(0.25 * d_points * fn / mean, 0.0, d_points),
+                                     colors="k", capstyle="round"))
+    _base_and_axes(ax)
+    meta = run.meta
+    label = label or f"{meta['engine']} {meta['protocol']} {meta['particles'].get('spec', '')}"
+    what = (f"{len(c['i'])} contacts" if c is not None else "no contacts.csv: base contacts only")
+    ax.set_title(f"{label}: force chains, {what}; line width proportional to fn "
+                 f"(mean {mean:.3g} N)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)

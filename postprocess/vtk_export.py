@@ -1,0 +1,145 @@
+"""A run directory as files that ParaView and OVITO open (VTK's XML unstructured grids, written by
+meshio), for any engine: what a DEM user looks at first.
+
+- ``particles.vtu``: every particle as its polygon (a disc as a 24-gon) in the plane z = 0, with
+  per-particle id, mass (kg), area (m^2), release time t_release (s, NaN where unknown) and the
+  release stratum (0-9, deciles of release order: the paper's Fig. 8 layering).
+- ``contacts.vtu``: the contact network as lines, particle centre to particle centre for the
+  particle contacts (from contacts.csv, where the engine wrote it) and centre to the force point
+  on the base for the base contacts, with fn and ft (N) and kind (0 particle, 1 base). Coloured
+  or scaled by fn these are the force chains.
+- ``base.vtu``: the base, a line under the heap.
+- For a run with snapshots (``--snapshot-every``): ``growth/particles_NNNN.vtu`` (with velocity
+  vx, vy in m/s and omega in rad/s) and ``growth.pvd``, the time series ParaView plays.
+"""
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import meshio
+import numpy as np
+
+from postprocess.contract import Run, read_snapshots
+
+STRATA = 10
+DISC_SIDES = 24
+
+
+def _rotate(v: np.ndarray, theta: float, x: float, y: float) -> np.ndarray:
+    c, s = np.cos(theta), np.sin(theta)
+    return np.stack([c * v[:, 0] - s * v[:, 1] + x, s * v[:, 0] + c * v[:, 1] + y], axis=1)
+
+
+def _outline(run: Run, pid: int, x: float, y: float, theta: float, radius: float) -> np.ndarray:
+    """The particle's outline in the lab frame, (k, 2) m."""
+    if run.shape == "disc":
+        phi = np.linspace(0.0, 2.0 * np.pi, DISC_SIDES, endpoint=False)
+        return np.stack([x + radius * np.cos(phi), y + radius * np.sin(phi)], axis=1)
+    return _rotate(run.shapes[pid], theta, x, y)
+
+
+def _polygons(outlines: list[np.ndarray], cell_data: dict) -> meshio.Mesh:
+    """Polygons in the plane z = 0, grouped by corner count (meshio's blocks), with per-cell data."""
+    if not outlines:  # a snapshot before the first release
+        return meshio.Mesh(np.zeros((0, 3)), [])
+    sizes = np.array([len(o) for o in outlines])
+    points, cells, data = [], [], {k: [] for k in cell_data}
+    start = 0
+    for k in np.unique(sizes):
+        rows = np.flatnonzero(sizes == k)
+        xy = np.concatenate([outlines[i] for i in rows])
+        points.append(np.column_stack([xy, np.zeros(len(xy))]))
+        cells.append(("polygon", start + np.arange(len(xy)).reshape(len(rows), k)))
+        start += len(xy)
+        for name, values in cell_data.items():
+            data[name].append(np.asarray(values)[rows])
+    return meshio.Mesh(np.concatenate(points), cells, cell_data=data)
+
+
+def strata(t_release: np.ndarray, n: int = STRATA) -> np.ndarray:
+    """Each particle's release stratum 0..n-1 (equal counts in release order; ties by id)."""
+    order = np.argsort(np.nan_to_num(t_release, nan=np.inf), kind="stable")
+    rank = np.empty(len(order), dtype=np.int64)
+    rank[order] = np.arange(len(order))
+    return rank * n // max(len(order), 1)
+
+
+def particles_mesh(run: Run) -> meshio.Mesh:
+    p = run.particles
+    radius = p["radius"] if run.shape == "disc" else np.zeros(len(p["id"]))
+    outlines = [_outline(run, int(i), x, y, th, r) for i, x, y, th, r in
+                zip(p["id"], p["x"], p["y"], p["theta"], radius)]
+    return _polygons(outlines, {"id": p["id"], "mass": p["mass"], "area": p["area"],
+                                "t_release": p["t_release"], "stratum": strata(p["t_release"])})
+
+
+def contacts_mesh(run: Run) -> meshio.Mesh:
+    """Lines from centre to centre (particle contacts) and from centre to the base's force point."""
+    p, b = run.particles, run.base_contacts
+    row = {int(i): k for k, i in enumerate(p["id"])}
+    centre = np.column_stack([p["x"], p["y"]])
+    ends, fn, ft, kind = [], [], [], []
+    c = run.contacts
+    if c is not None and len(c["i"]):
+        for i, j, f, t in zip(c["i"], c["j"], c["fn"], c["ft"]):
+            ends.append((centre[row[int(i)]], centre[row[int(j)]]))
+            fn.append(f), ft.append(t), kind.append(0)
+    for i, x, f, t in zip(b["particle_id"], b["x"], b["fn"], b["ft"]):
+        if int(i) in row:  # -1: a fixed element of a rough base, no particle centre to draw from
+            ends.append((centre[row[int(i)]], np.array([x, 0.0])))
+            fn.append(f), ft.append(t), kind.append(1)
+    xy = np.array(ends, dtype=float).reshape(-1, 2)
+    points = np.column_stack([xy, np.zeros(len(xy))])
+    lines = np.arange(len(xy)).reshape(-1, 2)
+    return meshio.Mesh(points, [("line", lines)],
+                       cell_data={"fn": [np.array(fn, dtype=float)], "ft": [np.array(ft, dtype=float)],
+                                  "kind": [np.array(kind, dtype=np.int64)]})
+
+
+def base_mesh(run: Run, margin: float = 0.05) -> meshio.Mesh:
+    x = np.concatenate([o[:, 0] for o in run.world_outlines()])
+    span = x.max() - x.min()
+    x0, x1 = x.min() - margin * span, x.max() + margin * span
+    return meshio.Mesh(np.array([[x0, 0.0, 0.0], [x1, 0.0, 0.0]]), [("line", np.array([[0, 1]]))])
+
+
+def snapshot_mesh(run: Run, table: dict) -> meshio.Mesh:
+    """A snapshot's particles (those released by then) with their velocities."""
+    radius = {int(i): r for i, r in zip(run.particles["id"], run.particles["radius"])}
+    outlines = [_outline(run, int(i), x, y, th, radius.get(int(i), 0.0))
+                for i, x, y, th in zip(table["id"], table["x"], table["y"], table["theta"])]
+    data = {"id": table["id"], "vx": table["vx"], "vy": table["vy"], "omega": table["omega"],
+            "n_contacts": table["n_contacts"]}
+    return _polygons(outlines, data)
+
+
+def _pvd(entries: list[tuple[float, str]], path: Path) -> Path:
+    """ParaView's collection file: one dataset per time step."""
+    root = ET.Element("VTKFile", type="Collection", version="0.1")
+    coll = ET.SubElement(root, "Collection")
+    for t, name in entries:
+        ET.SubElement(coll, "DataSet", timestep=repr(t), part="0", file=name)
+    ET.ElementTree(root).write(path, xml_declaration=True, encoding="utf-8")
+    return path
+
+
+def write_vtk(run: Run, out) -> list[Path]:
+    """Write the run's VTK files into ``out`` (created); return their paths."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, mesh in (("particles.vtu", particles_mesh(run)), ("contacts.vtu", contacts_mesh(run)),
+                       ("base.vtu", base_mesh(run))):
+        meshio.write(out / name, mesh)
+        written.append(out / name)
+    snaps = read_snapshots(run.path)
+    if snaps:
+        (out / "growth").mkdir(exist_ok=True)
+        entries = []
+        for k, (t, table) in enumerate(snaps, start=1):
+            name = f"growth/particles_{k:04d}.vtu"
+            meshio.write(out / name, snapshot_mesh(run, table))
+            entries.append((t, name))
+        written.append(_pvd(entries, out / "growth.pvd"))
+    return written
