@@ -17,6 +17,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from postprocess.provenance import add_version_flag
 from postprocess.contract import Run, read_meta, read_run
 from postprocess.errors import USER_ERRORS, AnalysisError, ConfigError
 
@@ -257,6 +258,7 @@ def cmd_synthetic(args):
 
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog=PROG, description="heapdip post-processing of run directories")
+    add_version_flag(ap, PROG)
     sub = ap.add_subparsers(dest="command", required=True)
     p = sub.add_parser("profile", help="pressure profile, dip, angle of repose, mass balance of one run")
     p.add_argument("run")

@@ -13,6 +13,7 @@ import os
 import sys
 from dataclasses import fields
 
+from postprocess.provenance import add_version_flag
 from refsolver.config import ConfigError, RunConfig
 
 PROG = "refsolver"
@@ -89,6 +90,7 @@ def config_from_args(args, config_class=RunConfig, base=None):
 
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog=PROG, description="heapdip's reference polygon solver")
+    add_version_flag(ap, PROG)
     sub = ap.add_subparsers(dest="command", required=True)
     p = sub.add_parser("run", help="build one heap and write its run directory")
     add_config_flags(p)

@@ -9,6 +9,8 @@ import pytest
 
 from postprocess.synthetic import synthetic_heap
 
+ROOT = Path(__file__).resolve().parents[1]
+
 
 def cli(*args, exe=None):
     cmd = [exe] if exe else [sys.executable, "-m", "postprocess"]
@@ -108,3 +110,13 @@ def test_profile_of_a_small_heap_notes_the_smaller_bins_and_an_explicit_number_i
     r = cli("profile", run, "--min-per-bin", "12")
     assert r.returncode == 1 and "too few for two bins" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_every_command_names_its_versions_and_commit():
+    """--version on refsolver, heapdip-post and the LIGGGHTS wrapper (YADE's: test_yade.py)."""
+    import re
+    for cmd in ([sys.executable, "-m", "refsolver", "--version"], [sys.executable, "-m", "postprocess", "--version"],
+                ["bash", "tools/liggghts_heap.sh", "--version"]):
+        r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=60)
+        assert r.returncode == 0 and re.search(r"refsolver \d+\.\d+\.\d+, postprocess \d+\.\d+\.\d+, commit "
+                                               r"([0-9a-f]{12}(\+dirty)?|unknown)", r.stdout), (cmd, r.stdout, r.stderr)

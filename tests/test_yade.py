@@ -233,3 +233,9 @@ def test_polygon2d_repeats_and_resumes_to_the_same_files(tmp_path):
     # a complete run does not resume
     r = _plain_yade("--resume", str(out))
     assert r.returncode == 2 and "status 'complete'; only an interrupted run resumes" in r.stderr
+
+
+def test_heap_py_names_its_versions_and_commit():
+    r = subprocess.run([YADE, "-n", "-x", "yade_scripts/heap.py", "--version"], cwd=ROOT, capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 0 and "heap.py (heapdip): refsolver " in r.stdout and ", commit " in r.stdout

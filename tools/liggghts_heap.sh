@@ -5,6 +5,10 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 die() { echo "liggghts-heap: error: $*" >&2; exit 2; }
+if [ "${1:-}" = "--version" ]; then
+    echo "liggghts-heap (heapdip): $(.venv/bin/python -c 'from postprocess.provenance import version_line; print(version_line("x").split(": ", 1)[1])'), $(command -v liggghts || command -v lmp || echo 'no LIGGGHTS binary')"
+    exit 0
+fi
 [ $# -ge 3 ] || die "usage: tools/liggghts_heap.sh N OUT NP [-var NAME VALUE ...] (got $# arguments)"
 N=$1; OUT=$2; NP=$3; shift 3
 [[ "$N" =~ ^[1-9][0-9]*$ ]] && [ "${#N}" -le 6 ] && [ "$N" -le 100000 ] ||

@@ -37,6 +37,7 @@ from pathlib import Path  # noqa: E402
 from typing import ClassVar  # noqa: E402
 
 from refsolver.cli import HELP, add_config_flags, config_from_args  # noqa: E402
+from postprocess.provenance import add_version_flag  # noqa: E402
 from refsolver.config import ConfigError, RunConfig, time_step, validate  # noqa: E402
 from yade_scripts.yade_engine import CONTACTS  # noqa: E402
 
@@ -84,6 +85,7 @@ def parse_config(argv):
     """(config, options): the config from flags, a TOML file or a yade-batch table; options
     quiet, resume (a run directory or None) and checkpoint_every (s)."""
     ap = argparse.ArgumentParser(prog="heap.py", description=__doc__.splitlines()[1])
+    add_version_flag(ap, "heap.py")
     add_config_flags(ap, YadeHeapConfig, YADE_HELP)
     ap.add_argument("--quiet", action="store_true", help="no progress line")
     ap.add_argument("--resume", metavar="DIR", default=None,
