@@ -6,3 +6,22 @@ Layers (docs/ARCHITECTURE.md): :mod:`postprocess.contract` reads and writes run 
 :mod:`.summary` and :mod:`.compare` combine them; :mod:`.plot` draws; :mod:`.cli` is the command line.
 """
 __version__ = "0.1.0"
+
+
+def load(path):
+    """The run directory at ``path``, read and checked against the data contract (a
+    :class:`postprocess.contract.Run`; ``ContractError`` names what is wrong)."""
+    from postprocess.contract import read_run
+    return read_run(path)
+
+
+def measure(run, min_per_bin: int | None = None, flank_window=(0.2, 0.8)):
+    """Every measure of a run (a Run or a path) with the command line's defaults: ``min_per_bin``
+    None bins 12 base particles per bin and half, or fewer when a small heap has too few, as
+    ``heapdip-post profile`` does; a number is kept as given. Returns a
+    :class:`postprocess.summary.Measurement` (``.profile``, ``.repose``, ``.balance``,
+    ``.strata``, ``.surface``, ``.not_a_heap``)."""
+    from postprocess.summary import measure as _measure
+    run = load(run) if not hasattr(run, "particles") else run
+    return _measure(run, 12 if min_per_bin is None else min_per_bin, tuple(flank_window),
+                    fewer_if_needed=min_per_bin is None)

@@ -99,9 +99,13 @@ def cmd_compare(args):
             print(f"{PROG}: leaving out {path}: status {run.status!r} ({run.meta['status_reason']}); "
                   f"--include-incomplete keeps it", file=sys.stderr)
             continue
-        ms.append(_measure(path, args))
+        m = _measure(path, args)
+        if m.not_a_heap:
+            print(f"{PROG}: leaving out {path}: not a heap ({m.not_a_heap})", file=sys.stderr)
+            continue
+        ms.append(m)
     if not ms:
-        raise AnalysisError("no complete run to compare")
+        raise AnalysisError("no complete heap to compare")
     table, groups = compare(ms)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -90,6 +90,16 @@ class Run:
         """Sum of particle masses, kg."""
         return float(np.sum(self.particles["mass"]))
 
+    def frames(self) -> dict:
+        """The run's tables as pandas DataFrames: ``particles``, ``base_contacts``, ``shapes``
+        (one row per vertex: id, k, x, y in the body frame; empty for discs) and ``contacts``
+        (None where the engine wrote none). pandas is imported here, not with the contract."""
+        import pandas as pd
+        shapes = pd.DataFrame([(pid, k, x, y) for pid, v in self.shapes.items() for k, (x, y) in enumerate(v)],
+                              columns=["id", "k", "x", "y"])
+        return {"particles": pd.DataFrame(self.particles), "base_contacts": pd.DataFrame(self.base_contacts),
+                "shapes": shapes, "contacts": None if self.contacts is None else pd.DataFrame(self.contacts)}
+
     def world_outlines(self, n_disc: int = 24) -> list[np.ndarray]:
         """Outline of every particle in the lab frame, one (k, 2) array each, in particle order.
 

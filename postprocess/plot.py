@@ -31,8 +31,11 @@ def plot_profile(m: Measurement, path: Path) -> Path:
             label=f"4th-order fit (dip {pr.dip_ratio_fit:.2f})")
     ax.axhline(0, color="0.7", lw=0.5)
     ax.set_xlabel("x / R")
-    ax.set_ylabel(r"p / (g $\rho$ h)")
-    ax.set_title(f"{_label(m)}: p(0)/max = {pr.dip_ratio_bins:.2f} (bins)", fontsize=10)
+    ax.set_ylabel(r"p / (g $\rho_{bulk}$ h)")
+    title = f"{_label(m)}: p(0)/max = {pr.dip_ratio_bins:.2f} (bins)"
+    if m.not_a_heap:
+        title = f"NOT A HEAP ({m.not_a_heap})\n{title}"
+    ax.set_title(title, fontsize=10, color="firebrick" if m.not_a_heap else "k")
     ax.legend(fontsize=8, loc="lower center")
     fig.tight_layout()
     fig.savefig(path, dpi=130)
@@ -84,9 +87,11 @@ def plot_heap(run, path: Path, m: Measurement | None = None, bands: int = 10, la
     label = label or f"{meta['engine']} {meta['protocol']} {meta['particles'].get('spec', '')}"
     if meta["particles"].get("seed") is not None:
         label += f", seed {meta['particles']['seed']}"
-    ax.set_title(f"{label}: {len(t)} particles, "
-                 f"{len(edges) - 1} strata of equal count by release time, {edges[0]:.1f}-{edges[-1]:.1f} s",
-                 fontsize=9)
+    title = (f"{label}: {len(t)} particles, "
+             f"{len(edges) - 1} strata of equal count by release time, {edges[0]:.1f}-{edges[-1]:.1f} s")
+    if m is not None and m.not_a_heap:
+        title = f"NOT A HEAP ({m.not_a_heap})\n{title}"
+    ax.set_title(title, fontsize=9, color="firebrick" if m is not None and m.not_a_heap else "k")
     fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)
@@ -148,17 +153,23 @@ def plot_compare(groups: list[dict], path: Path) -> Path:
     for k, g in enumerate(groups):
         color = f"C{k % 10}"
         for m in g["measurements"]:
-            a0.plot(m.profile.s, m.profile.p_norm, ".", color=color, alpha=0.4, ms=3)
+            a0.plot(m.profile.s, m.profile.p_norm, ".", color=color, alpha=0.7, ms=5)
         coef = np.mean([m.profile.fit_coef for m in g["measurements"]], axis=0)
-        a0.plot(s, coef[0] + coef[1] * s ** 2 + coef[2] * s ** 4, "-", color=color, label=g["label"])
+        reach = s[s <= min(m.profile.fit_extent for m in g["measurements"])]  # only over the fitted bins
+        a0.plot(reach, coef[0] + coef[1] * reach ** 2 + coef[2] * reach ** 4, "-", color=color,
+                label=f"{g['label']} ({len(g['measurements'])} runs)")
         a1.errorbar(k, g["angle"], yerr=np.nan_to_num(g["angle_se"]), fmt="o", color=color, capsize=3)
         if g["paper"]:
             a1.plot(k, g["paper"]["angle_deg"], "k*", ms=9)
         a2.errorbar(k, g["dip_fit"], yerr=np.nan_to_num(g["dip_fit_se"]), fmt="o", color=color, capsize=3)
-    a0.set_xlabel("x / R"); a0.set_ylabel(r"p / (g $\rho$ h)"); a0.set_xlim(0, 1.2)
+    a0.set_xlabel("x / R"); a0.set_ylabel(r"p / (g $\rho_{bulk}$ h)"); a0.set_xlim(0, 1.2)
+    a0.set_ylim(bottom=min(0.0, a0.get_ylim()[0]))
     a0.legend(fontsize=7)
+    a0.set_title("base pressure: dots the runs' bins, lines the mean even-quartic fit", fontsize=9)
     a1.set_ylabel("angle of repose [deg]  (* = paper)")
+    a1.set_title("angle of repose (mean +- s.e. over seeds)", fontsize=9)
     a2.set_ylabel("p(0) / max (fit)"); a2.axhline(1.0, color="0.7", lw=0.5)
+    a2.set_title("dip: p(0)/max < 1 (mean +- s.e. over seeds)", fontsize=9)
     for ax in (a1, a2):
         ax.set_xticks(ticks)
         ax.set_xticklabels([g["label"] for g in groups], rotation=30, ha="right", fontsize=7)
@@ -194,7 +205,7 @@ def plot_ensemble(ensemble, path: Path, title: str = "") -> Path:
         ax.legend(fontsize=7, loc="lower left")
         if protocol is not None:
             ax.set_title(figure_of.get(protocol, protocol), fontsize=10)
-    axes[0][0].set_ylabel(r"p / (g $\rho$ h)")
+    axes[0][0].set_ylabel(r"p / (g $\rho_{bulk}$ h)")
     top = (ensemble["p_norm_mean"] + ensemble["p_norm_se"].fillna(0.0)).max()
     axes[0][0].set_ylim(0.0, 1.08 * top)
     return _finish(fig, path, title, dpi=130)

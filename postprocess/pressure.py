@@ -139,13 +139,15 @@ class BasePressureProfile:
         s_edges = edges / self.radius
         inside = self.s <= 1.0
         self.fit_coef = fit_even_quartic(s_edges[:-1][inside], s_edges[1:][inside], self.p_norm[inside])
-        grid = np.linspace(0.0, min(1.0, s_edges[1:][inside][-1]), 1001)
+        self.fit_extent = float(min(1.0, s_edges[1:][inside][-1]))  # the fitted bins reach this s
+        grid = np.linspace(0.0, self.fit_extent, 1001)
         fit = even_quartic(self.fit_coef, grid)
         self.dip_ratio_fit = float(fit[0] / fit.max())
         return self
 
     def fit(self, s: np.ndarray) -> np.ndarray:
-        """The fitted p / (g rho_bulk h) at s = r / R; NaN beyond the heap (|s| > 1), where the
-        quartic was not fitted."""
+        """The fitted p / (g rho_bulk h) at s = r / R; NaN beyond the fitted bins (|s| >
+        fit_extent <= 1), where a quartic says nothing (the paper warns against high-order fits
+        at the foot)."""
         s = np.abs(np.asarray(s, dtype=float))
-        return np.where(s <= 1.0, even_quartic(self.fit_coef, s), np.nan)
+        return np.where(s <= self.fit_extent, even_quartic(self.fit_coef, s), np.nan)

@@ -18,6 +18,13 @@ from postprocess.strata import Strata
 from postprocess.surface import HeapSurface
 
 
+# A run flatter or lower than this is measured but marked as no heap (a carpet a particle or two
+# thick has flanks whose fit and a base profile whose dip mean nothing): summary.json says so,
+# the table and the figures say so, and compare leaves it out with the reason.
+MIN_HEAP_ANGLE_DEG = 5.0
+MIN_HEAP_DIAMETERS = 3.0  # height in mean particle diameters (2 sqrt(area / pi))
+
+
 @dataclass
 class Measurement:
     run: Run
@@ -26,6 +33,18 @@ class Measurement:
     profile: BasePressureProfile
     balance: MassBalance
     strata: Strata
+
+    @property
+    def not_a_heap(self) -> str | None:
+        """Why the run is not a heap (too flat, too low), or None when it is one."""
+        diameter = 2.0 * float(np.sqrt(np.mean(self.run.particles["area"]) / np.pi))
+        why = []
+        if self.repose.mean_deg < MIN_HEAP_ANGLE_DEG:
+            why.append(f"flanks at {self.repose.mean_deg:.1f} deg, flatter than {MIN_HEAP_ANGLE_DEG:g}")
+        if self.surface.height < MIN_HEAP_DIAMETERS * diameter:
+            why.append(f"{self.surface.height / diameter:.1f} particle diameters high, lower than "
+                       f"{MIN_HEAP_DIAMETERS:g}")
+        return "; ".join(why) or None
 
 
 def measure(run: Run, min_per_bin: int = 12, flank_window=(0.2, 0.8),
@@ -46,6 +65,8 @@ def summary(m: Measurement) -> dict:
         "contract_version": meta["contract_version"],
         "engine": meta["engine"], "protocol": meta["protocol"], "status": meta["status"],
         "particles": meta["particles"],
+        "is_heap": m.not_a_heap is None,
+        "not_a_heap_because": m.not_a_heap,
         "dip_ratio_bins": pr.dip_ratio_bins,
         "dip_ratio_fit": pr.dip_ratio_fit,
         "angle_of_repose_deg": {"left": m.repose.left_deg, "right": m.repose.right_deg,
@@ -131,6 +152,7 @@ def format_summary(m: Measurement) -> str:
     a = s["angle_of_repose_deg"]
     head = [
         f"run            {m.run.path}  ({s['engine']}, {s['protocol']}, {s['status']})",
+        *([f"NOT A HEAP     {m.not_a_heap}: its angle and dip below mean little"] if m.not_a_heap else []),
         f"particles      {s['n_particles']}  ({s['n_base_contacts']} on the base, "
         f"{s['particles_per_bin']:.1f} per bin and half, {s['n_bins']} bins)",
         *([f"note           {s['n_base_contacts']} base contacts are too few for "

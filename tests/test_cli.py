@@ -120,3 +120,20 @@ def test_every_command_names_its_versions_and_commit():
         r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=60)
         assert r.returncode == 0 and re.search(r"refsolver \d+\.\d+\.\d+, postprocess \d+\.\d+\.\d+, commit "
                                                r"([0-9a-f]{12}(\+dirty)?|unknown)", r.stdout), (cmd, r.stdout, r.stderr)
+
+
+def test_a_carpet_is_marked_as_no_heap_and_left_out_of_compare(tmp_path):
+    """A 3-degree layer a couple of particles thick is measured, but summary.json, the table and
+    the figure say it is no heap, and compare leaves it out, saying why."""
+    flat = synthetic_heap(tmp_path / "flat", angle_deg=3.0, base_particles=120, seed=2)
+    heap = synthetic_heap(tmp_path / "heap", angle_deg=30.0, base_particles=120, seed=2)
+    r = cli("profile", flat)
+    assert r.returncode == 0, r.stderr
+    s = json.loads((flat / "summary.json").read_text())
+    assert s["is_heap"] is False and "flatter than 5" in s["not_a_heap_because"]
+    assert "NOT A HEAP" in r.stdout
+    assert json.loads((cli("profile", heap), heap / "summary.json")[1].read_text())["is_heap"] is True
+    r = cli("compare", flat, heap, "--out", tmp_path / "cmp")
+    assert r.returncode == 0, r.stderr
+    assert f"leaving out {flat}: not a heap (flanks at" in r.stderr
+    assert (tmp_path / "cmp" / "compare.csv").read_text().count("\n") == 2  # the header and the heap

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# heapdip demo: checks both engines, builds a small wedge heap with the reference solver, the
+# heapdip demo: checks both engines, builds a small wedge heap with the reference solver (its
+# profile, strata, force chains and ParaView files), the
 # same small layered heap in refsolver and in YADE (compared), and a synthetic, known-answer heap.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,17 +12,20 @@ yade -n -x yade_scripts/env_check.py 2>/dev/null | grep HEAPDIP-ENV || echo "yad
 (command -v liggghts >/dev/null && liggghts -in liggghts_inputs/env_check.in -log none | grep HEAPDIP-ENV) \
     || echo "liggghts: check failed"
 
-echo "== refsolver: a wedge heap of 150 heptagons 4 x 4-5.5 mm (about half a minute)"
-# from 10 cm at 1 m/s: from the paper's 40 cm so few particles scatter over the base
-if [ -f "$OUT/wedge-150/run.json" ]; then
-    echo "keeping the existing $OUT/wedge-150 (make clean to rebuild)"
+echo "== refsolver: a wedge heap of 250 heptagons 4 x 5 mm (about half a minute)"
+# at the corner of the model that docs/results.md found nearest the paper's strata (leapfrog,
+# gamma_n 4, mu 1, 50 particles per second from 20 cm): it stands near the paper's 23 degrees
+# (27.5 here); at the paper's own gamma_n 0.5 and mu 0.6 a heap this small spreads to about 13
+W="$OUT/wedge-250"
+if [ -f "$W/run.json" ]; then
+    echo "keeping the existing $W (make clean to rebuild)"
 else
-    $PY -m refsolver run --protocol wedge --particles 4x4-5.5 --n 150 --seed 3 \
-        --drop-height 0.1 --release-speed 1.0 --release-rate 100 --force-point centroid \
-        --settle-max-time 2 --out "$OUT/wedge-150"
+    $PY -m refsolver run --protocol wedge --particles 4x5 --n 250 --seed 3 --integrator leapfrog \
+        --gamma-n 4 --mu 1 --release-rate 50 --drop-height 0.2 --settle-max-time 2 --out "$W"
 fi
-$PY -m postprocess profile "$OUT/wedge-150" --min-per-bin 3
-$PY -m postprocess plot "$OUT/wedge-150" --min-per-bin 3
+$PY -m postprocess profile "$W" --min-per-bin 3
+$PY -m postprocess plot "$W" --min-per-bin 3
+$PY -m postprocess vtk "$W"
 
 echo "== the same 20 heptagons in both engines: a layered heap (YADE: under a minute)"
 if [ -f "$OUT/layered-20-refsolver/run.json" ]; then
@@ -53,7 +57,7 @@ else
 fi
 if [ -f "$OUT/lig-300/run.json" ]; then
     $PY -m postprocess plot "$OUT/lig-300" --min-per-bin 3
-    $PY -m postprocess compare "$OUT/wedge-150" "$OUT/lig-300" --min-per-bin 3 --out "$OUT/wedge-compare" || true
+    $PY -m postprocess compare "$W" "$OUT/lig-300" --min-per-bin 3 --out "$OUT/wedge-compare" || true
 fi
 
 echo "== synthetic heap (prescribed: dip 25 %, flanks 30 deg, mass balance 1)"
@@ -66,7 +70,7 @@ $PY -m postprocess profile "$OUT/synthetic" | head -6
 $PY -m postprocess plot "$OUT/synthetic"
 echo
 echo "pictures:"
-for f in "$OUT"/wedge-150/heap.png "$OUT"/wedge-150/profile.png "$OUT"/layered-20-*/heap.png \
+for f in "$W"/heap.png "$W"/force_chains.png "$W"/profile.png "$OUT"/layered-20-*/heap.png \
          "$OUT"/layered-20-compare/compare.png "$OUT"/lig-300/heap.png "$OUT"/wedge-compare/compare.png \
          "$OUT"/synthetic/*.png; do
     if [ -e "$f" ]; then echo "  $f"; fi

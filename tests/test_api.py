@@ -1,0 +1,26 @@
+"""docs/api.md's example runs as written (issue 25): the notebook API measures a run as the
+command line does, and the doc stays true."""
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_the_documented_example_runs(tmp_path, capsys):
+    text = (ROOT / "docs" / "api.md").read_text()
+    code = re.search(r"```python\n(.*?)```", text, re.S).group(1)
+    exec(compile(code, "docs/api.md", "exec"), {"tmp": tmp_path})
+    out = capsys.readouterr().out
+    assert "dip p(0)/max (fit):" in out and "a heap? True" in out
+    assert (tmp_path / "vtk" / "particles.vtu").is_file() and (tmp_path / "chains.png").is_file()
+
+
+def test_measure_takes_a_small_heap_as_the_cli_does(tmp_path):
+    """The issue's case: a heap too small for 12 base particles per bin and half raised in
+    summary.measure unless given an undocumented flag; postprocess.measure bins it as the CLI."""
+    import postprocess
+    from postprocess.synthetic import synthetic_heap
+    run = postprocess.load(synthetic_heap(tmp_path / "tiny", base_particles=30, seed=5))
+    m = postprocess.measure(run)
+    assert m.profile.min_per_bin_asked == 12 and 1 <= m.profile.min_per_bin < 12
+    assert postprocess.measure(str(run.path)).profile.dip_ratio_fit == m.profile.dip_ratio_fit
