@@ -6,7 +6,7 @@ Purpose  Issue 7. For each N the same heap in every engine, then a fixed number 
            polygon engine starts from those settled positions at rest, settles --resettle s
            more, then times its steps;
          - spheres (LIGGGHTS): one per heptagon, of its area and mass, on the same lattice
-           (spacing 1.01 largest diameters) in the slab of heap_slab.in, settled --settle s.
+           (spacing 1.01 largest diameters) in the slab of heap.in, settled --settle s.
          YADE twice: with its polygon2d contact engine (refsolver's kernels in YADE's loop) and
          with the cgal one (YADE's polyhedra geometry).
          One thread and two: numba threads (refsolver, YADE's polygon2d), MPI ranks (LIGGGHTS),
@@ -44,7 +44,7 @@ from lattice import triangle_sites  # noqa: E402
 TARGET_S = 3.0  # wall seconds a timed run should last
 GUESS_US = {"refsolver-gear": 1.0, "refsolver-leapfrog": 0.5, "liggghts": 1.0, "yade": 8.0,
             "yade-cgal": 250.0}  # first guess, us per particle-step
-LIGGGHTS_DT = 2e-5  # s, heap_slab.in's time step
+LIGGGHTS_DT = 2e-5  # s, heap.in's time step
 POLYGON_DT = 2.3e-5  # s, about the time-step rule for 4 x 4-5.5 mm heptagons (for projections only)
 PAPER_HEAP = 2600  # particles of the paper's Table 3, first row
 

@@ -297,7 +297,7 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("check", help="check run directories against the data contract")
     p.add_argument("runs", nargs="+")
     p.set_defaults(func=cmd_check)
-    p = sub.add_parser("liggghts", help="turn the output of liggghts_inputs/heap_slab.in into a run directory")
+    p = sub.add_parser("liggghts", help="turn the output of liggghts_inputs/heap.in into a run directory")
     p.add_argument("raw", help="the deck's output directory (heap.dump, run.txt, log.lammps)")
     p.add_argument("out", help="the run directory to write")
     p.add_argument("--overwrite", action="store_true")

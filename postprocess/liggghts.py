@@ -1,4 +1,4 @@
-"""The LIGGGHTS adapter: the output of ``liggghts_inputs/heap_slab.in`` -> a run directory.
+"""The LIGGGHTS adapter: the output of ``liggghts_inputs/heap.in`` -> a run directory.
 
 The deck writes, into its output directory: ``heap.dump`` (one ``write_dump ... custom``
 snapshot: id type x y z radius mass vx vz and the base force averaged over the window,
@@ -138,7 +138,7 @@ def convert(raw, out, overwrite: bool = False) -> Path:
         "averaging_window": {"t_start_s": s["t_end"] - s["average"], "t_end_s": s["t_end"],
                              "samples": int(round(s["average"] / s["dt"]))},
         "counts": {}, "steps": int(s["steps"]), "simulated_time_s": s["t_end"],
-        "liggghts": {"deck": "liggghts_inputs/heap_slab.in", "slab_gap_m": s["gap"],
+        "liggghts": {"deck": "liggghts_inputs/heap.in", "slab_gap_m": s["gap"],
                      "mpi_ranks": int(s.get("nprocs", 1)),
                      "base": ("rough: a row of fixed spheres of the smallest diameter; base_contacts are "
                               "the forces on them (particle_id -1)") if s.get("base") == "rough" else
