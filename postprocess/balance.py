@@ -1,4 +1,4 @@
-"""Mass balance: the base's normal forces against the heap's weight (MODEL.md; paper Table 2)."""
+"""Mass balance: the base's normal forces against the heap's weight (docs/model.md; paper Table 2)."""
 from __future__ import annotations
 
 import numpy as np

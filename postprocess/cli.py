@@ -26,7 +26,7 @@ PROG = "heapdip-post"
 
 def _measure_args(p: argparse.ArgumentParser):
     p.add_argument("--min-per-bin", type=int, default=None, metavar="N",
-                   help="base particles per bin and half (default 12, MODEL.md, or fewer for a "
+                   help="base particles per bin and half (default 12, docs/model.md, or fewer for a "
                         "heap too small for 12: the largest that gives the fit three bins)")
     p.add_argument("--flank-window", type=float, nargs=2, default=(0.2, 0.8), metavar=("LO", "HI"),
                    help="heights, as fractions of h, between which the flanks are fitted (default 0.2 0.8)")

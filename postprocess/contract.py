@@ -7,7 +7,7 @@ and units are documented in ``docs/data_contract.md``; this module is their exec
 Only the standard library and numpy are used, so the YADE scripts can import this module under
 Debian's own Python (numpy 1.24, no pandas).
 
-All quantities are SI and two-dimensional (MODEL.md): lengths m, masses kg (per particle of the
+All quantities are SI and two-dimensional (docs/model.md): lengths m, masses kg (per particle of the
 2D model), forces N, 2D density kg/m^2, 2D modulus N/m.
 """
 from __future__ import annotations

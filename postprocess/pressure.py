@@ -1,4 +1,4 @@
-"""Base pressure profile and pressure dip (MODEL.md "Measurements"; paper Sec. 3.2, Figs. 6-7).
+"""Base pressure profile and pressure dip (docs/model.md "Measurements"; paper Sec. 3.2, Figs. 6-7).
 
 Binning. The base contacts are folded about the heap centre (r = |x - x_c|) and sorted by r.
 Consecutive folded contacts form the bins, ``2 * min_per_bin`` of them each (so on average
@@ -85,7 +85,7 @@ def _binning_problem(x: np.ndarray, centre: float, radius: float, min_per_bin: i
 class BasePressureProfile:
     """Folded, binned base pressure under a heap.
 
-    Parameters: ``min_per_bin`` base particles per bin and half (default 12, MODEL.md);
+    Parameters: ``min_per_bin`` base particles per bin and half (default 12, docs/model.md);
     ``fewer_if_needed``: a heap with too few base contacts for that is binned with the largest
     number that still gives the quartic fit its three bins inside R (``min_per_bin`` then says
     what was used, ``min_per_bin_asked`` what was asked), instead of raising AnalysisError.

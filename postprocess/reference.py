@@ -1,5 +1,5 @@
 """The paper's numbers, to compare against (provenance: Matuttis, Granular Matter 1998,
-Tables 1, 3 and 4, as transcribed in ../shared/MODEL.md "What the paper found").
+Tables 1, 3 and 4, as transcribed in docs/model.md "What the paper found").
 
 The paper gives the dips of its simulated heaps in words only; the experiments' dips (Table 1,
 Jotaki and Moriyama, cones built in the wedge sequence) are the pressure at the centre in % of
@@ -33,7 +33,7 @@ def paper_heap(protocol: str, spec: str | None) -> dict | None:
     return None
 
 
-# The parameters of the paper's heaps (its Appendix A and Sec. 2; MODEL.md), as the study's
+# The parameters of the paper's heaps (its Appendix A and Sec. 2; docs/model.md), as the study's
 # runs.csv names them (postprocess.compare.PARAMETER_COLUMNS), and the release rate, which the
 # paper does not give, at this project's default. A configuration's label names the parameters
 # in which it differs from these.

@@ -1,4 +1,4 @@
-"""Angle of repose from straight-line fits to the two flanks (MODEL.md "Measurements")."""
+"""Angle of repose from straight-line fits to the two flanks (docs/model.md "Measurements")."""
 from __future__ import annotations
 
 import math

@@ -1,4 +1,4 @@
-"""The upper surface of a heap, its height, centre and bulk density (MODEL.md "Measurements")."""
+"""The upper surface of a heap, its height, centre and bulk density (docs/model.md "Measurements")."""
 from __future__ import annotations
 
 import numpy as np

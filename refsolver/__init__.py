@@ -1,4 +1,4 @@
-"""heapdip's reference polygon solver: the model of Matuttis (1998), Appendix A, as MODEL.md states it.
+"""heapdip's reference polygon solver: the model of Matuttis (1998), Appendix A, as docs/model.md states it.
 
 Modules, one physical concept each: ``particles`` (the heptagon generator, numpy only),
 ``geometry`` (overlap of convex polygons), ``forces`` (the contact law), ``gear`` and

@@ -1,4 +1,4 @@
-"""Run configuration: every MODEL.md parameter, its default (the paper's, but for the time step:
+"""Run configuration: every docs/model.md parameter, its default (the paper's, but for the time step:
 ``stable_dt``), its check; the time-step rules. No numba here (YADE's scripts use it too).
 
 A configuration comes from defaults, then a TOML file, then command-line flags. ``validate``
@@ -88,7 +88,7 @@ def read_toml(path) -> dict:
 @dataclass
 class RunConfig:
     protocol: str = "wedge"  # wedge | layered
-    particles: str = "4x5"  # full ellipse axes in mm (MODEL.md)
+    particles: str = "4x5"  # full ellipse axes in mm (docs/model.md)
     n: int = 2600
     seed: int = 1
     rho2d: float = 5000.0  # kg/m^2

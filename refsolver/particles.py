@@ -1,4 +1,4 @@
-"""Polydisperse heptagons inscribed in ellipses (MODEL.md "Particles"; paper Sec. 3.1, Fig. 5).
+"""Polydisperse heptagons inscribed in ellipses (docs/model.md "Particles"; paper Sec. 3.1, Fig. 5).
 
 numpy only: the YADE scripts import this module under Debian's Python to build the very same
 particles from the same specification and seed.

@@ -1,4 +1,4 @@
-"""The two ways of building a heap (MODEL.md "The two ways of building a heap"; paper Sec. 2.1, 3),
+"""The two ways of building a heap (docs/model.md "The two ways of building a heap"; paper Sec. 2.1, 3),
 and the settling that follows them.
 
 Each protocol is an iterator of release events over a running engine: it decides when and
@@ -144,7 +144,7 @@ def wedge(sim, cfg: RunConfig, check_every: float = 1e-3):
     """Point source above x = source_x: particle k leaves the height H = drop_height at
     t_k = k / release_rate with v_0 = release_speed downwards.
 
-    Ballistic shortcut (MODEL.md): until it comes near the heap, particle k is a point in free
+    Ballistic shortcut (docs/model.md): until it comes near the heap, particle k is a point in free
     fall, y_k(t) = H - v_0 tau - g tau^2 / 2 with tau = t - t_k; every ``check_every`` seconds of
     simulated time, each such particle whose path is within four circumradii (plus the distance
     it falls before the next check) of the highest point the heap can reach (bouncing particles

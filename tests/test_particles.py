@@ -1,4 +1,4 @@
-"""The shared heptagon generator (MODEL.md "Particles")."""
+"""The shared heptagon generator (docs/model.md "Particles")."""
 import math
 
 import numpy as np

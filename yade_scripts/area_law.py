@@ -2,7 +2,7 @@
 
 YADE (2023.02a) computes, for every interaction of two prisms or of a prism and the base wall,
 the overlap volume V, its centroid and a normal (``PolyhedraGeom``). This module turns them into
-the forces of the paper's 2D model (MODEL.md "Contact between two polygons"; paper A.3-A.5),
+the forces of the paper's 2D model (docs/model.md "Contact between two polygons"; paper A.3-A.5),
 per interaction and from Python, and adds them to YADE's force container:
 
 - the overlap area A = V / t of prisms of thickness t; the force point S = the overlap's

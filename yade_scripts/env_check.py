@@ -5,7 +5,7 @@ Purpose   Imports heapdip's numpy-only modules under YADE's own Python (refsolve
           postprocess.contract), builds the shared heptagons as prisms extruded in z with
           polyhedra_utils.polyhedra, and compares YADE's volume and moment of inertia about z
           with the 2D values of the generator (V = A t, I_z = rho3D t J).
-Reference Matuttis, Granular Matter 1998, Sec. 3.1; ../shared/MODEL.md "Particles".
+Reference Matuttis, Granular Matter 1998, Sec. 3.1; docs/model.md "Particles".
 Run       yade -n -x yade_scripts/env_check.py [--spec 4x4-5.5] [--n 5] [--seed 1]
           (from the repository root; no PYTHONPATH needed). The last line printed is
           "HEAPDIP-ENV {json}".
@@ -26,7 +26,7 @@ from refsolver.particles import generate  # noqa: E402
 
 # --- parameters (override on the command line) ---------------------------------------------
 ap = argparse.ArgumentParser(prog="env_check.py")
-ap.add_argument("--spec", default="4x4-5.5", help="particle spec, mm (MODEL.md)")
+ap.add_argument("--spec", default="4x4-5.5", help="particle spec, mm (docs/model.md)")
 ap.add_argument("--n", type=int, default=5, help="number of particles")
 ap.add_argument("--seed", type=int, default=1)
 ap.add_argument("--rho2d", type=float, default=5000.0, help="2D density, kg/m^2")

@@ -1,7 +1,7 @@
 # -*- coding: utf-8 -*-
 """heapdip: a 2D heap of extruded heptagon prisms in YADE, with the paper's area-overlap law.
 
-Purpose   Builds one heap by the wedge or the layered sequence (MODEL.md) out of the very
+Purpose   Builds one heap by the wedge or the layered sequence (docs/model.md) out of the very
           heptagons of refsolver's generator (same spec, same seed), extruded in z to prisms of
           thickness t, integrated by YADE's NewtonIntegrator; settles, averages the base forces
           and writes a run directory of the data contract (docs/data_contract.md), to be read
@@ -10,7 +10,7 @@ Purpose   Builds one heap by the wedge or the layered sequence (MODEL.md) out of
                        from YADE's loop: yade_scripts/polygon2d.py (default; -jN gives it N threads)
             cgal       YADE's polyhedra geometry (CGAL) with the paper's law in Python:
                        yade_scripts/area_law.py (the independent check; 50 times slower; -j1 only)
-Reference Matuttis, Granular Matter 1998, Sec. 2-3 and App. A; ../shared/MODEL.md;
+Reference Matuttis, Granular Matter 1998, Sec. 2-3 and App. A; docs/model.md;
           docs/yade.md for what differs from the reference solver.
 Run       yade -n -x yade_scripts/heap.py [--protocol wedge --n 30 --seed 2 --out runs/yade-30]
           yade -n -x yade_scripts/heap.py --contact cgal ...

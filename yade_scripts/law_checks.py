@@ -8,7 +8,7 @@ Purpose   normal-force: two prisms (or a prism and the base) held at a prescribe
           tangential force of each base contact after some steps, with heapdip's law and with
           YADE's own Law2_PolyhedraGeom_PolyhedraPhys_Volumetric (which keeps one shear force
           for all contacts in 2023.02a).
-Reference ../shared/MODEL.md "Contact between two polygons"; docs/yade.md.
+Reference docs/model.md "Contact between two polygons"; docs/yade.md.
 Run       yade -n -x yade_scripts/law_checks.py normal-force --pose x1 y1 th1 x2 y2 th2
           yade -n -x yade_scripts/law_checks.py shear-leak
           The last line printed is "HEAPDIP-CHECK {json}".

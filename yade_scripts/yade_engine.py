@@ -1,4 +1,4 @@
-"""YADE as a heapdip engine: the 2D heap of MODEL.md built from extruded heptagon prisms.
+"""YADE as a heapdip engine: the 2D heap of docs/model.md built from extruded heptagon prisms.
 
 The adapter offers the engine interface of ``refsolver.protocols`` (positions, velocities,
 activate, run, ...), so YADE's heaps are released, settled and averaged by the very code that
