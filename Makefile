@@ -29,11 +29,16 @@ help:
 setup:
 	@bash tools/setup.sh
 
+# the tests on every core (pytest-xdist, a file per worker), then the two-thread tests alone:
+# they need two idle cores
+JOBS    ?= $(shell nproc)
 test: setup
-	$(PYTEST) -m "not slow"
+	$(PYTEST) -m "not slow and not two_threads" -n $(JOBS) --dist loadfile
+	$(PYTEST) -m "two_threads and not slow"
 
 test-slow: setup
-	$(PYTEST)
+	$(PYTEST) -m "not two_threads" -n $(JOBS) --dist loadfile
+	$(PYTEST) -m two_threads
 
 demo: setup
 	@bash tools/demo.sh "$(OUT)"

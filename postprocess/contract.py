@@ -162,6 +162,23 @@ def shapes_table(shapes: dict) -> Table:
             "x": np.array(xs), "y": np.array(ys)}
 
 
+def refuse_unwritable(path, overwrite: bool = False) -> Path:
+    """The path a run directory may be written to; a ContractError when it is a file, or holds
+    files (unless ``overwrite``, and then only a run directory is replaced). A writer calls this
+    before its work, so that a refusal costs nothing."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ContractError(f"{path}: is a file, not a directory; a run directory is written there")
+    existing = sorted(q.name for q in path.iterdir()) if path.exists() else []
+    if existing and not overwrite:
+        raise ContractError(f"{path}: already holds files; refusing to overwrite (use overwrite)")
+    if existing and not is_run_directory(path):
+        shown = ", ".join(existing[:3]) + (f" and {len(existing) - 3} more" if len(existing) > 3 else "")
+        raise ContractError(f"{path}: holds files that are not a heapdip run ({shown}); only a run "
+                            f"directory is replaced")
+    return path
+
+
 def write_run(path, meta: dict, particles: Table, base_contacts: Table, shapes: dict | None = None,
               contacts: Table | None = None, overwrite: bool = False, extra_files: dict | None = None,
               keep_files=()) -> Path:
@@ -175,16 +192,7 @@ def write_run(path, meta: dict, particles: Table, base_contacts: Table, shapes: 
     ``keep_files`` are taken over from the existing directory when there. ``contract_version``,
     ``units`` and ``counts`` are filled in here.
     """
-    path = Path(path)
-    if path.exists() and not path.is_dir():
-        raise ContractError(f"{path}: is a file, not a directory; a run directory is written there")
-    existing = sorted(q.name for q in path.iterdir()) if path.exists() else []
-    if existing and not overwrite:
-        raise ContractError(f"{path}: already holds files; refusing to overwrite (use overwrite)")
-    if existing and not is_run_directory(path):
-        shown = ", ".join(existing[:3]) + (f" and {len(existing) - 3} more" if len(existing) > 3 else "")
-        raise ContractError(f"{path}: holds files that are not a heapdip run ({shown}); only a run "
-                            f"directory is replaced")
+    path = refuse_unwritable(path, overwrite)
     meta = dict(meta)
     meta["contract_version"] = CONTRACT_VERSION
     meta.setdefault("units", dict(SI_UNITS))

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from postprocess.contract import BASE_ELEMENT, ContractError, write_run
+from postprocess.contract import BASE_ELEMENT, ContractError, refuse_unwritable, write_run
 
 DUMP_COLUMNS = ("id", "type", "x", "y", "z", "radius", "mass", "vx", "vz", "f_avg[1]", "f_avg[2]", "f_trel")
 
@@ -92,6 +92,7 @@ def engine_version(log_path) -> str:
 def convert(raw, out, overwrite: bool = False) -> Path:
     """Write the run directory ``out`` from the deck's output directory ``raw``."""
     raw = Path(raw)
+    refuse_unwritable(out, overwrite)  # before the reading
     s = read_summary(raw / "run.txt")
     dump = read_dump(raw / "heap.dump")
     mobile = dump["type"] == 1

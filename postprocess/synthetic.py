@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 from postprocess import __version__
-from postprocess.contract import write_run
+from postprocess.contract import refuse_unwritable, write_run
 from refsolver.particles import ParticleSpec, generate
 
 
@@ -54,6 +54,7 @@ def synthetic_heap(out, dip: float = 0.25, angle_deg: float = 30.0, base_particl
     if not 0.0 < angle_deg < 80.0:
         raise ValueError(f"flank angle must lie in (0, 80) degrees, got {angle_deg}")
     ps = ParticleSpec.parse(spec)
+    refuse_unwritable(out, overwrite)  # before the work
     s = 1.02 * max(ps.a_range[1], ps.b_range[1])  # lattice spacing > any circumdiameter
     dy = s * math.sqrt(3.0) / 2.0
     half = base_particles // 2

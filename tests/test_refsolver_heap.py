@@ -28,7 +28,7 @@ def refsolver(*args):
 
 # one thread against two on a smaller heap (80 particles: seconds on an idle machine); beside other
 # work two threads run many times slower than one (docs/performance.md), so then it skips
-PAIR = wedge(80, 0.5)
+PAIR = [*wedge(80, 0.5), "--integrator", "leapfrog"]  # leapfrog: half the steps, a quarter of the evaluations
 
 
 def _build(args, out):
@@ -70,6 +70,7 @@ def test_heap_settles_and_its_base_carries_its_weight(heaps, leapfrog_heap, inte
     assert 10.0 < m.repose.mean_deg < 40.0  # a heap with flanks, not a carpet
 
 
+@pytest.mark.two_threads
 def test_two_threads_give_the_same_files_as_one(thread_pair):
     for name in ("particles.csv", "shapes.csv", "base_contacts.csv", "contacts.csv"):
         assert filecmp.cmp(thread_pair[1] / name, thread_pair[2] / name, shallow=False), name

@@ -136,6 +136,7 @@ def test_sigterm_checkpoints_at_a_safe_point_and_resume_finishes_it(tmp_path, in
     assert _same_files(ref, out) == []
 
 
+@pytest.mark.two_threads
 def test_a_run_resumed_on_two_threads_writes_the_same_files(tmp_path):
     """The kernels' sums do not depend on the thread count (docs/refsolver.md), so a heap may
     resume on other threads than it started on (skipped on a busy machine, where it takes minutes)."""

@@ -21,9 +21,9 @@ ROOT = Path(__file__).resolve().parents[1]
 def runs(tmp_path_factory):
     d = tmp_path_factory.mktemp("study")
     for seed in (1, 2, 3):  # two configurations of three seeds: a dip of 0.3 and none
-        synthetic_heap(d / f"dip/seed-{seed}", dip=0.3, seed=seed, base_particles=200)
-        synthetic_heap(d / f"flat/seed-{seed}", dip=0.0, seed=seed, base_particles=200, spec="4x4-5.5")
-    stopped = synthetic_heap(d / "stopped", dip=0.3, seed=9, base_particles=200)
+        synthetic_heap(d / f"dip/seed-{seed}", dip=0.3, seed=seed, base_particles=120)
+        synthetic_heap(d / f"flat/seed-{seed}", dip=0.0, seed=seed, base_particles=120, spec="4x4-5.5")
+    stopped = synthetic_heap(d / "stopped", dip=0.3, seed=9, base_particles=120)
     meta = json.loads((stopped / "run.json").read_text())
     meta.update(status="interrupted", status_reason="SIGTERM at step 10")
     (stopped / "run.json").write_text(json.dumps(meta))
