@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from postprocess import provenance
+
 CONTRACT_VERSION = "1.0"
 KNOWN_VERSIONS = ("1.0",)
 
@@ -195,6 +197,7 @@ def write_run(path, meta: dict, particles: Table, base_contacts: Table, shapes: 
     path = refuse_unwritable(path, overwrite)
     meta = dict(meta)
     meta["contract_version"] = CONTRACT_VERSION
+    meta.setdefault("code", provenance.code())  # the commit and versions that made it
     meta.setdefault("units", dict(SI_UNITS))
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))

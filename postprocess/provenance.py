@@ -4,25 +4,56 @@ from __future__ import annotations
 
 import functools
 import subprocess
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def _head_sha() -> str | None:
+    """HEAD's commit, read from .git's files (no subprocess), or None outside a checkout."""
+    git = ROOT / ".git"
+    if git.is_file():  # a worktree: "gitdir: PATH"
+        git = Path(git.read_text().split(":", 1)[1].strip())
+    try:
+        head = (git / "HEAD").read_text().strip()
+        if not head.startswith("ref: "):
+            return head
+        ref = head[5:]
+        common = Path((git / "commondir").read_text().strip()) if (git / "commondir").is_file() else None
+        for base in (git, (git / common) if common else None):
+            if base is not None and (base / ref).is_file():
+                return (base / ref).read_text().strip()
+            packed = base / "packed-refs" if base is not None else None
+            if packed is not None and packed.is_file():
+                for line in packed.read_text().splitlines():
+                    if line.endswith(" " + ref):
+                        return line.split()[0]
+    except (OSError, IndexError):
+        return None
+    return None
+
+
 @functools.lru_cache(maxsize=1)
 def commit() -> str:
     """The checkout's commit, 12 hex digits, with ``+dirty`` when tracked files differ from it;
-    ``unknown`` outside a git checkout."""
-    def git(*args):
-        return subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True, timeout=10)
-    try:
-        head = git("rev-parse", "--short=12", "HEAD")
-        if head.returncode != 0:
-            return "unknown"
-        dirty = git("status", "--porcelain", "--untracked-files=no").stdout.strip()
-    except (OSError, subprocess.SubprocessError):
+    ``unknown`` outside a git checkout. Inside YADE the dirty check (a git subprocess) is left
+    out and marked ``+unchecked``: a subprocess's pipe reads move the process's memory by
+    amounts that vary from run to run, and cgal's results follow memory addresses
+    (docs/yade.md), so a cgal heap would not repeat."""
+    sha = _head_sha()
+    if not sha:
         return "unknown"
-    return head.stdout.strip() + ("+dirty" if dirty else "")
+    if "yade" in sys.modules:
+        return sha[:12] + "+unchecked"
+    try:
+        r = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=no"],
+                           capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return sha[:12] + "+unchecked"
+    if r.returncode != 0:
+        return sha[:12] + "+unchecked"
+    return sha[:12] + ("+dirty" if r.stdout.strip() else "")
 
 
 def version_line(prog: str) -> str:
@@ -45,3 +76,16 @@ def add_version_flag(ap, prog: str):
             parser.exit()
 
     ap.add_argument("--version", action=Version)
+
+
+def code() -> dict:
+    """run.json's ``code``: the commit and the versions of what made the file (numba's only where
+    it was loaded: a cgal YADE run never loads it)."""
+    import platform
+    import sys
+    from postprocess import __version__
+    out = {"commit": commit(), "postprocess": __version__, "python": platform.python_version()}
+    for name in ("numpy", "numba"):
+        if name in sys.modules:
+            out[name] = getattr(sys.modules[name], "__version__", "unknown")
+    return out

@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from postprocess import __version__
+from postprocess.provenance import commit
 from postprocess.strata import S_Q_FRACTIONS
 from postprocess.compare import PARAMETER_COLUMNS, configuration, format_table, label_configurations, parameters, table_of
 from postprocess.errors import ConfigError
@@ -68,7 +69,8 @@ class Study:
                          "particles_per_bin": s["particles_per_bin"],
                          **{c: (m.strata.s_q[q] if m.strata.available else np.nan) for q, c in STRATA_COLUMNS},
                          "settled": bool(m.run.meta.get("settle", {}).get("reached", False)),
-                         "engine_version": m.run.meta.get("engine_version")})
+                         "engine_version": m.run.meta.get("engine_version"),
+                         "commit": m.run.meta.get("code", {}).get("commit", "")})
             prof += [{"run": str(m.run.path), "x_over_R": float(x), "p_norm": float(p)}
                      for x, p in zip(m.profile.s, m.profile.p_norm)]
         fresh = pd.DataFrame(rows, columns=["label", *RUN_COLUMNS[1:]])
@@ -82,7 +84,7 @@ class Study:
             self.centre = CentreShape().compute(pd.DataFrame(columns=RUN_COLUMNS), pd.DataFrame(columns=PROFILE_COLUMNS))
             self.groups = []
             return self
-        self.per_run = per_run.rename(columns={"label": "configuration"})[RUN_COLUMNS]
+        self.per_run = per_run.rename(columns={"label": "configuration"}).reindex(columns=RUN_COLUMNS)
         self.table = table_of(per_run)
         self.triangle = TriangleCheck().compute(self.per_run).table
         by_run = self.per_run.set_index("run")
@@ -136,11 +138,12 @@ class Study:
         (out / "table.md").write_text((format_table(self.table) if len(self.table) else "(no complete run)") + "\n")
         measurement = {"min_per_bin": self.min_per_bin, "flank_window": list(self.flank_window),
                        "s_grid": [round(float(e), 4) for e in self.s_grid]}
-        (out / "study.json").write_text(json.dumps({"heapdip_version": __version__, "measurement": measurement,
+        (out / "study.json").write_text(json.dumps({"heapdip_version": __version__, "commit": commit(),
+                                                    "measurement": measurement,
                                                     "measured_here": [str(m.run.path) for m in self.measurements],
                                                     "carried": self.carried}, indent=1) + "\n")
         lines = [f"# Provenance of {out.name}", "",
-                 f"Written {datetime.date.today().isoformat()} by heapdip {__version__}"
+                 f"Written {datetime.date.today().isoformat()} by heapdip {__version__} (commit {commit()})"
                  + (f" with `{command}`" if command else "") + ".",
                  f"Measurement: min_per_bin {self.min_per_bin}, flank window {list(self.flank_window)}; "
                  f"ensemble: each run's profile interpolated linearly at x/R = "
@@ -160,7 +163,7 @@ RUN_COLUMNS = ["configuration", "key", "seed", "run", "engine", "protocol", "spe
                "n_particles",
                "angle_left_deg", "angle_right_deg", "angle_deg", "dip_bins", "dip_fit", "mass_balance",
                "height_m", "radius_m", "particles_per_bin", *(c for _, c in STRATA_COLUMNS), "settled",
-               "engine_version"]
+               "engine_version", "commit"]  # commit: of the code that made the run ("" before run.json kept it)
 PROFILE_COLUMNS = ["configuration", "seed", "run", "x_over_R", "p_norm"]
 
 
