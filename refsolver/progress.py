@@ -66,14 +66,13 @@ class Progress:
         """Seconds of wall time still to go, at the recent cost per particle-step."""
         return self.particle_steps_left() * self.cost(now)
 
-    def update(self, phase: str, force: bool = False):
+    def update(self, phase: str, force: bool = False, final: bool = False):
         now = self.clock()
         if not self.enabled or (now - self.last < self.every and not force):
             return
         self.last = now
         sim, wall = self.sim, now - self.t0
-        eta = 0.0 if phase == "done" else self.eta(now)
-        eta_txt = hms(eta)
+        eta_txt = "-" if final else hms(self.eta(now))
         self.stream.write(f"\r{phase:<9} released {sim.n_active}/{self.total}  t = {sim.time:7.3f} s  "
                           f"{(sim.step - self.step0) / wall if wall else 0:8.0f} steps/s  ETA ~{eta_txt}   ")
         self.stream.flush()
@@ -82,7 +81,8 @@ class Progress:
         """The release ended at simulated time t_end (s; default now)."""
         self.release_end = self.sim.time if t_end is None else t_end
 
-    def close(self):
+    def close(self, status: str = "complete"):
+        """The last line: "done", or "stopped" / "failed" when the run did not complete."""
         if self.enabled:
-            self.update("done", force=True)
+            self.update({"complete": "done", "interrupted": "stopped"}.get(status, status), force=True, final=True)
             self.stream.write("\n")

@@ -430,6 +430,6 @@ def build_heap(sim, cfg: RunConfig, events, progress, phase: dict | None = None,
                        status_reason=f"{name} at step {sim.step}, t = {sim.time:.4f} s, "
                                      f"{sim.n_active}/{cfg.n} particles released")
         finally:
-            progress.close()
+            progress.close(out.get("status", "complete"))
     out["phase"] = phase
     return out

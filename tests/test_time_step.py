@@ -124,3 +124,15 @@ def test_progress_eta_follows_the_recent_cost_per_particle_step():
     early = Progress(sim, 2000, 200.0, 5.0, None, window=120.0, clock=lambda: 7200.0)
     sim.particle_steps += 1000
     assert early.cost(7210.0) == pytest.approx(10.0 / 1000)  # shorter than the window: the run so far
+
+
+@pytest.mark.parametrize("status, word", [("complete", "done"), ("interrupted", "stopped"), ("failed", "failed")])
+def test_progress_ends_with_what_became_of_the_run(status, word):
+    """The last line says done only for a complete run (a SIGTERM used to end in "done ... ETA 0")."""
+    import io
+    from types import SimpleNamespace
+    sim = SimpleNamespace(time=1.0, dt=1e-5, n_active=10, step=100, particle_steps=1000)
+    out = io.StringIO()
+    Progress(sim, 20, 200.0, 5.0, out).close(status)
+    last = out.getvalue().strip().split("\r")[-1]
+    assert last.startswith(word) and "ETA ~-" in last
