@@ -273,6 +273,10 @@ CASES = [
          1, "no complete run among 0", keep),
     Case("broken run", "a study of a path that is not there", [*POST, "study", "{tmp}/nothing", "--out", "{tmp}/study"],
          2, "neither a run directory nor a directory holding runs"),
+    Case("broken run", "ParaView files of a directory that is no run", [*POST, "vtk", "{tmp}/keep"], 1,
+         "run.json: missing (not a heapdip run directory)", keep),
+    Case("out", "ParaView files into a file", [*POST, "vtk", "{tmp}/run", "--out", "{tmp}/notes.txt"], 2,
+         "is a file, not a directory; --out names the folder for the VTK files", both(run(), notes)),
     # ---------------------------------------------------------------- sweeps and wrappers
     Case("sweep", "a sweep key that is no parameter", [*REFSOLVER, "sweep", "{tmp}/s.toml"], 2,
          "config 'a': unknown key(s) wobble", sweep_file('[[config]]\nname = "a"\nwobble = 1\n')),
