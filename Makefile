@@ -37,8 +37,8 @@ test: setup
 	$(PYTEST) -m "two_threads and not slow"
 
 test-slow: setup
-	$(PYTEST) -m "not two_threads" -n $(JOBS) --dist loadfile
-	$(PYTEST) -m two_threads
+	$(PYTEST) -m "not two_threads and not slow" -n $(JOBS) --dist loadfile
+	$(PYTEST) -m "two_threads or slow"
 
 demo: setup
 	@bash tools/demo.sh "$(OUT)"
