@@ -102,25 +102,48 @@ class Run:
         return {"particles": pd.DataFrame(self.particles), "base_contacts": pd.DataFrame(self.base_contacts),
                 "shapes": shapes, "contacts": None if self.contacts is None else pd.DataFrame(self.contacts)}
 
-    def world_outlines(self, n_disc: int = 24) -> list[np.ndarray]:
-        """Outline of every particle in the lab frame, one (k, 2) array each, in particle order.
+    def world_outlines(self, n_disc: int = 24, poses: Table | None = None) -> list[np.ndarray]:
+        """Outline of every particle in the lab frame, one (k, 2) array each, in the order of
+        ``poses`` (id, x, y, theta; default: particles.csv, the end state; a snapshot's table
+        gives the particles at its time).
 
         Polygons: body-frame vertices rotated by theta and shifted to (x, y).
         Discs: ``n_disc`` points on the circle.
         """
-        p = self.particles
+        p = self.particles if poses is None else poses
         out = []
         if self.shape == "disc":
+            radius = dict(zip(self.particles["id"].tolist(), self.particles["radius"]))
             phi = np.linspace(0.0, 2.0 * np.pi, n_disc, endpoint=False)
             ring = np.stack([np.cos(phi), np.sin(phi)], axis=1)
-            for x, y, r in zip(p["x"], p["y"], p["radius"]):
-                out.append(ring * r + (x, y))
+            for pid, x, y in zip(p["id"], p["x"], p["y"]):
+                out.append(ring * radius[int(pid)] + (x, y))
             return out
         for pid, x, y, th in zip(p["id"], p["x"], p["y"], p["theta"]):
             c, s = math.cos(th), math.sin(th)
             v = self.shapes[int(pid)]
             out.append(np.stack([c * v[:, 0] - s * v[:, 1] + x, s * v[:, 0] + c * v[:, 1] + y], axis=1))
         return out
+
+    def contact_network(self):
+        """The contacts as segments, for force chains: centre to centre for every particle
+        contact (contacts.csv, where written), centre to the force point on the base for every
+        base contact (a fixed base element, id -1, has no centre and is left out). Returns
+        (segments (M, 2, 2) m, fn (M,) N, ft (M,) N, kind (M,): 0 particle, 1 base)."""
+        p, b, c = self.particles, self.base_contacts, self.contacts
+        row = {int(i): k for k, i in enumerate(p["id"])}
+        centre = np.column_stack([p["x"], p["y"]])
+        segs, fn, ft, kind = [], [], [], []
+        if c is not None:
+            for i, j, f, t in zip(c["i"], c["j"], c["fn"], c["ft"]):
+                segs.append((centre[row[int(i)]], centre[row[int(j)]]))
+                fn.append(f), ft.append(t), kind.append(0)
+        for i, x, f, t in zip(b["particle_id"], b["x"], b["fn"], b["ft"]):
+            if int(i) in row:
+                segs.append((centre[row[int(i)]], (x, 0.0)))
+                fn.append(f), ft.append(t), kind.append(1)
+        return (np.array(segs, dtype=float).reshape(-1, 2, 2), np.array(fn, dtype=float),
+                np.array(ft, dtype=float), np.array(kind, dtype=np.int64))
 
 
 # ----------------------------------------------------------------------------- writing

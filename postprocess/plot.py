@@ -105,20 +105,8 @@ def plot_force_chains(run, path: Path, label: str = "") -> Path:
     write it: refsolver and YADE); without it the base contacts alone are drawn, and the title
     says so."""
     from matplotlib.collections import LineCollection
-    p, b = run.particles, run.base_contacts
-    row = {int(i): k for k, i in enumerate(p["id"])}
-    centre = np.column_stack([p["x"], p["y"]])
-    segs, fn = [], []
-    c = run.contacts
-    if c is not None:
-        for i, j, f in zip(c["i"], c["j"], c["fn"]):
-            segs.append((centre[row[int(i)]], centre[row[int(j)]]))
-            fn.append(f)
-    for i, x, f in zip(b["particle_id"], b["x"], b["fn"]):
-        if int(i) in row:
-            segs.append((centre[row[int(i)]], (x, 0.0)))
-            fn.append(f)
-    fn = np.asarray(fn, dtype=float)
+    p, c = run.particles, run.contacts
+    segs, fn, _, _ = run.contact_network()
     outlines = run.world_outlines()
     fig, ax, points_per_m = _heap_axes(outlines)
     ax.add_collection(PolyCollection(outlines, facecolors="0.92", edgecolors="0.75", linewidths=0.1))

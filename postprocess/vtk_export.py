@@ -26,19 +26,6 @@ STRATA = 10
 DISC_SIDES = 24
 
 
-def _rotate(v: np.ndarray, theta: float, x: float, y: float) -> np.ndarray:
-    c, s = np.cos(theta), np.sin(theta)
-    return np.stack([c * v[:, 0] - s * v[:, 1] + x, s * v[:, 0] + c * v[:, 1] + y], axis=1)
-
-
-def _outline(run: Run, pid: int, x: float, y: float, theta: float, radius: float) -> np.ndarray:
-    """The particle's outline in the lab frame, (k, 2) m."""
-    if run.shape == "disc":
-        phi = np.linspace(0.0, 2.0 * np.pi, DISC_SIDES, endpoint=False)
-        return np.stack([x + radius * np.cos(phi), y + radius * np.sin(phi)], axis=1)
-    return _rotate(run.shapes[pid], theta, x, y)
-
-
 def _polygons(outlines: list[np.ndarray], cell_data: dict) -> meshio.Mesh:
     """Polygons in the plane z = 0, grouped by corner count (meshio's blocks), with per-cell data."""
     if not outlines:  # a snapshot before the first release
@@ -67,34 +54,16 @@ def strata(t_release: np.ndarray, n: int = STRATA) -> np.ndarray:
 
 def particles_mesh(run: Run) -> meshio.Mesh:
     p = run.particles
-    radius = p["radius"] if run.shape == "disc" else np.zeros(len(p["id"]))
-    outlines = [_outline(run, int(i), x, y, th, r) for i, x, y, th, r in
-                zip(p["id"], p["x"], p["y"], p["theta"], radius)]
-    return _polygons(outlines, {"id": p["id"], "mass": p["mass"], "area": p["area"],
-                                "t_release": p["t_release"], "stratum": strata(p["t_release"])})
+    return _polygons(run.world_outlines(DISC_SIDES), {"id": p["id"], "mass": p["mass"], "area": p["area"],
+                                                      "t_release": p["t_release"], "stratum": strata(p["t_release"])})
 
 
 def contacts_mesh(run: Run) -> meshio.Mesh:
     """Lines from centre to centre (particle contacts) and from centre to the base's force point."""
-    p, b = run.particles, run.base_contacts
-    row = {int(i): k for k, i in enumerate(p["id"])}
-    centre = np.column_stack([p["x"], p["y"]])
-    ends, fn, ft, kind = [], [], [], []
-    c = run.contacts
-    if c is not None and len(c["i"]):
-        for i, j, f, t in zip(c["i"], c["j"], c["fn"], c["ft"]):
-            ends.append((centre[row[int(i)]], centre[row[int(j)]]))
-            fn.append(f), ft.append(t), kind.append(0)
-    for i, x, f, t in zip(b["particle_id"], b["x"], b["fn"], b["ft"]):
-        if int(i) in row:  # -1: a fixed element of a rough base, no particle centre to draw from
-            ends.append((centre[row[int(i)]], np.array([x, 0.0])))
-            fn.append(f), ft.append(t), kind.append(1)
-    xy = np.array(ends, dtype=float).reshape(-1, 2)
-    points = np.column_stack([xy, np.zeros(len(xy))])
-    lines = np.arange(len(xy)).reshape(-1, 2)
-    return meshio.Mesh(points, [("line", lines)],
-                       cell_data={"fn": [np.array(fn, dtype=float)], "ft": [np.array(ft, dtype=float)],
-                                  "kind": [np.array(kind, dtype=np.int64)]})
+    segs, fn, ft, kind = run.contact_network()
+    points = np.column_stack([segs.reshape(-1, 2), np.zeros(2 * len(segs))])
+    lines = np.arange(2 * len(segs)).reshape(-1, 2)
+    return meshio.Mesh(points, [("line", lines)], cell_data={"fn": [fn], "ft": [ft], "kind": [kind]})
 
 
 def base_mesh(run: Run, margin: float = 0.05) -> meshio.Mesh:
@@ -106,12 +75,9 @@ def base_mesh(run: Run, margin: float = 0.05) -> meshio.Mesh:
 
 def snapshot_mesh(run: Run, table: dict) -> meshio.Mesh:
     """A snapshot's particles (those released by then) with their velocities."""
-    radius = {int(i): r for i, r in zip(run.particles["id"], run.particles["radius"])}
-    outlines = [_outline(run, int(i), x, y, th, radius.get(int(i), 0.0))
-                for i, x, y, th in zip(table["id"], table["x"], table["y"], table["theta"])]
     data = {"id": table["id"], "vx": table["vx"], "vy": table["vy"], "omega": table["omega"],
             "n_contacts": table["n_contacts"]}
-    return _polygons(outlines, data)
+    return _polygons(run.world_outlines(DISC_SIDES, poses=table), data)
 
 
 def _pvd(entries: list[tuple[float, str]], path: Path) -> Path:
