@@ -103,14 +103,20 @@ def _small_heap(out, *flags, n=20, timeout, weight_in_snapshot=True):
     assert len(run.particles["id"]) == n
     balance = MassBalance().compute(run)
     assert balance.ratio == pytest.approx(1.0, abs=0.01)
-    # its growth, as refsolver's: snapshots of the prisms in play, each touching something at the end
+    # at rest, every prism touches another or the base
+    touching = {int(i) for i in run.base_contacts["particle_id"]}
+    touching |= {int(i) for i in run.contacts["i"]} | {int(j) for j in run.contacts["j"]}
+    assert touching >= {int(i) for i in run.particles["id"]}
+    # its growth, as refsolver's: snapshots of the prisms in play, the last with all of them
     snaps = read_snapshots(out)
-    assert len(snaps) >= 2 and len(snaps[-1][1]["id"]) == n and np.all(snaps[-1][1]["n_contacts"] >= 1)
-    # with the base's forces of that step: near rest they carry the weight (polygon2d's heap
-    # repeats, so its last snapshot is at rest every time; cgal's heap follows memory addresses,
-    # and its last snapshot can catch a prism bouncing: measured 6.59 N and 8.85 N for 6.58 N)
+    assert len(snaps) >= 2 and len(snaps[-1][1]["id"]) == n
+    # with the contacts and the base's forces of that step: near rest they carry the weight
+    # (polygon2d's heap repeats, so its last snapshot is at rest every time; cgal's heap follows
+    # memory addresses, and its last snapshot can catch a prism bouncing: measured 6.59 N and
+    # 8.85 N for 6.58 N, and in CI two of ten prisms in the air)
     last = snaps[-1][1]
     if weight_in_snapshot:
+        assert np.all(last["n_contacts"] >= 1)
         assert np.sum(last["base_fn"]) == pytest.approx(float(np.sum(run.particles["mass"])) * 9.81, rel=0.05)
     return run
 
