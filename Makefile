@@ -56,11 +56,10 @@ paper-refsolver: setup
 	tools/sweep_chunks.sh sweeps/paper.toml 100 2 -- --workers $(WORKERS) $(ONLY)
 
 paper-liggghts: setup
-	tools/liggghts_ensemble.sh 2600 runs/paper
+	$(PY) -m heapcore sweep sweeps/paper-liggghts.toml --workers $(WORKERS)
 
 paper-yade: setup
-	$(PY) -m refsolver sweep sweeps/yade-crosscheck.toml --workers $(WORKERS)
-	SEEDS="1 2" tools/yade_ensemble.sh 150 runs/paper-small
+	$(PY) -m heapcore sweep sweeps/yade-crosscheck.toml --workers $(WORKERS)
 
 paper-study: setup
 	@mkdir -p runs/paper runs/paper-small  # a new machine has none: the committed heaps are carried

@@ -53,7 +53,7 @@ def paper_heap_particle_steps(dt: float) -> float:
     """Particle-steps of a complete wedge heap of PAPER_HEAP at the paper's defaults (RunConfig):
     the release at release_rate (the particles in play grow linearly), the fall of the last one
     from drop_height, all of settle_max_time and the averaging window, at time step dt (s)."""
-    from refsolver.config import RunConfig
+    from heapcore.config import RunConfig
     c = RunConfig()
     fall = math.sqrt(2 * c.drop_height / c.g)
     return (0.5 * PAPER_HEAP / c.release_rate + fall + c.settle_max_time + c.average_time) / dt * PAPER_HEAP
@@ -79,7 +79,7 @@ def _polygon_heap(n, a, work: Path) -> Path:
 
 def _sphere_data(n, a, work: Path) -> tuple[Path, float, float]:
     """LIGGGHTS data file of the sphere heap; returns it, the slab depth and the largest diameter (m)."""
-    from refsolver.particles import generate
+    from heapcore.particles import generate
     parts = generate(a.spec, n, a.seed)
     d = 2.0 * np.sqrt(parts.area / np.pi)
     rho3d = 3.0 * 5000.0 / (2.0 * d)  # mass rho2d A in a sphere of diameter d: 3 rho2d / (4 r)
@@ -158,7 +158,7 @@ TIMERS = {"refsolver-gear": time_refsolver("gear"), "refsolver-leapfrog": time_r
 # ---- workers (run in their own process) -------------------------------------------------------
 def worker_settle(a):
     """Lay the polygon heap on the lattice, settle it with refsolver, save x, y, theta."""
-    from refsolver.particles import generate
+    from heapcore.particles import generate
     from refsolver.simulation import Material, Simulation, stable_dt
     n = a.n[0]
     parts = generate(a.spec, n, a.seed)
@@ -174,7 +174,7 @@ def worker_settle(a):
 def polygon_sim_from(heap_file, integrator="gear"):
     """A refsolver Simulation holding the saved heap, at rest (the polygon engines' start), with
     the integrator at its default time step."""
-    from refsolver.particles import generate
+    from heapcore.particles import generate
     from refsolver.simulation import Material, Simulation, stable_dt
     h = np.load(heap_file)
     parts = generate(str(h["spec"]), int(h["n"]), int(h["seed"]))
@@ -186,7 +186,7 @@ def polygon_sim_from(heap_file, integrator="gear"):
 
 
 def worker_refsolver(a):
-    from refsolver.numba_setup import set_threads
+    from polycontact.numba_setup import set_threads
     set_threads(a.threads)
     sim = polygon_sim_from(a.heap, a.integrator)
     sim.run(round(a.resettle / sim.dt))

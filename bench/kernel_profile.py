@@ -28,8 +28,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from refsolver_steps import triangle_heap  # noqa: E402
 
 from numba import njit  # noqa: E402
-from refsolver import geometry  # noqa: E402
-from refsolver.numba_setup import set_threads  # noqa: E402
+from polycontact import geometry  # noqa: E402
+from polycontact.numba_setup import set_threads  # noqa: E402
 from refsolver.simulation import Simulation  # noqa: E402
 
 
@@ -104,7 +104,7 @@ def main():
     s = sim.state
     n = s.n_active
     sim.run(1)  # one step: fills the scratch (world vertices, boxes, per-pair results)
-    verts, aabb, out = sim._verts, sim._aabb, sim._pair_out[:len(s.pi)]
+    verts, aabb, out = sim._out.verts, sim._out.aabb, sim._out.pair_out[:len(s.pi)]
     pos = _state_positions(sim)
     box = ~((aabb[s.pi, 1] < aabb[s.pj, 0]) | (aabb[s.pj, 1] < aabb[s.pi, 0])
             | (aabb[s.pi, 3] < aabb[s.pj, 2]) | (aabb[s.pj, 3] < aabb[s.pi, 2]))

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from postprocess.contract import read_run  # noqa: E402
+from heapcore.contract import read_run  # noqa: E402
 from postprocess.landing import Landing  # noqa: E402
 
 

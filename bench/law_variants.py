@@ -37,14 +37,14 @@ import lone_particle as lone  # noqa: E402
 from numba import njit  # noqa: E402
 
 import refsolver.dynamics as dynamics  # noqa: E402
-import refsolver.forces as forces  # noqa: E402
+import polycontact.forces as forces  # noqa: E402
 import refsolver.leapfrog as leapfrog  # noqa: E402
-from refsolver.contact_law import contact_law as contact_law_source  # noqa: E402
-from refsolver.numba_setup import set_threads  # noqa: E402
+from polycontact.contact_law import contact_law as contact_law_source  # noqa: E402
+from polycontact.numba_setup import set_threads  # noqa: E402
 
 
 def _law(t_damp=1.0, t_spring=1.0, drop_spring_unloading=False):
-    """refsolver.contact_law with its tangential parts scaled: its own source, edited (the model
+    """polycontact.contact_law with its tangential parts scaled: its own source, edited (the model
     is untouched)."""
     src = inspect.getsource(contact_law_source)
     for a, b in (("ft_el = ft_prev + Yt * vt * dt",
@@ -134,10 +134,10 @@ def main():
 def wedges(n: int, seeds, out: Path):
     """Wedges under the paper's law and with the rocking damped x10 (gamma_n 4), measured."""
     import time
-    from postprocess.contract import read_run
+    from heapcore.contract import read_run
     from postprocess.summary import measure
     from refsolver import run as R
-    from refsolver.config import RunConfig
+    from heapcore.config import RunConfig
     print("| variant | seed | S_0.1 | S_0.2 | S_0.5 | angle [deg] | height [m] | dip (fit) | settled |")
     print("|---|---|---|---|---|---|---|---|---|")
     step = advance()

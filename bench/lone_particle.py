@@ -37,8 +37,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(ROOT))
 
-from refsolver.numba_setup import set_threads  # noqa: E402
-from refsolver.particles import generate  # noqa: E402
+from polycontact.numba_setup import set_threads  # noqa: E402
+from heapcore.particles import generate  # noqa: E402
 from refsolver.simulation import Material, Simulation, stable_dt  # noqa: E402
 
 SPEC = "4x5"

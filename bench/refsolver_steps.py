@@ -11,8 +11,8 @@ import math
 import time
 
 from lattice import triangle_sites
-from refsolver.numba_setup import set_threads
-from refsolver.particles import generate
+from polycontact.numba_setup import set_threads
+from heapcore.particles import generate
 from refsolver.simulation import Material, Simulation, stable_dt
 
 

@@ -26,7 +26,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", type=Path, default=ROOT / "docs")
     a = ap.parse_args()
-    from refsolver.numba_setup import set_threads
+    from polycontact.numba_setup import set_threads
     set_threads(1)
     rows = [{"integrator": i, "dt_over_default": s, "gamma_n": g, "e": restitution(g, i, s)}
             for i in INTEGRATORS for s in SCALES for g in GAMMAS]

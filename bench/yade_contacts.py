@@ -26,7 +26,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-from postprocess.contract import read_run  # noqa: E402
+from heapcore.contract import read_run  # noqa: E402
 from postprocess.summary import measure  # noqa: E402
 
 CONTACTS = ("polygon2d", "cgal")

@@ -1,6 +1,6 @@
 """heapdip post-processing: reads run directories of the data contract and measures them.
 
-Layers (docs/ARCHITECTURE.md): :mod:`postprocess.contract` reads and writes run directories
+Layers (docs/ARCHITECTURE.md): :mod:`heapcore.contract` reads and writes run directories
 (stdlib + numpy only, importable under YADE's Python); the compute objects
 (:mod:`.surface`, :mod:`.repose`, :mod:`.pressure`, :mod:`.balance`) measure a run;
 :mod:`.summary` and :mod:`.compare` combine them; :mod:`.plot` draws; :mod:`.cli` is the command line.
@@ -10,8 +10,8 @@ __version__ = "0.1.0"
 
 def load(path):
     """The run directory at ``path``, read and checked against the data contract (a
-    :class:`postprocess.contract.Run`; ``ContractError`` names what is wrong)."""
-    from postprocess.contract import read_run
+    :class:`heapcore.contract.Run`; ``ContractError`` names what is wrong)."""
+    from heapcore.contract import read_run
     return read_run(path)
 
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from postprocess.contract import Run
+from heapcore.contract import Run
 
 
 class MassBalance:

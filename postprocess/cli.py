@@ -17,9 +17,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from postprocess.provenance import add_version_flag
-from postprocess.contract import Run, read_meta, read_run
-from postprocess.errors import USER_ERRORS, AnalysisError, ConfigError
+from heapcore.provenance import add_version_flag
+from postprocess import __version__
+from heapcore.contract import Run, read_meta, read_run
+from heapcore.errors import USER_ERRORS, AnalysisError, ConfigError
 
 PROG = "heapdip-post"
 
@@ -81,12 +82,6 @@ def cmd_vtk(args):
     files = write_vtk(run, out)
     print(f"wrote {len(files)} files to {out}: " + ", ".join(f.name for f in files)
           + " (ParaView: File > Open; docs/paraview.md)")
-
-
-def cmd_liggghts(args):
-    from postprocess.liggghts import convert
-    path = convert(args.raw, args.out, overwrite=args.overwrite)
-    print(f"wrote {path}")
 
 
 def cmd_compare(args):
@@ -262,7 +257,7 @@ def cmd_synthetic(args):
 
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog=PROG, description="heapdip post-processing of run directories")
-    add_version_flag(ap, PROG)
+    add_version_flag(ap, PROG, postprocess=__version__)
     sub = ap.add_subparsers(dest="command", required=True)
     p = sub.add_parser("profile", help="pressure profile, dip, angle of repose, mass balance of one run")
     p.add_argument("run")
@@ -297,11 +292,6 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("check", help="check run directories against the data contract")
     p.add_argument("runs", nargs="+")
     p.set_defaults(func=cmd_check)
-    p = sub.add_parser("liggghts", help="turn the output of liggghts_inputs/heap.in into a run directory")
-    p.add_argument("raw", help="the deck's output directory (heap.dump, run.txt, log.lammps)")
-    p.add_argument("out", help="the run directory to write")
-    p.add_argument("--overwrite", action="store_true")
-    p.set_defaults(func=cmd_liggghts)
     p = sub.add_parser("synthetic", help="write a synthetic run with known answers")
     p.add_argument("out")
     p.add_argument("--dip", type=float, default=0.25, help="prescribed dip, 1 - p(0)/max (default 0.25)")

@@ -26,8 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from postprocess.contract import Run, read_snapshots
-from postprocess.errors import AnalysisError
+from heapcore.contract import Run, read_snapshots
+from heapcore.errors import AnalysisError
 from postprocess.pressure import BasePressureProfile
 from postprocess.repose import AngleOfRepose
 from postprocess.surface import HeapSurface

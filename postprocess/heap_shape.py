@@ -31,8 +31,8 @@ def triangle_fill(particle_area: float, height: float, angle_deg: float) -> floa
 
 def heptagon_area(spec: str, n: int, seed: int) -> float:
     """The summed area (m^2) of the n heptagons of spec and seed, as refsolver and YADE build
-    them (``refsolver.particles.generate``: the same particles for the same spec and seed)."""
-    from refsolver.particles import generate
+    them (``heapcore.particles.generate``: the same particles for the same spec and seed)."""
+    from heapcore.particles import generate
     return float(generate(spec, int(n), int(seed)).area.sum())
 
 

@@ -26,8 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from postprocess.contract import Run, read_snapshots
-from postprocess.errors import AnalysisError
+from heapcore.contract import Run, read_snapshots
+from heapcore.errors import AnalysisError
 from postprocess.strata import S_Q_FRACTIONS, release_order, spread
 from postprocess.surface import HeapSurface
 

@@ -27,8 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from postprocess.contract import Run
-from postprocess.errors import AnalysisError
+from heapcore.contract import Run
+from heapcore.errors import AnalysisError
 from postprocess.repose import AngleOfRepose
 from postprocess.surface import HeapSurface
 

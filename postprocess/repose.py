@@ -5,8 +5,8 @@ import math
 
 import numpy as np
 
-from postprocess.contract import Run
-from postprocess.errors import AnalysisError
+from heapcore.contract import Run
+from heapcore.errors import AnalysisError
 from postprocess.surface import HeapSurface
 
 

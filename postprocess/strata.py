@@ -26,8 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from postprocess.contract import Run
-from postprocess.errors import AnalysisError
+from heapcore.contract import Run
+from heapcore.errors import AnalysisError
 from postprocess.surface import HeapSurface
 
 S_Q_FRACTIONS = (0.1, 0.2, 0.5)

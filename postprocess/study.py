@@ -28,10 +28,10 @@ import numpy as np
 import pandas as pd
 
 from postprocess import __version__
-from postprocess.provenance import commit
+from heapcore.provenance import commit
 from postprocess.strata import S_Q_FRACTIONS
 from postprocess.compare import PARAMETER_COLUMNS, configuration, format_table, label_configurations, parameters, table_of
-from postprocess.errors import ConfigError
+from heapcore.errors import ConfigError
 from postprocess.centre_shape import CentreShape
 from postprocess.heap_shape import TriangleCheck
 from postprocess.summary import measure, summary

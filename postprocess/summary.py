@@ -11,7 +11,7 @@ import numpy as np
 
 from postprocess import __version__
 from postprocess.balance import MassBalance
-from postprocess.contract import Run
+from heapcore.contract import Run
 from postprocess.pressure import BasePressureProfile
 from postprocess.repose import AngleOfRepose
 from postprocess.strata import Strata

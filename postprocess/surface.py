@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from postprocess.contract import Run
-from postprocess.errors import AnalysisError
+from heapcore.contract import Run
+from heapcore.errors import AnalysisError
 
 
 def boundary_points(outlines: list[np.ndarray], per_edge: int = 4) -> np.ndarray:

@@ -18,8 +18,8 @@ import time
 import numpy as np
 
 from postprocess import __version__
-from postprocess.contract import refuse_unwritable, write_run
-from refsolver.particles import ParticleSpec, generate
+from heapcore.contract import refuse_unwritable, write_run
+from heapcore.particles import ParticleSpec, generate
 
 
 def dip_law_coefficients(dip: float) -> tuple[float, float, float]:

@@ -20,7 +20,7 @@ from pathlib import Path
 import meshio
 import numpy as np
 
-from postprocess.contract import Run, read_snapshots
+from heapcore.contract import Run, read_snapshots
 
 STRATA = 10
 DISC_SIDES = 24

@@ -1,4 +1,4 @@
-"""Gear predictor-corrector of 5th order for second-order equations (MODEL.md "Integration";
+"""Gear predictor-corrector of 5th order for second-order equations (docs/model.md "Integration";
 paper A.6; Allen and Tildesley, Computer Simulation of Liquids, Sec. 3.2 and App. E).
 
 The state of every degree of freedom is six scaled derivatives r_k = dt^k / k! d^k r / dt^k,
@@ -7,7 +7,7 @@ k = 0..5, stored as an array of shape (6, N, 3) for the N particles' (x, y, thet
 from __future__ import annotations
 
 import numpy as np
-import refsolver.numba_setup  # noqa: F401  (threading layer, before any kernel)
+import polycontact.numba_setup  # noqa: F401  (threading layer, before any kernel)
 from numba import njit, prange
 
 # corrector coefficients for second-order equations with six values

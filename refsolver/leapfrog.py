@@ -10,7 +10,7 @@ half a step earlier. The forces at step n are evaluated at x_n with v_{n-1/2}; t
 """
 from __future__ import annotations
 
-import refsolver.numba_setup  # noqa: F401  (threading layer, before any kernel)
+import polycontact.numba_setup  # noqa: F401  (threading layer, before any kernel)
 from numba import njit, prange
 
 
@@ -26,9 +26,3 @@ def kick_drift(motion, acc, dt, n):
             motion[1, i, d] += h * acc[i, d]
             motion[0, i, d] += motion[1, i, d]
 
-
-def half_step_back(v, a, dt):
-    """r1 of a particle created with velocity v under the constant acceleration a (each (3,)):
-    dt v_{-1/2} = dt (v - dt a / 2), so that its free flight is exact, x(t) = x0 + v t + a t^2 / 2
-    at every step, as in Gear."""
-    return [dt * (v[d] - 0.5 * dt * a[d]) for d in range(3)]

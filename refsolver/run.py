@@ -3,7 +3,7 @@ and ``python -m refsolver resume``).
 
 Orchestration only: generate the particles, release them by the protocol, settle, average the
 base forces, write the data contract. The run directory exists from the first step on, marked
-``interrupted`` with a checkpoint (refsolver.checkpoint), renewed every ``checkpoint_every``
+``interrupted`` with a checkpoint (heapcore.checkpoint), renewed every ``checkpoint_every``
 seconds of wall time and at Ctrl-C or SIGTERM, until the run ends: ``complete`` (the checkpoint
 goes), ``failed`` (the last good checkpoint stays) or ``interrupted`` (resume it).
 """
@@ -16,16 +16,16 @@ from pathlib import Path
 
 import numba
 
-from postprocess.contract import clear_cut_short_writes
-from refsolver import __version__, checkpoint
-from refsolver.blowup import BlowUpGuard
-from refsolver.config import ConfigError, RunConfig, validate, time_step
-from refsolver.forces import FORCE_POINT_CENTROID, FORCE_POINT_CHORD, STAT_MULTI_CROSS, STAT_NESTED
-from refsolver.numba_setup import busy_machine_note, set_threads
-from refsolver.particles import Particles, generate
-from refsolver.record import heap_metadata, refuse_existing
-from refsolver.run_lock import hold, lock_file
-from refsolver.resumable import build_resumable, interrupted_config
+from heapcore.contract import clear_cut_short_writes
+from heapcore import __version__, checkpoint
+from polycontact.blowup import BlowUpGuard
+from heapcore.config import ConfigError, RunConfig, validate, time_step
+from polycontact.forces import FORCE_POINT_CENTROID, FORCE_POINT_CHORD, STAT_MULTI_CROSS, STAT_NESTED
+from polycontact.numba_setup import busy_machine_note, set_threads
+from heapcore.particles import Particles, generate
+from heapcore.record import heap_metadata, refuse_existing
+from heapcore.run_lock import hold, lock_file
+from heapcore.resumable import build_resumable, interrupted_config
 from refsolver.simulation import Material, Simulation
 
 CHECKPOINT_EVERY = 300.0  # s of wall time between checkpoints, by default

@@ -21,6 +21,6 @@ def small_heap(tmp_path):
 def one_numba_thread():
     """Kernels called inside the test process run on one thread: the tests' systems are small,
     and beside other work OpenMP's spinning threads make them many times slower
-    (refsolver/numba_setup.py). The thread tests run refsolver in processes of their own."""
-    from refsolver.numba_setup import set_threads
+    (polycontact/numba_setup.py). The thread tests run refsolver in processes of their own."""
+    from polycontact.numba_setup import set_threads
     set_threads(1)

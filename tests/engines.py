@@ -17,7 +17,7 @@ def skip_unless_two_idle_cores():
     OpenMP's threads wait for a core at every parallel region (docs/performance.md), and a
     seconds-long heap takes minutes."""
     import os
-    from refsolver.numba_setup import idle_cores, other_runnable
+    from polycontact.numba_setup import idle_cores, other_runnable
     busy = other_runnable()
     if idle_cores(busy) < 2:
         pytest.skip(f"{busy:.0f} other tasks running on {os.cpu_count()} cores: two threads would wait "

@@ -77,8 +77,8 @@ def test_out_that_is_a_file_is_one_line(capsys, tmp_path):
 
 
 def test_the_lock_is_the_same_through_a_symlink(tmp_path):
-    from refsolver.config import ConfigError
-    from refsolver.run_lock import hold
+    from heapcore.config import ConfigError
+    from heapcore.run_lock import hold
     real = tmp_path / "runs" / "heap"
     real.mkdir(parents=True)
     (tmp_path / "alias").symlink_to(real)

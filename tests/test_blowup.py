@@ -4,10 +4,10 @@ import json
 
 import pytest
 
-from refsolver.config import RunConfig, paper_dt, stable_dt
-from refsolver.forces import FORCE_POINT_CENTROID
-from refsolver.particles import generate
-from refsolver.protocols import EngineError
+from heapcore.config import RunConfig, paper_dt, stable_dt
+from polycontact.forces import FORCE_POINT_CENTROID
+from heapcore.particles import generate
+from heapcore.errors import EngineError
 from refsolver.run import run
 from refsolver.simulation import Material, Simulation
 
@@ -66,7 +66,7 @@ def test_rising_energy_fails_the_run_and_keeps_the_last_good_checkpoint(tmp_path
     assert meta["status"] == "failed"
     assert "more than the" in meta["status_reason"] and "brought in" in meta["status_reason"]
     assert (path / "checkpoint.npz").is_file()
-    from refsolver.config import ConfigError
+    from heapcore.config import ConfigError
     from refsolver.run import resume
     with pytest.raises(ConfigError, match=r"status 'failed' \(its last good checkpoint is kept\)"):
         resume(path, progress_stream=None)

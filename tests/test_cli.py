@@ -113,13 +113,17 @@ def test_profile_of_a_small_heap_notes_the_smaller_bins_and_an_explicit_number_i
 
 
 def test_every_command_names_its_versions_and_commit():
-    """--version on refsolver, heapdip-post and the LIGGGHTS wrapper (YADE's: test_yade.py)."""
+    """--version on refsolver, heapdip-post, the sweep and the LIGGGHTS wrapper (YADE's:
+    test_yade.py): the core's version, the command's own package's, the commit."""
     import re
-    for cmd in ([sys.executable, "-m", "refsolver", "--version"], [sys.executable, "-m", "postprocess", "--version"],
-                ["bash", "tools/liggghts_heap.sh", "--version"]):
+    for cmd, own in (([sys.executable, "-m", "refsolver", "--version"], ", refsolver "),
+                     ([sys.executable, "-m", "postprocess", "--version"], ", postprocess "),
+                     ([sys.executable, "-m", "heapcore", "--version"], ""),
+                     (["bash", "tools/liggghts_heap.sh", "--version"], "")):
         r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=60)
-        assert r.returncode == 0 and re.search(r"refsolver \d+\.\d+\.\d+, postprocess \d+\.\d+\.\d+, commit "
-                                               r"([0-9a-f]{12}(\+dirty)?|unknown)", r.stdout), (cmd, r.stdout, r.stderr)
+        assert r.returncode == 0 and re.search(r"heapcore \d+\.\d+\.\d+%s, commit ([0-9a-f]{12}(\+dirty)?|unknown)"
+                                               % (re.escape(own) + r"\d+\.\d+\.\d+" if own else ""),
+                                               r.stdout), (cmd, r.stdout, r.stderr)
 
 
 def test_a_carpet_is_marked_as_no_heap_and_left_out_of_compare(tmp_path):

@@ -5,7 +5,7 @@ import shutil
 import numpy as np
 import pytest
 
-from postprocess.contract import CONTRACT_VERSION, ContractError, read_run, write_run
+from heapcore.contract import CONTRACT_VERSION, ContractError, read_run, write_run
 from postprocess.synthetic import synthetic_heap
 
 

@@ -1,4 +1,4 @@
-"""The layered sequence's rule (refsolver.protocols.layer_widths): every particle goes into a
+"""The layered sequence's rule (heapcore.protocols.layer_widths): every particle goes into a
 layer. Until refsolver 0.2.1 the rule assumed a packing that the layer spacing does not give, so
 a quarter of the paper's 3400 particles were left over and put on the apex one at a time: a
 point-source cap on a layered heap, and 43 s of simulated time instead of 4."""
@@ -8,14 +8,14 @@ import math
 import numpy as np
 import pytest
 
-import refsolver
+import heapcore
 
 from refsolver import __version__, run as R
-from refsolver.config import RunConfig
-from refsolver.particles import generate
-from refsolver.progress import Progress
-from refsolver.protocols import build_heap, layer_count, layer_widths, plan_release
-from refsolver.sweep import Job
+from heapcore.config import RunConfig
+from heapcore.particles import generate
+from heapcore.progress import Progress
+from heapcore.protocols import build_heap, layer_count, layer_widths, plan_release
+from heapcore.ensemble import Job
 
 
 @pytest.mark.parametrize("n, spec", [(3400, "4x4-5.5"), (150, "4x4-5.5"), (20, "4x5")])
@@ -59,9 +59,9 @@ def test_a_layered_heap_releases_one_batch_per_layer():
 ])
 def test_a_sweep_keeps_the_runs_of_earlier_versions_that_are_the_same_heaps(tmp_path, monkeypatch, version,
                                                                             protocol, state):
-    monkeypatch.setattr(refsolver, "SAME_HEAPS", {"0.3.9": ("wedge",)})
+    monkeypatch.setattr(heapcore, "SAME_HEAPS", {"0.3.9": ("wedge",)})
     cfg = RunConfig(protocol=protocol, out=str(tmp_path / "run"))
     (tmp_path / "run").mkdir()
     (tmp_path / "run" / "run.json").write_text(json.dumps(
-        {"status": "complete", "engine_version": version, "protocol": protocol}))
+        {"status": "complete", "engine": "refsolver", "engine_version": version, "protocol": protocol}))
     assert Job("x", 1, cfg).state() == state

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from postprocess.balance import MassBalance
-from postprocess.contract import ContractError, read_run
-from postprocess.liggghts import convert
+from heapcore.contract import ContractError, read_run
+from liggghts_adapter.read import convert
 from postprocess.repose import AngleOfRepose
 from tests.engines import requires_liggghts
 
@@ -53,7 +53,7 @@ def test_truncated_dump_is_refused_in_one_line(slab_heap, tmp_path):
     (raw / "heap.dump").write_text("\n".join(lines[:-5]) + "\n")
     with pytest.raises(ContractError, match="truncated dump: 200 atoms announced, 195 rows"):
         convert(raw, tmp_path / "run")
-    r = subprocess.run([sys.executable, "-m", "postprocess", "liggghts", str(raw), str(tmp_path / "run2")],
+    r = subprocess.run([sys.executable, "-m", "liggghts_adapter", "convert", str(raw), str(tmp_path / "run2")],
                        cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 1
     assert r.stderr.strip().count("\n") == 0 and "truncated dump" in r.stderr

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from postprocess.contract import read_run
-from postprocess.errors import AnalysisError
+from heapcore.contract import read_run
+from heapcore.errors import AnalysisError
 from postprocess.pressure import BasePressureProfile, fit_even_quartic, fold_and_bin
 from postprocess.summary import measure
 from postprocess.synthetic import dip_law, dip_law_coefficients, synthetic_heap
@@ -116,7 +116,7 @@ def test_a_small_heap_is_binned_with_fewer_contacts_only_when_allowed(small_heap
 
 def _strata_of(x, y, t_release, centre=0.0, height=1.0):
     from types import SimpleNamespace
-    from postprocess.contract import Run
+    from heapcore.contract import Run
     from postprocess.strata import Strata
     n = len(x)
     run = Run(path="synthetic", meta={}, particles={"id": np.arange(n), "x": np.asarray(x), "y": np.asarray(y),
@@ -162,7 +162,7 @@ def _poured(tmp_path, path):
     freely (no contact, no sideways speed) in the snapshot of its release and then, one snapshot
     each, at the points of ``path``, [(fraction of its final x, touching?), ...], and at its final
     place from then on; snapshots every 0.01 s."""
-    from postprocess.contract import read_run, write_snapshots
+    from heapcore.contract import read_run, write_snapshots
     from postprocess.synthetic import synthetic_heap
     run = read_run(synthetic_heap(tmp_path / "h", base_particles=24))
     p = run.particles
@@ -202,8 +202,8 @@ def test_landings_tell_a_carpet_run_out_along_the_surface_from_one_thrown_in_fli
 
 
 def test_landings_need_fine_snapshots(tmp_path):
-    from postprocess.contract import read_snapshots, write_snapshots
-    from postprocess.errors import AnalysisError
+    from heapcore.contract import read_snapshots, write_snapshots
+    from heapcore.errors import AnalysisError
     from postprocess.landing import Landing
     run = _poured(tmp_path, [])
     coarse = [(10.0 * t, tab) for t, tab in read_snapshots(run.path)]  # 0.1 s apart

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from refsolver.particles import (ParticleSpec, ellipse_polygon, generate, interior_angles,
+from heapcore.particles import (ParticleSpec, ellipse_polygon, generate, interior_angles,
                                  polygon_properties)
 
 

@@ -6,11 +6,11 @@ import pytest
 from shapely.geometry import Polygon, box
 
 from refsolver.gear import correct, predict
-from refsolver.geometry import (SEP_CONTACT, SEP_EDGE_OF_I, SEP_UNKNOWN, base_overlap, new_scratch,
+from polycontact.geometry import (SEP_CONTACT, SEP_EDGE_OF_I, SEP_UNKNOWN, base_overlap, new_scratch,
                                 pair_overlap, polygon_overlap)
-from refsolver.particles import ParticleSpec, Particles, ellipse_polygon, generate, polygon_properties
+from heapcore.particles import ParticleSpec, Particles, ellipse_polygon, generate, polygon_properties
 from refsolver.simulation import Material, Simulation, stable_dt
-from refsolver.forces import FORCE_POINT_CENTROID
+from polycontact.forces import FORCE_POINT_CENTROID
 
 INTEGRATORS = ("gear", "leapfrog")  # every test of the dynamics runs on both, each at its default dt
 
@@ -277,14 +277,14 @@ def test_gear_error_on_a_harmonic_oscillator_falls_at_high_order():
 @pytest.mark.parametrize("busy, cores, idle", [(0, 2, 2), (1, 2, 1), (5, 2, 1), (0, 1, 1), (1, 4, 3)])
 def test_default_threads_are_the_cores_other_tasks_leave_idle(monkeypatch, busy, cores, idle):
     import numba
-    from refsolver import numba_setup
+    from polycontact import numba_setup
     monkeypatch.setattr(numba_setup.os, "cpu_count", lambda: cores)
     monkeypatch.setattr(numba.config, "NUMBA_NUM_THREADS", 4)
     assert numba_setup.idle_cores(busy) == idle
 
 
 def test_runnable_tasks_are_read_from_proc_loadavg(tmp_path):
-    from refsolver.numba_setup import other_runnable
+    from polycontact.numba_setup import other_runnable
     (tmp_path / "loadavg").write_text("0.50 0.40 0.30 3/250 1234\n")
     assert other_runnable(tmp_path / "loadavg") == 2.0  # two besides the reader
 
@@ -345,7 +345,8 @@ def test_the_rocking_couple_between_two_particles_opposes_their_relative_rotatio
 def test_the_kernel_cache_follows_the_compiled_sources_only():
     """The compiled-kernel cache is keyed on the modules numba compiles, what they import
     included (forces.py jits contact_law.py's law), and not on the orchestration around them."""
-    from refsolver.numba_setup import kernel_sources
+    from polycontact.numba_setup import kernel_sources
     names = {f.name for f in kernel_sources()}
     assert {"contact_law.py", "geometry.py", "forces.py", "dynamics.py", "leapfrog.py", "gear.py"} <= names
-    assert not names & {"run.py", "cli.py", "resumable.py", "record.py", "simulation.py", "sweep.py"}
+    assert not names & {"run.py", "cli.py", "simulation.py", "model.py"}
+    assert {f.parent.name for f in kernel_sources()} == {"polycontact", "refsolver"}

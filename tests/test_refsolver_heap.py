@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from postprocess.contract import read_run
+from heapcore.contract import read_run
 from postprocess.summary import measure
 from tests.engines import skip_unless_two_idle_cores
 
@@ -114,7 +114,7 @@ def test_an_existing_run_is_not_overwritten(heaps):
 def test_snapshots_follow_the_heap_as_it_grows(leapfrog_heap):
     """Every 0.2 s a snapshot of the particles in play; the last one, taken in the settling, is
     the heap that was then measured, and the growth history measures each like the final heap."""
-    from postprocess.contract import read_snapshots
+    from heapcore.contract import read_snapshots
     from postprocess.growth import GrowthHistory
     run = read_run(leapfrog_heap)
     snaps = read_snapshots(leapfrog_heap)
@@ -157,7 +157,7 @@ def test_a_source_that_rises_with_the_heap_drops_every_particle_from_the_same_ga
     """--source-gap: each particle is created source_gap above the highest point of the particles
     that have hit something, so its first strike comes after a fall of about that gap, while the
     heap grows (the snapshots follow each particle from its creation)."""
-    from postprocess.contract import read_run, read_snapshots
+    from heapcore.contract import read_run, read_snapshots
     out = _build(["--protocol", "wedge", "--particles", "4x5", "--n", 40, "--seed", 3, "--integrator", "leapfrog",
                   "--threads", 1, "--source-gap", 0.03, "--release-rate", 50, "--release-speed", 0.5,
                   "--settle-max-time", 0.5, "--snapshot-every", 0.01], tmp_path / "rise")

@@ -213,8 +213,8 @@ def test_resume_refuses_a_config_from_an_unknown_version(killed):
 
 def test_a_checkpoint_that_cannot_be_written_keeps_the_previous_and_the_run_goes_on(tmp_path, monkeypatch,
                                                                                     capsys):
-    from refsolver import checkpoint
-    from refsolver.config import RunConfig
+    from heapcore import checkpoint
+    from heapcore.config import RunConfig
     from refsolver.run import run
     real_save, calls = checkpoint.save, []
 

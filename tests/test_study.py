@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postprocess.contract import read_run
+from heapcore.contract import read_run
 from postprocess.study import Study, read_study
 from postprocess.synthetic import synthetic_heap
 

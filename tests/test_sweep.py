@@ -9,10 +9,13 @@ import sys
 import time
 from pathlib import Path
 
+import re
+
 import pytest
 
-from refsolver.config import ConfigError
-from refsolver.sweep import expand
+from heapcore.config import ConfigError
+from heapcore.ensemble import expand
+from tests.engines import requires_liggghts, requires_yade
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = """
@@ -179,8 +182,8 @@ def test_a_heap_of_the_committed_study_is_not_built_again(tmp_path):
 
 def test_a_heap_that_another_process_builds_is_neither_resumed_nor_started_again(tmp_path):
     """Two sweeps over one runs directory: the one that finds a heap held leaves it alone, and a
-    resume of a held heap is one error line that writes nothing (refsolver.run_lock)."""
-    from refsolver.run_lock import hold, is_held, lock_file
+    resume of a held heap is one error line that writes nothing (heapcore.run_lock)."""
+    from heapcore.run_lock import hold, is_held, lock_file
     f = _sweep_file(tmp_path)
     jobs = expand(f)
     held, free = jobs[0].out, jobs[1].out
@@ -198,3 +201,93 @@ def test_a_heap_that_another_process_builds_is_neither_resumed_nor_started_again
         assert f"skipping {held}: another process builds it" in r.stderr
         assert list(held.iterdir()) == [] and all(_status(j.out) == "complete" for j in jobs[1:])
     assert not is_held(held)
+
+
+MIXED = """
+[sweep]
+out = "{out}"
+seeds = [2]
+[base]
+protocol = "layered"
+particles = "4x4-5.5"
+force_point = "centroid"
+settle_max_time = 0.3
+average_time = 0.01
+[[config]]
+name = "ref"
+n = 6
+[[config]]
+name = "yade"
+engine = "yade"
+n = 6
+[[config]]
+name = "lig"
+engine = "liggghts"
+n = 20
+seeds = [10007]
+vars = {{ protocol = "layered", settle_max = 0.2 }}
+"""
+
+
+def test_one_sweep_file_mixes_the_three_engines(tmp_path):
+    """Each [[config]] names its engine; each heap becomes that engine's own command, with the
+    shared keys as flags (YADE's leapfrog by default), LIGGGHTS' variables as -var pairs and its
+    own prime seeds; the same rule for what is built already."""
+    f = tmp_path / "mixed.toml"
+    f.write_text(MIXED.format(out=tmp_path / "runs"))
+    jobs = {j.name: j for j in expand(f)}
+    assert [(j.engine, j.seed) for j in jobs.values()] == [("refsolver", 2), ("yade", 2), ("liggghts", 10007)]
+    ref, yade, lig = (jobs[k].command(1) for k in ("ref", "yade", "lig"))
+    assert ref[1:4] == ["-m", "refsolver", "run"] and ref[ref.index("--n") + 1] == "6"
+    assert yade[0].endswith("tools/yade-repeatable") and "yade_scripts/heap.py" in yade
+    assert yade[yade.index("--integrator") + 1] == "leapfrog" and yade[yade.index("--seed") + 1] == "2"
+    assert yade[yade.index("--drop-height") + 1] == "0.1" and yade[yade.index("--contact") + 1] == "polygon2d"  # YADE's defaults
+    assert yade[yade.index("--out") + 1] == str(tmp_path / "runs" / "yade" / "seed-2")
+    assert lig[1].endswith("tools/liggghts_heap.sh") and lig[2:4] == ["20", str(tmp_path / "runs" / "lig" / "seed-10007")]
+    assert lig[lig.index("seed") + 1] == "10007" and ["-var", "settle_max", "0.2"] == lig[-3:]
+    # a complete YADE heap of another heapcore version is another heap: left alone; a LIGGGHTS one is kept
+    for job, version in ((jobs["yade"], "0.0.1"), (jobs["lig"], None)):
+        job.out.mkdir(parents=True)
+        meta = {"status": "complete", "protocol": "layered", "engine": job.engine}
+        if version:
+            meta["code"] = {"heapcore": version}
+        (job.out / "run.json").write_text(json.dumps(meta))
+    assert (jobs["yade"].state(), jobs["lig"].state(), jobs["ref"].state()) == ("other-version", "complete", "new")
+
+
+@pytest.mark.parametrize("text, message", [
+    ('[[config]]\nname = "a"\nengine = "lammps"\n', "engine 'lammps' is not one of refsolver, yade, liggghts"),
+    ('[[config]]\nname = "a"\nengine = "liggghts"\nn = 10\nmu = 0.3\n', "unknown LIGGGHTS key(s) mu (n, np, vars)"),
+    ('[[config]]\nname = "a"\nengine = "liggghts"\nn = 10\nseeds = [10008]\n', "seed 10008 must be a prime above 10000"),
+    ('[[config]]\nname = "a"\nengine = "yade"\nwobble = 2\n', "config 'a': unknown key(s) wobble"),
+])
+def test_bad_engine_configs_are_one_line(tmp_path, text, message):
+    f = tmp_path / "s.toml"
+    f.write_text(f'[sweep]\nout = "{tmp_path / "r"}"\nseeds = [1]\n' + text)
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        expand(f)
+
+
+@pytest.mark.slow
+@pytest.mark.yade
+@pytest.mark.liggghts
+@requires_yade
+@requires_liggghts
+def test_a_mixed_sweep_builds_heaps_of_the_three_engines(tmp_path):
+    """One command, three engines: every heap complete and balanced, each made by its engine;
+    a second call builds nothing."""
+    from heapcore.contract import read_run
+    f = tmp_path / "mixed.toml"
+    f.write_text(MIXED.format(out=tmp_path / "runs"))
+    r = subprocess.run([sys.executable, "-m", "heapcore", "sweep", str(f), "--workers", "2", "--quiet"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=1500)
+    assert r.returncode == 0 and "complete 3" in r.stdout, r.stdout + r.stderr[-3000:]
+    for job in expand(f):
+        run = read_run(job.out)
+        assert run.meta["engine"] == job.engine and run.status == "complete"
+        weight = float(run.particles["mass"].sum()) * run.g
+        assert float(run.base_contacts["fn"].sum()) == pytest.approx(weight, rel=0.02)
+    stamps = [(j.out / "run.json").stat().st_mtime_ns for j in expand(f)]
+    r = subprocess.run([sys.executable, "-m", "heapcore", "sweep", str(f), "--quiet"], cwd=ROOT,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and [(j.out / "run.json").stat().st_mtime_ns for j in expand(f)] == stamps

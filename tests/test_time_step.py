@@ -1,6 +1,6 @@
 """refsolver's time step: for Gear half the paper's rule, because at the rule itself the Gear
 corrector is unstable for strongly damped modes; leapfrog is stable at the rule itself
-(refsolver.config.stable_dt, docs/refsolver.md "The time step").
+(heapcore.config.stable_dt, docs/refsolver.md "The time step").
 """
 from dataclasses import replace
 
@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from refsolver import run as R
-from refsolver.config import GEAR_DT_FRACTION, RunConfig, paper_dt, time_step
+from heapcore.config import GEAR_DT_FRACTION, RunConfig, paper_dt, time_step
 from refsolver.gear import correct, predict
 from refsolver.leapfrog import kick_drift
-from refsolver.progress import Progress
-from refsolver.protocols import build_heap, plan_release
+from heapcore.progress import Progress
+from heapcore.protocols import build_heap, plan_release
 from refsolver.simulation import Simulation
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from postprocess import cli
-from postprocess.contract import read_run, read_snapshots
+from heapcore.contract import read_run, read_snapshots
 from refsolver.cli import main as refsolver
 
 

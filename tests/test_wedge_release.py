@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from refsolver import protocols as P
-from refsolver.config import RunConfig
+from heapcore import protocols as P
+from heapcore.config import RunConfig
 
 
 class _Column:

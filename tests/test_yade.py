@@ -17,7 +17,7 @@ import pytest
 from shapely.geometry import Polygon, box
 
 from postprocess.balance import MassBalance
-from postprocess.contract import read_run, read_snapshots
+from heapcore.contract import read_run, read_snapshots
 from tests.engines import YADE, requires_yade
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -244,4 +244,4 @@ def test_polygon2d_repeats_and_resumes_to_the_same_files(tmp_path):
 def test_heap_py_names_its_versions_and_commit():
     r = subprocess.run([YADE, "-n", "-x", "yade_scripts/heap.py", "--version"], cwd=ROOT, capture_output=True,
                        text=True, timeout=120)
-    assert r.returncode == 0 and "heap.py (heapdip): refsolver " in r.stdout and ", commit " in r.stdout
+    assert r.returncode == 0 and "heap.py (heapdip): heapcore " in r.stdout and ", commit " in r.stdout

@@ -30,7 +30,7 @@ means a value, a flag or a path the command cannot take; 1 means data it cannot 
 directory as it found it, file by file: nothing written, nothing deleted. Paths are shortened to
 `{tmp}`, the case's directory.
 
-The bounds on sizes (`refsolver/config.py`): at most 100 000 particles (25 times the paper's
+The bounds on sizes (`heapcore/config.py`): at most 100 000 particles (25 times the paper's
 largest heap); full ellipse axes from 0.1 mm up to a quarter of the drop height; a time step of at
 least 1e-7 s, given or derived; at most as many numba threads as the machine has cores.
 

@@ -23,7 +23,7 @@ if [ -z "${HEAPDIP_NO_ENGINES:-}" ]; then
     /usr/bin/python3 -c 'import numba' >/dev/null 2>&1 || missing+=(python3-numba)
 fi
 "$PYTHON" -c 'import ensurepip, venv' >/dev/null 2>&1 || missing+=(python3-venv)
-# numba's OpenMP threading layer (refsolver/numba_setup.py) needs GNU OpenMP
+# numba's OpenMP threading layer (polycontact/numba_setup.py) needs GNU OpenMP
 [ -n "$(find /usr/lib /lib -name 'libgomp.so.1' -print -quit 2>/dev/null)" ] || missing+=(libgomp1)
 
 if [ ${#missing[@]} -gt 0 ]; then
@@ -54,7 +54,7 @@ fi
 # --- 3. refsolver's kernels ----------------------------------------------------
 # compiled once per version of their sources by .venv's numba (about 30 s of one core), here
 # rather than inside the first heap or test; a 3-particle heap of each integrator does it
-cache=$("$VENV/bin/python" -c 'import refsolver.numba_setup, numba; print(numba.config.CACHE_DIR)')
+cache=$("$VENV/bin/python" -c 'import polycontact.numba_setup, numba; print(numba.config.CACHE_DIR)')
 if ls "$cache"/*/dynamics.advance_gear-*.nbi "$cache"/*/dynamics.advance_leapfrog-*.nbi >/dev/null 2>&1; then
     say "refsolver's kernels compiled"
 else
@@ -73,7 +73,7 @@ fi
 # compiled once per version of refsolver's sources by Debian's numba (about 10 min of one core;
 # yade_scripts/polygon2d.py), here rather than inside the first YADE heap or test
 if [ -z "${HEAPDIP_NO_ENGINES:-}" ]; then
-    cache=$(/usr/bin/python3 -c 'import sys; sys.path.insert(0, "."); import numba, refsolver.numba_setup; print(numba.config.CACHE_DIR)')
+    cache=$(/usr/bin/python3 -c 'import sys; sys.path.insert(0, "."); import numba, polycontact.numba_setup; print(numba.config.CACHE_DIR)')
     if ls "$cache"/*/dynamics.contact_step-*.nbi >/dev/null 2>&1; then
         say "YADE's polygon2d kernels compiled"
     else

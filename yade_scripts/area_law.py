@@ -8,7 +8,7 @@ per interaction and from Python, and adds them to YADE's force container:
 - the overlap area A = V / t of prisms of thickness t; the force point S = the overlap's
   centroid; l1, l2 = the in-plane distances of S from the centres of mass; n = YADE's normal
   projected into the x-y plane (equal end faces tilt it out of the plane a little);
-- F_n, F_t by ``refsolver.contact_law`` (the very function the reference solver compiles):
+- F_n, F_t by ``polycontact.contact_law`` (the very function the reference solver compiles):
   F_el = Y A / l, the dA/dt damping with its cut-off, the incremental tangential spring
   Y_t = 2/7 Y with its damping and the Coulomb limit mu F_n;
 - the history (A and the elastic F_t of the last step) is kept per interaction, keyed by the
@@ -25,8 +25,9 @@ import math
 
 import numpy as np
 
-from refsolver.contact_law import contact_law
-from refsolver.protocols import EngineError
+from polycontact.contact_law import base_kinematics, contact_law, force_on_j, pair_kinematics, torque
+from heapcore.config import tangential_stiffness
+from heapcore.errors import EngineError
 from yade_scripts.contact_engine import PyRunnerContacts
 
 YADE_LAW_YOUNG = 1e-30  # Pa: YADE's own volumetric law is left with nothing to do
@@ -37,14 +38,15 @@ class AreaOverlapLaw(PyRunnerContacts):
     """The contact law, applied by a PyRunner between YADE's InteractionLoop and its integrator.
 
     O, Vector3: YADE's Omega and vector type; base_id: the body id of the base wall; particles:
-    refsolver.particles.Particles (particle k is the k-th body added); rho2d: kg/m^2; t: prism
+    heapcore.particles.Particles (particle k is the k-th body added); rho2d: kg/m^2; t: prism
     thickness (m); Y (N/m), mu, gamma_n, dt (s): the model's parameters; mu_base: the base's
     friction coefficient (None: mu).
     """
 
     def __init__(self, O, Vector3, base_id, particles, rho2d, t, Y, mu, gamma_n, dt, mu_base=None):
         self.O, self.Vector3, self.base_id = O, Vector3, base_id
-        self.t, self.Y, self.Yt, self.mu, self.gamma_n, self.dt = t, Y, 2.0 / 7.0 * Y, mu, gamma_n, dt
+        self.t, self.mu, self.gamma_n, self.dt = t, mu, gamma_n, dt
+        self.Y, self.Yt = Y, tangential_stiffness(Y)
         self.mu_base = mu if mu_base is None else mu_base
         self.particles = particles
         self.mass_all, self.inertia_all = particles.mass(rho2d), particles.inertia(rho2d)
@@ -101,11 +103,8 @@ class AreaOverlapLaw(PyRunnerContacts):
                 self._check_overlap(vol, sx, sy, (k,), (st,), pid, None)
                 nx, ny = 0.0, 1.0  # from the base into the particle
                 rx, ry = sx - st.pos[0], sy - st.pos[1]
-                l1 = math.hypot(rx, ry)
-                vel, w = st.vel, st.angVel[2]
-                vt = -(vel[0] - w * ry)  # t = (-1, 0)
                 m = self.mass[k]
-                m_t = 1.0 / (1.0 / m + l1 * l1 / self.inertia[k])
+                l1, vt, m_t = base_kinematics(rx, ry, st.vel[0], st.angVel[2], m, self.inertia[k])
                 A = vol / self.t
                 a_prev, ft_prev = history.get((id1, id2), (0.0, 0.0))
                 fn, ft, ft_el = contact_law(A, a_prev, ft_prev, l1, math.inf, m, m_t, vt,
@@ -113,7 +112,7 @@ class AreaOverlapLaw(PyRunnerContacts):
                 new_history[(id1, id2)] = (A, ft_el)
                 fx, fy = ft, fn  # F_n n - F_t t
                 O.forces.addF(pid, V3(fx, fy, 0.0))
-                O.forces.addT(pid, V3(0.0, 0.0, rx * fy - ry * fx))
+                O.forces.addT(pid, V3(0.0, 0.0, torque(rx, ry, fx, fy)))
                 base.append((k, sx, fn, ft))
                 if self.averaging:
                     self.avg_fn[k] = self.avg_fn.get(k, 0.0) + fn
@@ -134,24 +133,20 @@ class AreaOverlapLaw(PyRunnerContacts):
                 nx, ny = -nx, -ny
             rix, riy = sx - pi_[0], sy - pi_[1]
             rjx, rjy = sx - pj_[0], sy - pj_[1]
-            l1, l2 = math.hypot(rix, riy), math.hypot(rjx, rjy)
-            vi, vj, wi, wj = si.vel, sj.vel, si.angVel[2], sj.angVel[2]
-            vrx = (vj[0] - wj * rjy) - (vi[0] - wi * riy)
-            vry = (vj[1] + wj * rjx) - (vi[1] + wi * rix)
-            vt = -ny * vrx + nx * vry
-            mi, mj = self.mass[i], self.mass[j]
-            m_red = mi * mj / (mi + mj)
-            m_t = 1.0 / (1.0 / mi + 1.0 / mj + l1 * l1 / self.inertia[i] + l2 * l2 / self.inertia[j])
+            vi, vj = si.vel, sj.vel
+            l1, l2, vt, m_red, m_t = pair_kinematics(rix, riy, rjx, rjy, vi[0], vi[1], si.angVel[2],
+                                                     vj[0], vj[1], sj.angVel[2], nx, ny, self.mass[i],
+                                                     self.mass[j], self.inertia[i], self.inertia[j])
             A = vol / self.t
             a_prev, ft_prev = history.get((id1, id2), (0.0, 0.0))
             fn, ft, ft_el = contact_law(A, a_prev, ft_prev, l1, l2, m_red, m_t, vt,
                                         self.Y, self.Yt, self.gamma_n, self.mu, self.dt)
             new_history[(id1, id2)] = (A, ft_el)
-            fx, fy = fn * nx + ft * ny, fn * ny - ft * nx  # on j: F_n n - F_t t, t = (-ny, nx)
+            fx, fy = force_on_j(fn, ft, nx, ny)
             O.forces.addF(id2, V3(fx, fy, 0.0))
-            O.forces.addT(id2, V3(0.0, 0.0, rjx * fy - rjy * fx))
+            O.forces.addT(id2, V3(0.0, 0.0, torque(rjx, rjy, fx, fy)))
             O.forces.addF(id1, V3(-fx, -fy, 0.0))
-            O.forces.addT(id1, V3(0.0, 0.0, -(rix * fy - riy * fx)))
+            O.forces.addT(id1, V3(0.0, 0.0, -torque(rix, riy, fx, fy)))
             pairs.append((i, j, sx, sy, nx, ny, fn, ft))
         self.history = new_history
         self.pairs, self.base = pairs, base
@@ -245,5 +240,5 @@ class AreaOverlapLaw(PyRunnerContacts):
                 "normal": "YADE's normal projected into the x-y plane",
                 "overlap_area": "A = V / t",
                 "base": "Wall at y = 0 (Ig2_Wall_Polyhedra_PolyhedraGeom)",
-                "law": "yade_scripts/area_law.py (refsolver.contact_law per interaction)",
+                "law": "yade_scripts/area_law.py (polycontact.contact_law per interaction)",
                 "yade_law_young_Pa": YADE_LAW_YOUNG}

@@ -30,8 +30,8 @@ DEFAULTS = dict(heap="", steps=20, resettle=0.001, rho2d=5000.0, Y=1e7, mu=0.6, 
 
 def main(argv, G):
     import numpy as np
-    from refsolver.config import stable_dt
-    from refsolver.particles import generate
+    from heapcore.config import stable_dt
+    from heapcore.particles import generate
     from yade_scripts.yade_engine import YadeHeap
 
     ap = argparse.ArgumentParser(prog="bench_steps.py")

@@ -5,7 +5,7 @@ force to ``O.forces``. A failure it detects (an EngineError) must not escape int
 which would report it as a bare Python error: it is kept in ``error`` and the loop paused, and
 ``YadeHeap.run`` raises it after the step (the run is then written as failed).
 """
-from refsolver.protocols import EngineError
+from heapcore.errors import EngineError
 
 
 class PyRunnerContacts:

@@ -1,8 +1,8 @@
 # -*- coding: utf-8 -*-
 """heapdip: check that YADE can build heapdip's particles.
 
-Purpose   Imports heapdip's numpy-only modules under YADE's own Python (refsolver.particles,
-          postprocess.contract), builds the shared heptagons as prisms extruded in z with
+Purpose   Imports heapdip's numpy-only modules under YADE's own Python (heapcore.particles,
+          heapcore.contract), builds the shared heptagons as prisms extruded in z with
           polyhedra_utils.polyhedra, and compares YADE's volume and moment of inertia about z
           with the 2D values of the generator (V = A t, I_z = rho3D t J).
 Reference Matuttis, Granular Matter 1998, Sec. 3.1; docs/model.md "Particles".
@@ -21,8 +21,8 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))
 import numpy as np  # noqa: E402
 from yade import polyhedra_utils  # noqa: E402
 
-from postprocess.contract import CONTRACT_VERSION  # noqa: E402
-from refsolver.particles import generate  # noqa: E402
+from heapcore.contract import CONTRACT_VERSION  # noqa: E402
+from heapcore.particles import generate  # noqa: E402
 
 # --- parameters (override on the command line) ---------------------------------------------
 ap = argparse.ArgumentParser(prog="env_check.py")

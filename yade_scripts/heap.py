@@ -2,11 +2,11 @@
 """heapdip: a 2D heap of extruded heptagon prisms in YADE, with the paper's area-overlap law.
 
 Purpose   Builds one heap by the wedge or the layered sequence (docs/model.md) out of the very
-          heptagons of refsolver's generator (same spec, same seed), extruded in z to prisms of
+          heptagons of heapcore's generator (same spec, same seed), extruded in z to prisms of
           thickness t, integrated by YADE's NewtonIntegrator; settles, averages the base forces
           and writes a run directory of the data contract (docs/data_contract.md), to be read
           by `python -m postprocess`. The contact forces (--contact):
-            polygon2d  the paper's 2D geometry and law, compiled (refsolver's kernels), called
+            polygon2d  the paper's 2D geometry and law, compiled (polycontact's kernels), called
                        from YADE's loop: yade_scripts/polygon2d.py (default; -jN gives it N threads)
             cgal       YADE's polyhedra geometry (CGAL) with the paper's law in Python:
                        yade_scripts/area_law.py (the independent check; 50 times slower; -j1 only)
@@ -32,42 +32,16 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))
 import argparse  # noqa: E402
 import json  # noqa: E402
 import time  # noqa: E402
-from dataclasses import dataclass, fields  # noqa: E402
+from dataclasses import fields  # noqa: E402
 from pathlib import Path  # noqa: E402
-from typing import ClassVar  # noqa: E402
 
-from refsolver.cli import HELP, add_config_flags, config_from_args  # noqa: E402
-from postprocess.provenance import add_version_flag  # noqa: E402
-from refsolver.config import ConfigError, RunConfig, time_step, validate  # noqa: E402
+from heapcore.flags import HELP, add_config_flags, config_from_args  # noqa: E402
+from heapcore.provenance import add_version_flag  # noqa: E402
+from heapcore.config import ConfigError, YadeHeapConfig, time_step, validate  # noqa: E402
 from yade_scripts.yade_engine import CONTACTS  # noqa: E402
 
 
-# --- parameters (flags, a TOML file via --config, or yade-batch table columns) ---------------
-@dataclass
-class YadeHeapConfig(RunConfig):
-    """RunConfig with YADE's defaults for a small heap (minutes) and its own parameters.
-
-    With a few dozen prisms only the layered sequence makes a heap: poured from a point (the
-    wedge sequence), they spread into a carpet one particle thick, in YADE as in refsolver
-    (docs/yade.md). The wedge defaults below are for runs of a few hundred."""
-    protocol: str = "layered"
-    n: int = 30
-    particles: str = "4x4-5.5"
-    contact: str = "polygon2d"  # polygon2d | cgal (yade_scripts/yade_engine.CONTACTS)
-    force_point: str = ""  # "": the contact engine's own (polygon2d: chord, the paper's; cgal: centroid)
-    drop_height: float = 0.10  # m: low, so that a few dozen prisms make a heap, not a carpet
-    release_speed: float = 1.0  # m/s: 10 mm apart at the source at 100/s (no collisions in the air)
-    release_rate: float = 100.0  # particles per second
-    settle_max_time: float = 1.0  # s
-    average_time: float = 0.02  # s
-    thickness: float = 0.005  # m: prism thickness t (the 2D results do not depend on it)
-    # YADE's NewtonIntegrator is a leapfrog; its default time step is the paper's own rule, where
-    # leapfrog is stable (refsolver.config.DT_LIMIT_FRACTION; docs/yade.md)
-    integrator: str = "leapfrog"
-    INTEGRATORS: ClassVar[tuple] = ("leapfrog",)
-    out: str = "runs/yade-heap"
-
-
+# --- parameters (flags, a TOML file via --config, or yade-batch table columns): heapcore.config.YadeHeapConfig
 YADE_HELP = dict(HELP, thickness="prism thickness t, m", threads="ignored: yade -jN sets the threads",
                  contact="the contact engine: polygon2d (the paper's 2D geometry, compiled; default) or "
                          "cgal (YADE's polyhedra geometry; -j1 only)",
@@ -111,7 +85,7 @@ def parse_config(argv):
 
 def resumed_config(path: Path) -> YadeHeapConfig:
     """The config of the interrupted YADE run in path; one-line ConfigErrors when it is not one."""
-    from refsolver.resumable import interrupted_config
+    from heapcore.resumable import interrupted_config
     if not path.is_dir():
         raise ConfigError(f"{path}: no such run directory")
     cfg = interrupted_config(path, "yade", YadeHeapConfig)
@@ -138,7 +112,7 @@ def check(cfg, m_min, threads):
         try:
             import numba  # noqa: F401
         except ImportError as e:
-            raise ConfigError(f"--contact polygon2d compiles refsolver's kernels with numba, which YADE's "
+            raise ConfigError(f"--contact polygon2d compiles polycontact's kernels with numba, which YADE's "
                               f"python3 cannot import ({e}): apt-get install python3-numba (make setup), "
                               f"or run --contact cgal") from None
     if not (isinstance(cfg.thickness, (int, float)) and cfg.thickness > 0):
@@ -164,10 +138,10 @@ def repeatable(contact: str) -> dict:
 # --- setup and run -----------------------------------------------------------------------------
 def main(argv, yade_globals):
     t_wall = time.perf_counter()
-    from refsolver.particles import generate
-    from refsolver.record import heap_metadata, refuse_existing
-    from refsolver.resumable import NAME, build_resumable
-    from refsolver.run_lock import hold
+    from heapcore.particles import generate
+    from heapcore.record import heap_metadata, refuse_existing
+    from heapcore.resumable import NAME, build_resumable
+    from heapcore.run_lock import hold
     from yade_scripts.yade_engine import YadeHeap
     O = yade_globals["O"]
 
@@ -187,7 +161,7 @@ def main(argv, yade_globals):
             from yade_scripts import scene_checkpoint
             save = lambda path, phase_now, wall: scene_checkpoint.save(path, heap, phase_now, wall)  # noqa: E731
         if opts.resume:  # a polygon2d run (resumed_config)
-            from postprocess.contract import clear_cut_short_writes
+            from heapcore.contract import clear_cut_short_writes
             phase, wall_before = scene_checkpoint.load(out / NAME, heap, cfg.protocol)
             clear_cut_short_writes(out)
             t_wall -= wall_before

@@ -22,7 +22,7 @@ import argparse  # noqa: E402
 import json  # noqa: E402
 import math  # noqa: E402
 
-from refsolver.particles import generate  # noqa: E402
+from heapcore.particles import generate  # noqa: E402
 from yade_scripts.yade_engine import YadeHeap  # noqa: E402
 
 # --- parameters ---------------------------------------------------------------------------------

@@ -8,10 +8,10 @@ step, which
    C++ loop over the bodies), the turn about z from each ``state.ori``, and the velocities as
    leapfrog differences (x_n - x_{n-1}) / dt, which are YADE's v_{n-1/2} (a prism's first step
    uses the velocity it was created with);
-2. computes every contact force with refsolver's compiled kernels, the very geometry and law of
+2. computes every contact force with polycontact's compiled kernels, the very geometry and law of
    the reference solver: the overlap polygon of two heptagons, the base as the half-plane
    y <= 0, the paper's law with its history per contact, a Verlet list on a cell grid
-   (``refsolver.simulation.Simulation.contact_forces``);
+   (``polycontact.model.ContactModel.contact_forces``);
 3. adds each prism's force and torque to ``O.forces``.
 So no YADE collider, interaction loop or CGAL runs, and the force point can be the paper's
 (the chord's middle) as well as the overlap's centroid. Gravity is the integrator's.
@@ -27,9 +27,9 @@ import numba
 import numpy as np
 from numba import njit
 
-from refsolver.protocols import EngineError
+from heapcore.errors import EngineError
 from yade_scripts.contact_engine import PyRunnerContacts
-from refsolver.simulation import Material, Simulation
+from polycontact.model import ContactModel, Material
 
 FORCE_POINTS = {"chord": 0, "centroid": 1}
 
@@ -49,7 +49,7 @@ def turns(q, p, theta0, out):
 class Polygon2DContacts(PyRunnerContacts):
     """The contact engine of one YADE scene (called by a PyRunner as ``apply()``).
 
-    O: YADE's Omega; particles: refsolver.particles.Particles (the generator's, in its order);
+    O: YADE's Omega; particles: heapcore.particles.Particles (the generator's, in its order);
     first_id: the body id of particle 0 (particle k is body first_id + k, created in order);
     rho2d (kg/m^2), Y (N/m), mu, gamma_n, g (m/s^2), mu_base, rocking, force_point ("chord" |
     "centroid"): the model's parameters; dt: time step (s); skin: Verlet distance (m);
@@ -62,7 +62,7 @@ class Polygon2DContacts(PyRunnerContacts):
         self.O, self._coords, self.first_id, self.dt = O, _utils.coordsAndDisplacements, first_id, dt
         material = Material(rho2d=rho2d, Y=Y, mu=mu, gamma_n=gamma_n, g=g, mu_base=mu_base,
                             rocking=rocking, force_point=FORCE_POINTS[force_point])
-        self.sim = Simulation(particles, material, dt, skin, integrator="leapfrog")
+        self.sim = ContactModel(particles, material, dt, skin)  # leapfrog's rates, as YADE's integrator
         self.forces = O.forces
         self.states, self.body_ids = [], []
         n = len(particles)
@@ -156,7 +156,7 @@ class Polygon2DContacts(PyRunnerContacts):
             add_t(bid, (0.0, 0.0, tz))
 
     def check(self):
-        """The reference solver's blow-up checks on the last step's state (refsolver.blowup)."""
+        """The reference solver's blow-up checks on the last step's state (polycontact.blowup)."""
         if self.sim.guard is not None:
             self.sim.guard.check(self.sim)
 
@@ -179,6 +179,6 @@ class Polygon2DContacts(PyRunnerContacts):
         return {"contact": "polygon2d", "contact_point": ("middle of the chord (the paper)"
                 if self.sim.material.force_point == 0 else "centroid of the overlap"),
                 "normal": "perpendicular to the chord (the paper)",
-                "base": "the half-plane y <= 0 (refsolver's kernel)",
-                "law": "refsolver.forces.evaluate, called once a step by a PyRunner",
+                "base": "the half-plane y <= 0 (polycontact's kernel)",
+                "law": "polycontact.forces.evaluate, called once a step by a PyRunner",
                 "neighbour_rebuilds": s.rebuilds}

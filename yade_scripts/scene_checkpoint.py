@@ -1,7 +1,7 @@
 """Checkpoints of a YADE heap on the polygon2d contact engine (issue 22): resumed, it takes the
 very steps of the uninterrupted run and writes the same files, bit for bit.
 
-A checkpoint is refsolver's file (``refsolver.checkpoint``: the header, the kernel's whole
+A checkpoint is the polygon engines' file (``heapcore.checkpoint``: the header, the kernel's whole
 ``State``, contact history included) with YADE's side added as ``extra`` arrays:
 - ``scene``: the bytes of ``O.save`` (YADE's own serialisation, exact: bodies with their
   positions, orientations, velocities v_{n-1/2}, shapes and masses, the engines, time and
@@ -11,15 +11,15 @@ A checkpoint is refsolver's file (``refsolver.checkpoint``: the header, the kern
   their creation's);
 - ``particle_steps``: the work done so far.
 cgal runs have no checkpoints: their law keeps Python objects per YADE interaction.
-Taken only at a safe point of ``refsolver.protocols`` (between two ``O.run`` calls).
+Taken only at a safe point of ``heapcore.protocols`` (between two ``O.run`` calls).
 """
 import os
 import tempfile
 
 import numpy as np
 
-from refsolver import checkpoint
-from refsolver.config import ConfigError
+from heapcore import checkpoint
+from heapcore.config import ConfigError
 
 SCENE_SUFFIX = ".yade.gz"  # O.save's binary format, gzipped
 
@@ -40,7 +40,7 @@ def save(path, heap, phase: dict, wall_time_s: float):
 def load(path, heap, protocol: str):
     """Restore ``heap`` (built afresh from the run's own config) from the checkpoint at path;
     return the phase record and the wall time spent before it (s). One-line ConfigErrors as
-    ``refsolver.checkpoint.load``'s, and when the file is not a YADE checkpoint."""
+    ``heapcore.checkpoint.load``'s, and when the file is not a YADE checkpoint."""
     phase, wall = checkpoint.load(path, heap.law.sim, protocol)
     extra = checkpoint.read_extra(path)
     missing = sorted({"scene", "ori0", "theta0", "last", "fresh", "v0", "particle_steps"} - set(extra))

@@ -1,13 +1,13 @@
 """YADE as a heapdip engine: the 2D heap of docs/model.md built from extruded heptagon prisms.
 
-The adapter offers the engine interface of ``refsolver.protocols`` (positions, velocities,
+The adapter offers the engine interface of ``heapcore.protocols`` (positions, velocities,
 activate, run, ...), so YADE's heaps are released, settled and averaged by the very code that
 drives the reference solver. What is YADE's own: the prisms (``polyhedra_utils.polyhedra``), the
 leapfrog integrator (NewtonIntegrator), the scene. The contact forces come from one of two
 contact engines, called by a PyRunner once a step:
 
 - ``polygon2d`` (the default; ``yade_scripts.polygon2d``): the paper's 2D geometry and law in
-  refsolver's compiled kernels, on the state read from YADE; no collider, no CGAL;
+  polycontact's compiled kernels (refsolver's too), on the state read from YADE; no collider, no CGAL;
 - ``cgal``: YADE's polyhedra geometry (CGAL: overlap volume, centroid, normal) with the paper's
   law per interaction in Python (``yade_scripts.area_law``), the independent check of the
   geometry, at 50 times the cost.
@@ -25,7 +25,8 @@ import math
 
 import numpy as np
 
-from refsolver.protocols import EngineError, Interrupted
+from heapcore.errors import EngineError
+from heapcore.protocols import Interrupted
 from yade_scripts.area_law import YADE_LAW_YOUNG, AreaOverlapLaw
 
 CONTACTS = ("polygon2d", "cgal")
@@ -34,7 +35,7 @@ CONTACTS = ("polygon2d", "cgal")
 class YadeHeap:
     """A YADE scene holding the base and the particles released so far.
 
-    particles: refsolver.particles.Particles; t: prism thickness (m); dt: time step (s);
+    particles: heapcore.particles.Particles; t: prism thickness (m); dt: time step (s);
     skin: Verlet distance (m); yade_globals: the builtins of the yade binary; contact: the contact
     engine (``CONTACTS``); force_point: "chord" (the paper's; polygon2d only) or "centroid"
     (None: polygon2d's chord, cgal's centroid); rocking: refsolver's rocking damping (polygon2d
@@ -92,7 +93,7 @@ class YadeHeap:
         self.ori0, self.theta_created, self.t_release = [], [], []
         self.particle_steps = 0
 
-    # --- the engine interface of refsolver.protocols ------------------------------------
+    # --- the engine interface of heapcore.protocols ------------------------------------
     @property
     def time(self) -> float:
         return self.O.time
@@ -127,7 +128,7 @@ class YadeHeap:
         b.state.inertia = V3(j, j, j)
         # NewtonIntegrator takes state.vel for the velocity half a step back, v_{-1/2}: created
         # with v - dt a / 2 (a = gravity), a prism's free flight is exact, x(t) = x0 + v t + a t^2
-        # / 2, as in refsolver (refsolver.leapfrog.half_step_back)
+        # / 2, as in refsolver (polycontact.model.half_step_back)
         b.state.vel = V3(vx, vy + 0.5 * self.dt * self.g, 0.0)
         b.state.angVel = V3(0.0, 0.0, omega)
         bid = self.O.bodies.append(b)

@@ -18,11 +18,11 @@ import time
 from dataclasses import fields
 from pathlib import Path
 
-from refsolver.config import ConfigError
-from refsolver.protocols import build_heap, plan_release
-from refsolver.progress import Progress
-from refsolver.record import write_heap
-from refsolver.snapshots import SnapshotRecorder
+from heapcore.config import ConfigError
+from heapcore.protocols import build_heap, plan_release
+from heapcore.progress import Progress
+from heapcore.record import write_heap
+from heapcore.snapshots import SnapshotRecorder
 
 NAME = "checkpoint.npz"  # the checkpoint's file in the run directory, whatever the engine
 

@@ -5,7 +5,7 @@ each find a heap interrupted and resume it, and the two processes would write ov
 checkpoint. So ``refsolver run`` and ``resume`` hold an advisory lock (``fcntl.flock``) while they
 build a heap, and a sweep does not start a heap that is held. The lock is on a hidden file beside
 the run directory, ``.<name>.lock``: the directory itself is replaced at every write
-(``postprocess.contract.write_run``), and nothing is added to the data contract. The kernel drops
+(``heapcore.contract.write_run``), and nothing is added to the data contract. The kernel drops
 the lock when the process ends, however it ends; the empty file stays.
 """
 from __future__ import annotations
@@ -15,7 +15,7 @@ import fcntl
 import os
 from pathlib import Path
 
-from refsolver.config import ConfigError
+from heapcore.config import ConfigError
 
 
 def lock_file(path) -> Path:

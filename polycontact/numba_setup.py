@@ -16,8 +16,8 @@ So the default thread count is the cores that the tasks running now leave idle (
 The compiled-kernel cache: numba keys a cached kernel on its own file only, so a kernel that
 inlines one from another file (evaluate inlines the overlap of geometry.py) kept its old code
 after that file was edited. The cache therefore lives in a directory named after a hash of the
-sources numba compiles (``kernel_sources``: the modules that jit, and the refsolver modules
-they import), ``refsolver/__pycache__/numba-<hash>``, or under NUMBA_CACHE_DIR when that is
+sources numba compiles (``kernel_sources``: the modules that jit, and the polycontact and
+refsolver modules they import), ``polycontact/__pycache__/numba-<hash>``, or under NUMBA_CACHE_DIR when that is
 set: an edit of any of them compiles everything afresh, an edit elsewhere (the orchestration,
 the CLI) nothing. The directory's name carries numba's version
 too, since YADE's scripts compile the same kernels with Debian's numba (``yade_scripts/
@@ -35,25 +35,30 @@ if "NUMBA_THREADING_LAYER" not in os.environ:
     numba.config.THREADING_LAYER = "omp"
 
 
-def kernel_sources(here: Path = Path(__file__).parent) -> list[Path]:
-    """The modules numba compiles: those of refsolver that jit a function, and the refsolver
-    modules they import, transitively (contact_law.py is jitted by forces.py)."""
-    imports = re.compile(r"^(?:from refsolver\.(\w+) import|import refsolver\.(\w+))", re.M)
-    todo = [f for f in here.glob("*.py") if re.search(r"\b(njit|jit)\(|@(njit|jit)\b", f.read_text())]
+PACKAGES = ("polycontact", "refsolver")  # the packages whose modules numba compiles
+
+
+def kernel_sources(root: Path = Path(__file__).parents[1]) -> list[Path]:
+    """The modules numba compiles: those of polycontact and refsolver (under ``root``) that jit a
+    function, and the modules of those packages they import, transitively (contact_law.py is
+    jitted by forces.py)."""
+    imports = re.compile(r"^(?:from (%s)\.(\w+) import|import (%s)\.(\w+))" % ("|".join(PACKAGES), "|".join(PACKAGES)), re.M)
+    todo = [f for pkg in PACKAGES for f in (root / pkg).glob("*.py")
+            if re.search(r"\b(njit|jit)\(|@(njit|jit)\b", f.read_text())]
     found = set()
     while todo:
         f = todo.pop()
         if f in found or not f.is_file():
             continue
         found.add(f)
-        todo += [here / f"{a or b}.py" for a, b in imports.findall(f.read_text())]
+        todo += [root / (a or c) / f"{b or d}.py" for a, b, c, d in imports.findall(f.read_text())]
     return sorted(found - {Path(__file__)})  # this module sets numba up; it compiles nothing
 
 
 def _sources_hash() -> str:
     h = hashlib.sha1()
     for f in kernel_sources():
-        h.update(f.name.encode() + b"\0" + f.read_bytes())
+        h.update(f"{f.parent.name}/{f.name}".encode() + b"\0" + f.read_bytes())
     return h.hexdigest()[:12]
 
 

@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from postprocess import provenance
+from heapcore import provenance
+from heapcore.errors import ContractError  # noqa: F401  (raised here; re-exported for the readers)
 
 CONTRACT_VERSION = "1.0"
 KNOWN_VERSIONS = ("1.0",)
@@ -53,10 +54,6 @@ INTEGER_COLUMNS = {"id", "k", "particle_id", "i", "j"}
 BASE_ELEMENT = -1  # particle_id of a base contact measured on a fixed base element (rough base)
 
 Table = dict  # column name -> 1D numpy array
-
-
-class ContractError(ValueError):
-    """A run directory that breaks the contract; the message names the file and the problem."""
 
 
 @dataclass

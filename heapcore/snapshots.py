@@ -5,9 +5,9 @@ k * every_s (k = 1, 2, ...), the positions and velocities of the
 particles in play are kept. They go into the
 run directory's ``snapshots/`` folder with every write of it (the checkpoints' included), so a
 resumed run reads back the ones taken before its checkpoint and goes on taking the same ones
-the uninterrupted run took. Layout: ``postprocess.contract.write_snapshots``.
+the uninterrupted run took. Layout: ``heapcore.contract.write_snapshots``.
 
-numpy only: the YADE scripts use it too (any engine of refsolver.protocols' interface with
+numpy only: the YADE scripts use it too (any engine of heapcore.protocols' interface with
 ``contact_counts()``, the (n_active,) number of contacts of each particle, the base's included;
 an engine with ``base_forces()``, the (n_active,) normal force of the base on each particle (N)
 and the x of its force point (m, NaN without a contact), has them kept too).
@@ -19,12 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
-from postprocess.contract import SNAPSHOT_DIR, read_snapshots, write_snapshots
+from heapcore.contract import SNAPSHOT_DIR, read_snapshots, write_snapshots
 
 
 class SnapshotRecorder:
     """Call it at every safe point with the engine; ``write(path)`` writes the folder (an
-    ``extra_files`` writer of ``postprocess.contract.write_run``). ``every_s`` None or 0: off."""
+    ``extra_files`` writer of ``heapcore.contract.write_run``). ``every_s`` None or 0: off."""
 
     def __init__(self, every_s: float | None):
         self.every_s = float(every_s) if every_s else 0.0

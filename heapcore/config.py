@@ -13,8 +13,8 @@ from dataclasses import asdict, dataclass, fields
 from typing import ClassVar
 from pathlib import Path
 
-from postprocess.errors import ConfigError  # noqa: F401  (one error type for every bad value)
-from refsolver.particles import ParticleSpec
+from heapcore.errors import ConfigError  # noqa: F401  (one error type for every bad value)
+from heapcore.particles import ParticleSpec
 
 
 PAPER_DT_FACTOR = 0.1 * math.pi  # the paper's rule (A.6): dt = 0.1 pi sqrt(m_min / Y)
@@ -30,6 +30,11 @@ MAX_PARTICLES = 100_000  # 25 times the paper's largest heap: weeks of one core 
 MIN_AXIS = 0.1e-3  # m: a full ellipse axis; below it dt falls under MIN_DT at the paper's Y
 MAX_AXIS_OF_DROP = 0.25  # the largest full axis, as a fraction of the drop height (a particle must fall)
 MIN_DT = 1e-7  # s: 100 times below the paper's smallest step; a heap would take > 1e8 steps
+
+
+def tangential_stiffness(Y: float) -> float:
+    """Y_t = 2/7 Y (N/m), the tangential stiffness of the paper's law (A.5), from the normal Y."""
+    return 2.0 / 7.0 * Y
 
 
 def paper_dt(m_min: float, Y: float) -> float:
@@ -146,6 +151,32 @@ class RunConfig:
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+
+@dataclass
+class YadeHeapConfig(RunConfig):
+    """RunConfig with YADE's defaults for a small heap (minutes) and its own parameters
+    (yade_scripts/heap.py; here so that the ensemble knows them without YADE).
+
+    With a few dozen prisms only the layered sequence makes a heap: poured from a point (the
+    wedge sequence), they spread into a carpet one particle thick, in YADE as in refsolver
+    (docs/yade.md). The wedge defaults below are for runs of a few hundred."""
+    protocol: str = "layered"
+    n: int = 30
+    particles: str = "4x4-5.5"
+    contact: str = "polygon2d"  # polygon2d | cgal (yade_scripts/yade_engine.CONTACTS; heap.py checks it)
+    force_point: str = ""  # "": the contact engine's own (polygon2d: chord, the paper's; cgal: centroid)
+    drop_height: float = 0.10  # m: low, so that a few dozen prisms make a heap, not a carpet
+    release_speed: float = 1.0  # m/s: 10 mm apart at the source at 100/s (no collisions in the air)
+    release_rate: float = 100.0  # particles per second
+    settle_max_time: float = 1.0  # s
+    average_time: float = 0.02  # s
+    thickness: float = 0.005  # m: prism thickness t (the 2D results do not depend on it)
+    # YADE's NewtonIntegrator is a leapfrog; its default time step is the paper's own rule, where
+    # leapfrog is stable (heapcore.config.DT_LIMIT_FRACTION; docs/yade.md)
+    integrator: str = "leapfrog"
+    INTEGRATORS: ClassVar[tuple] = ("leapfrog",)
+    out: str = "runs/yade-heap"
 
 
 def base_friction(cfg: RunConfig) -> float:

@@ -1,6 +1,8 @@
-"""Checkpoints of a refsolver run (issue 6): the whole ``State`` plus where the protocol stands.
+"""Checkpoints of a heap run (issue 6): the engine's whole state (a dataclass of arrays and
+scalars: ``polycontact.model.State`` for refsolver and YADE's polygon2d) plus where the protocol
+stands.
 
-A checkpoint is taken only at a *safe point* of ``refsolver.protocols`` (a yield of the release,
+A checkpoint is taken only at a *safe point* of ``heapcore.protocols`` (a yield of the release,
 of the settling or of the averaging), where the engine state and the phase record are all the
 protocols need to go on; so a run resumed from it takes exactly the steps the uninterrupted run
 took and writes the same files, bit for bit (docs/refsolver.md, "Checkpoints"). It is written
@@ -22,9 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from refsolver import __version__, resumable, same_heaps
-from refsolver.config import ConfigError
-from refsolver.simulation import State
+from heapcore import __version__, resumable, same_heaps
+from heapcore.config import ConfigError
 
 NAME = resumable.NAME
 FORMAT = 1
@@ -37,7 +38,7 @@ def save(path: Path, sim, phase: dict, wall_time_s: float, extra: dict | None = 
     scene_checkpoint.py), stored as ``extra.<name>`` and read back by ``read_extra``."""
     header = {"format": FORMAT, "heapdip_version": __version__, "n": len(sim.particles),
               "dt": sim.dt, "integrator": sim.integrator, "phase": phase, "wall_time_s": wall_time_s}
-    arrays = {f"state.{f.name}": np.asarray(getattr(sim.state, f.name)) for f in fields(State)}
+    arrays = {f"state.{f.name}": np.asarray(getattr(sim.state, f.name)) for f in fields(sim.state)}
     arrays.update({f"extra.{k}": np.asarray(v) for k, v in (extra or {}).items()})
     with open(path, "wb") as fh:
         np.savez(fh, header=np.array(json.dumps(header)), **arrays)
@@ -73,6 +74,7 @@ def load(path: Path, sim, protocol: str) -> tuple[dict, float]:
     if header["n"] != len(sim.particles) or header["dt"] != sim.dt:
         raise ConfigError(f"{path}: checkpoint of {header['n']} particles at dt = {header['dt']:g} s, "
                           f"the run's config gives {len(sim.particles)} at dt = {sim.dt:g} s")
+    State = type(sim.state)  # the engine's state class, which the checkpoint must fill
     missing = [f.name for f in fields(State) if f.name not in data]
     if missing:
         raise ConfigError(f"{path}: checkpoint lacks state field(s) {', '.join(missing)}")

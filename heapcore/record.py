@@ -1,5 +1,5 @@
 """What a heap run records: the run.json entries every engine shares and the writing of the
-run directory (the data contract of ``postprocess.contract``). No numba: the YADE scripts use
+run directory (the data contract of ``heapcore.contract``). No numba: the YADE scripts use
 it too; each engine adds its own entries (engine, integrator, conversions, events).
 """
 from __future__ import annotations
@@ -10,9 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from postprocess.contract import ContractError, is_run_directory, write_run
-from refsolver.config import ConfigError, RunConfig, base_friction, dt_rule
-from refsolver.protocols import HEAP_CLEARANCE, STREAM_MARGIN
+from heapcore.contract import ContractError, is_run_directory, write_run
+from heapcore.config import ConfigError, RunConfig, base_friction, dt_rule, tangential_stiffness
+from heapcore.protocols import HEAP_CLEARANCE, STREAM_MARGIN
 
 NAME_MAX, PATH_MAX = 255, 4096  # bytes: Linux's limits on one name and on a whole path
 
@@ -59,7 +59,7 @@ def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result
                       "polydisperse": not parts.spec.monodisperse, "seed": cfg.seed,
                       "redrawn": parts.redrawn, "n_requested": cfg.n},
         "material": {"rho2d": cfg.rho2d, "Y": cfg.Y, "mu": cfg.mu, "gamma_n": cfg.gamma_n,
-                     "Y_t": 2.0 / 7.0 * cfg.Y, "force_point": cfg.force_point,
+                     "Y_t": tangential_stiffness(cfg.Y), "force_point": cfg.force_point,
                      # only when on (so the configurations of the runs before match)
                      **({"rocking_damping": cfg.rocking_damping} if cfg.rocking_damping else {})},
         # the base's own friction only when it has one (so the configurations of the runs before match)
@@ -73,7 +73,7 @@ def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result
                     **({"source_gap_m": cfg.source_gap} if cfg.source_gap else {}),
                     "layers": layers, "layer_gap_d": cfg.layer_gap,
                     "layer_settle_time_s": cfg.layer_settle_time},
-        # how near the heap the shortcut creates a particle (refsolver.protocols.wedge); kept out
+        # how near the heap the shortcut creates a particle (heapcore.protocols.wedge); kept out
         # of "release", which names the configuration (postprocess.compare), since any such rule
         # gives the same physics
         "ballistic_shortcut_rule": (

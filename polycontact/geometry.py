@@ -1,4 +1,4 @@
-"""Contact geometry of convex polygons (MODEL.md "Contact between two polygons"; paper A.1-A.2).
+"""Contact geometry of convex polygons (docs/model.md "Contact between two polygons"; paper A.1-A.2).
 
 Kernels on plain arrays, lengths in m. A polygon is given by its world vertices,
 counter-clockwise; the kernels of the force loop take the whole (N, K, 2) array of them and the
@@ -30,7 +30,7 @@ y = 0 between the two crossings.
 from __future__ import annotations
 
 import numpy as np
-import refsolver.numba_setup  # noqa: F401  (threading layer, before any kernel)
+import polycontact.numba_setup  # noqa: F401  (threading layer, before any kernel)
 from numba import njit
 
 MAX_VERT = 16  # corners a polygon may have (heptagons here); crossings are at most 2 per edge

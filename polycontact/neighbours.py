@@ -9,7 +9,7 @@ over to the new list on every rebuild (pairs are kept sorted by (i, j), so this 
 from __future__ import annotations
 
 import numpy as np
-import refsolver.numba_setup  # noqa: F401  (threading layer, before any kernel)
+import polycontact.numba_setup  # noqa: F401  (threading layer, before any kernel)
 from numba import njit
 
 

@@ -56,14 +56,15 @@ def commit() -> str:
     return sha[:12] + ("+dirty" if r.stdout.strip() else "")
 
 
-def version_line(prog: str) -> str:
-    """``PROG (heapdip): refsolver X, postprocess Y, commit Z``."""
-    from postprocess import __version__ as post
-    from refsolver import __version__ as ref
-    return f"{prog} (heapdip): refsolver {ref}, postprocess {post}, commit {commit()}"
+def version_line(prog: str, **versions) -> str:
+    """``PROG (heapdip): heapcore X, <package> Y..., commit Z``: the core's version, then those
+    the caller names (its own package's), then the commit."""
+    from heapcore import __version__
+    named = "".join(f", {k} {v}" for k, v in versions.items())
+    return f"{prog} (heapdip): heapcore {__version__}{named}, commit {commit()}"
 
 
-def add_version_flag(ap, prog: str):
+def add_version_flag(ap, prog: str, **versions):
     """``--version`` on an argparse parser; git runs only when the flag is given."""
     import argparse
 
@@ -72,20 +73,21 @@ def add_version_flag(ap, prog: str):
             super().__init__(option_strings, dest, nargs=0, help="print the versions and the commit, then exit")
 
         def __call__(self, parser, namespace, values, option_string=None):
-            print(version_line(prog))
+            print(version_line(prog, **versions))
             parser.exit()
 
     ap.add_argument("--version", action=Version)
 
 
 def code() -> dict:
-    """run.json's ``code``: the commit and the versions of what made the file (numba's only where
-    it was loaded: a cgal YADE run never loads it)."""
+    """run.json's ``code``: the commit and the versions of what made the file: heapcore's, those
+    of heapdip's other packages and of numpy and numba where they were loaded (a cgal YADE run
+    never loads numba, a LIGGGHTS conversion no engine)."""
     import platform
     import sys
-    from postprocess import __version__
-    out = {"commit": commit(), "postprocess": __version__, "python": platform.python_version()}
-    for name in ("numpy", "numba"):
+    from heapcore import __version__
+    out = {"commit": commit(), "heapcore": __version__, "python": platform.python_version()}
+    for name in ("refsolver", "postprocess", "numpy", "numba"):
         if name in sys.modules:
             out[name] = getattr(sys.modules[name], "__version__", "unknown")
     return out

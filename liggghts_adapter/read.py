@@ -1,4 +1,4 @@
-"""The LIGGGHTS adapter: the output of ``liggghts_inputs/heap.in`` -> a run directory.
+"""Reading LIGGGHTS: the output of ``liggghts_inputs/heap.in`` -> a run directory.
 
 The deck writes, into its output directory: ``heap.dump`` (one ``write_dump ... custom``
 snapshot: id type x y z radius mass vx vz and the base force averaged over the window,
@@ -23,7 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from postprocess.contract import BASE_ELEMENT, ContractError, refuse_unwritable, write_run
+from heapcore.contract import BASE_ELEMENT, refuse_unwritable, write_run
+from heapcore.errors import ContractError
 
 DUMP_COLUMNS = ("id", "type", "x", "y", "z", "radius", "mass", "vx", "vz", "f_avg[1]", "f_avg[2]", "f_trel")
 

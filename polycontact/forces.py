@@ -1,5 +1,5 @@
-"""All contact forces at one state (MODEL.md "Contact between two polygons" and "Walls";
-paper A.3-A.5): the geometry of every contact, the law of ``refsolver.contact_law`` on it, and
+"""All contact forces at one state (docs/model.md "Contact between two polygons" and "Walls";
+paper A.3-A.5): the geometry of every contact, the law of ``polycontact.contact_law`` on it, and
 the particles' accelerations.
 
 Sign conventions: the normal n points from body i to body j (from the base into the particle);
@@ -8,11 +8,13 @@ The force on j is F_n n - F_t t, the force on i its opposite.
 """
 from __future__ import annotations
 
+from collections import namedtuple
+
 import numpy as np
 from numba import njit, prange
 
-from refsolver.contact_law import contact_law as contact_law_py
-from refsolver.geometry import SCRATCH_SHAPE, base_overlap, pair_overlap, world_vertices_of
+import polycontact.contact_law as law_py
+from polycontact.geometry import SCRATCH_SHAPE, base_overlap, pair_overlap, world_vertices_of
 
 # counters in the stats array
 STAT_MULTI_CROSS = 0  # overlaps whose boundaries cross more than twice
@@ -25,8 +27,50 @@ FORCE_POINT_CHORD = 0  # S = middle of the chord (the paper)
 FORCE_POINT_CENTROID = 1  # S = centroid of the overlap polygon (the later book code)
 
 
-# the law itself is plain Python (YADE's scripts use it as it is); here it is compiled
-contact_law = njit(cache=True, error_model="numpy")(contact_law_py)
+# The kernels' arguments, as records (named tuples, which numba compiles as structs): the
+# parameters of the law, the particles, the candidate pairs with their history, the base
+# contacts' history, and the arrays a force evaluation writes. Fields are read by name, so a
+# swapped mu and gamma_n cannot pass as positional arguments once did.
+LawParameters = namedtuple("LawParameters", [
+    "Y",            # N/m: normal stiffness of the 2D model
+    "Yt",           # N/m: tangential stiffness, 2/7 Y (Material.law)
+    "mu",           # friction between particles
+    "mu_base",      # friction between a particle and the base
+    "gamma_n",      # normal damping constant
+    "rocking",      # the rocking damping of rocking_couple; 0 in the paper's law
+    "g", "g_x",     # m/s^2: gravity in -y and along x (0, 0 for an engine that adds gravity itself)
+    "dt",           # s
+    "force_point",  # FORCE_POINT_CHORD or FORCE_POINT_CENTROID
+])
+Bodies = namedtuple("Bodies", [
+    "body",     # (N, K, 2) body-frame vertices, m, counter-clockwise
+    "n_vert",   # (N,) vertices used per row
+    "radius",   # (N,) circumradius, m
+    "mass",     # (N,) kg
+    "inertia",  # (N,) kg m^2
+])
+Pairs = namedtuple("Pairs", [
+    "pi", "pj",                             # (M,) candidate pairs i < j, sorted by (i, j)
+    "first_of", "second_of", "of_second",   # where each particle's pairs are (neighbours.pair_index)
+    "hist_area", "hist_ft",                 # (M,) committed history: A (m^2) and elastic F_t (N)
+    "sep",                                  # (M,) what the last evaluation found (geometry.SEP_*)
+])
+BaseHistory = namedtuple("BaseHistory", ["area", "ft"])  # (N,) the base contacts' A (m^2), F_t,el (N)
+Outputs = namedtuple("Outputs", [
+    "verts",     # (N, K, 2) world vertices, m (scratch)
+    "aabb",      # (N, 4) xmin, xmax, ymin, ymax, m (scratch)
+    "pair_out",  # (M, PAIR_COLUMNS) per pair, see evaluate
+    "base_out",  # (N, 6) per particle: A, F_t,el, F_n, F_t, Sx, Sy of its base contact
+    "acc",       # (N, 3) m/s^2, rad/s^2
+])
+
+# the law and its kinematics are plain Python (YADE's cgal engine calls them as they are); here compiled
+_jit = njit(cache=True, error_model="numpy")
+contact_law = _jit(law_py.contact_law)
+pair_kinematics = _jit(law_py.pair_kinematics)
+base_kinematics = _jit(law_py.base_kinematics)
+force_on_j = _jit(law_py.force_on_j)
+torque = _jit(law_py.torque)
 
 
 @njit(cache=True, error_model="numpy")
@@ -53,23 +97,20 @@ def rocking_couple(rocking, gamma_n, m_red, Y, inv_l, chord, d_omega, inv_inerti
 
 
 @njit(cache=True, error_model="numpy")
-def _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base_area_prev, base_ft_prev,
-                  Y, Yt, gamma_n, rocking, mu, dt, force_point, base_out):
+def _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base, law, base_out):
     """Particle i on the base (the half-plane y <= 0): writes base_out[i] (A, F_t,el, F_n, F_t,
     Sx, Sy) and returns the force (N) and torque (N m) on the particle."""
     A, ox, oy, x1, y1, x2, y2, n_cross = base_overlap(verts[i], n_vert[i])
     if A <= 0.0:
         return 0.0, 0.0, 0.0
     sx = 0.5 * (x1 + x2) if n_cross == 2 else ox
-    if force_point == FORCE_POINT_CENTROID:
+    if law.force_point == FORCE_POINT_CENTROID:
         sx = ox
-    sy = 0.0 if force_point == FORCE_POINT_CHORD else oy
+    sy = 0.0 if law.force_point == FORCE_POINT_CHORD else oy
     rx, ry = sx - pos[i, 0], sy - pos[i, 1]
-    l1 = np.sqrt(rx * rx + ry * ry)
-    vt = -(vel[i, 0] - vel[i, 2] * ry)  # t = (-1, 0): n = (0, 1) turned by +90 degrees
-    m_t = 1.0 / (1.0 / mass[i] + l1 * l1 / inertia[i])
-    fn, ft, ft_el = contact_law(A, base_area_prev[i], base_ft_prev[i], l1, np.inf, mass[i], m_t,
-                                vt, Y, Yt, gamma_n, mu, dt)
+    l1, vt, m_t = base_kinematics(rx, ry, vel[i, 0], vel[i, 2], mass[i], inertia[i])
+    fn, ft, ft_el = contact_law(A, base.area[i], base.ft[i], l1, np.inf, mass[i], m_t,
+                                vt, law.Y, law.Yt, law.gamma_n, law.mu_base, law.dt)
     base_out[i, 0] = A
     base_out[i, 1] = ft_el
     base_out[i, 2] = fn
@@ -78,33 +119,31 @@ def _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base_area_prev, bas
     base_out[i, 5] = sy
     fx, fy = ft, fn  # F_n n - F_t t with n = (0, 1), t = (-1, 0)
     couple = 0.0
-    if rocking > 0.0 and n_cross == 2:
-        couple = rocking_couple(rocking, gamma_n, mass[i], Y, 1.0 / l1, abs(x2 - x1), vel[i, 2],
-                                1.0 / inertia[i], dt)
-    return fx, fy, rx * fy - ry * fx + couple
+    if law.rocking > 0.0 and n_cross == 2:
+        couple = rocking_couple(law.rocking, law.gamma_n, mass[i], law.Y, 1.0 / l1, abs(x2 - x1), vel[i, 2],
+                                1.0 / inertia[i], law.dt)
+    return fx, fy, torque(rx, ry, fx, fy) + couple
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, first_of,
-             second_of, of_second, hist_area, hist_ft, pair_sep, base_area_prev, base_ft_prev, Y, mu, mu_base, gamma_n,
-             rocking, g, g_x, dt, force_point, verts, aabb, pair_out, base_out, acc, stats):
+def evaluate(pos, vel, n, bodies, pairs, base, law, out, stats):
     """All contact forces at one state; the particles' accelerations.
 
-    pos, vel: (N, 3) x, y, theta and their rates (m, m/s, rad/s); body (N, K, 2), n_vert (N,),
-    radius (N,) circumradius (m), mass (N,) kg, inertia (N,) kg m^2; n: active particles;
-    pi, pj (M,): candidate pairs i < j sorted by (i, j), the first m_pairs used; first_of,
-    second_of, of_second: where each particle's pairs are (``neighbours.pair_index``);
-    hist_area, hist_ft (M,): the pairs' committed history; pair_sep (M,): what the last
-    evaluation found for each pair (``geometry.SEP_*``), updated; base_area_prev, base_ft_prev
-    (N,): the base contacts' history.
-    Y (N/m), mu between particles, mu_base between a particle and the base, gamma_n, rocking
-    (``rocking_couple``; 0 in the paper's law), g and g_x (m/s^2), dt (s): the model's parameters.
-    Written: verts (N, K, 2), aabb (N, 4) scratch; pair_out (M, PAIR_COLUMNS): per pair A,
+    pos, vel: (N, 3) x, y, theta and their rates (m, m/s, rad/s); n: active particles (the first
+    n rows); bodies: ``Bodies``; pairs: ``Pairs``, the candidate pairs and their committed
+    history (``pairs.sep`` updated); base: ``BaseHistory``; law: ``LawParameters``; stats
+    (N_STATS,) counters, added to.
+    Written, into out (``Outputs``): verts, aabb scratch; pair_out (M, PAIR_COLUMNS): per pair A,
     F_t,el, F_n, F_t, Sx, Sy, nx, ny, the force on j, F_n n - F_t t with t = (-ny, nx), as
-    Fx, Fy, and the rocking couple on j (N m); base_out (N, 6): A, F_t,el, F_n, F_t, Sx, Sy; acc (N, 3) m/s^2, rad/s^2 including
-    gravity (g_x, -g); stats (N_STATS,) counters.
+    Fx, Fy, and the rocking couple on j (N m); base_out (N, 6): A, F_t,el, F_n, F_t, Sx, Sy;
+    acc (N, 3) m/s^2, rad/s^2 including gravity (g_x, -g).
     """
-    Yt = 2.0 / 7.0 * Y
+    body, n_vert, radius, mass, inertia = bodies
+    pi, pj, first_of, second_of, of_second, hist_area, hist_ft, pair_sep = pairs
+    verts, aabb, pair_out, base_out, acc = out
+    m_pairs = pi.shape[0]
+    Y, Yt, gamma_n, mu, rocking, dt = law.Y, law.Yt, law.gamma_n, law.mu, law.rocking, law.dt
+    g, g_x, force_point = law.g, law.g_x, law.force_point
     for i in prange(n):
         world_vertices_of(pos, body, n_vert, i, verts)
         xmin = xmax = verts[i, 0, 0]
@@ -155,15 +194,9 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, 
                 sx, sy = ox, oy
             rix, riy = sx - pos[i, 0], sy - pos[i, 1]
             rjx, rjy = sx - pos[j, 0], sy - pos[j, 1]
-            l1 = np.sqrt(rix * rix + riy * riy)
-            l2 = np.sqrt(rjx * rjx + rjy * rjy)
-            tx, ty = -ny, nx
-            vrx = (vel[j, 0] - vel[j, 2] * rjy) - (vel[i, 0] - vel[i, 2] * riy)
-            vry = (vel[j, 1] + vel[j, 2] * rjx) - (vel[i, 1] + vel[i, 2] * rix)
-            vt = vrx * tx + vry * ty
-            mi, mj = mass[i], mass[j]
-            m_red = mi * mj / (mi + mj)
-            m_t = 1.0 / (1.0 / mi + 1.0 / mj + l1 * l1 / inertia[i] + l2 * l2 / inertia[j])
+            l1, l2, vt, m_red, m_t = pair_kinematics(rix, riy, rjx, rjy, vel[i, 0], vel[i, 1], vel[i, 2],
+                                                     vel[j, 0], vel[j, 1], vel[j, 2], nx, ny,
+                                                     mass[i], mass[j], inertia[i], inertia[j])
             fn, ft, ft_el = contact_law(A, hist_area[p], hist_ft[p], l1, l2, m_red, m_t, vt,
                                         Y, Yt, gamma_n, mu, dt)
             pair_out[p, 0] = A
@@ -174,8 +207,7 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, 
             pair_out[p, 5] = sy
             pair_out[p, 6] = nx
             pair_out[p, 7] = ny
-            pair_out[p, 8] = fn * nx + ft * ny
-            pair_out[p, 9] = fn * ny - ft * nx
+            pair_out[p, 8], pair_out[p, 9] = force_on_j(fn, ft, nx, ny)
             couple = 0.0
             if rocking > 0.0 and n_cross == 2:
                 chord = np.sqrt((x2 - x1) * (x2 - x1) + (y2 - y1) * (y2 - y1))
@@ -191,22 +223,20 @@ def evaluate(pos, vel, body, n_vert, radius, mass, inertia, n, pi, pj, m_pairs, 
         for k in range(6):
             base_out[i, k] = 0.0
         if aabb[i, 2] < 0.0:
-            fx_i, fy_i, tq_i = _base_contact(pos, vel, i, verts, n_vert, mass, inertia,
-                                             base_area_prev, base_ft_prev, Y, Yt, gamma_n, rocking,
-                                             mu_base, dt, force_point, base_out)
+            fx_i, fy_i, tq_i = _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base, law, base_out)
         for q in range(second_of[i], second_of[i + 1]):
             p = of_second[q]
             if pair_out[p, 0] > 0.0:
                 fx, fy = pair_out[p, 8], pair_out[p, 9]
                 fx_i += fx
                 fy_i += fy
-                tq_i += (pair_out[p, 4] - pos[i, 0]) * fy - (pair_out[p, 5] - pos[i, 1]) * fx + pair_out[p, 10]
+                tq_i += torque(pair_out[p, 4] - pos[i, 0], pair_out[p, 5] - pos[i, 1], fx, fy) + pair_out[p, 10]
         for p in range(first_of[i], first_of[i + 1]):
             if pair_out[p, 0] > 0.0:
                 fx, fy = pair_out[p, 8], pair_out[p, 9]
                 fx_i -= fx
                 fy_i -= fy
-                tq_i -= (pair_out[p, 4] - pos[i, 0]) * fy - (pair_out[p, 5] - pos[i, 1]) * fx + pair_out[p, 10]
+                tq_i -= torque(pair_out[p, 4] - pos[i, 0], pair_out[p, 5] - pos[i, 1], fx, fy) + pair_out[p, 10]
         acc[i, 0] = fx_i / mass[i] + g_x
         acc[i, 1] = fy_i / mass[i] - g
         acc[i, 2] = tq_i / inertia[i]

@@ -14,7 +14,7 @@ rebuild and at the end of each call), O(N) in numpy:
   which a dissipative model (damping, friction) can only lose to, up to the little that the
   non-conservative parts of the law (force point, tangential spring) may give back.
 Each raises EngineError with one line naming the step, the time and the particle(s); the run
-then ends as ``failed`` (``refsolver.protocols.build_heap``).
+then ends as ``failed`` (``heapcore.protocols.build_heap``).
 """
 from __future__ import annotations
 
@@ -24,8 +24,8 @@ import math
 
 import numpy as np
 
-from refsolver.geometry import polygon_overlap
-from refsolver.protocols import EngineError
+from polycontact.geometry import polygon_overlap
+from heapcore.errors import EngineError
 
 
 def _world(body, x, y, theta):
@@ -65,13 +65,13 @@ class BlowUpGuard:
                               f"{s.energy_in:.4g} J brought in (+{self.max_energy_gain:.0%} allowed); "
                               f"particle {k} has the most, {energy[k]:.3g} J (dt = {sim.dt:.3g} s)")
         area = sim.particles.area
-        deep = sim._base_out[:n, 0] > self.max_overlap * area[:n]
+        deep = sim._out.base_out[:n, 0] > self.max_overlap * area[:n]
         if deep.any():
             k = int(np.argmax(deep))
             raise EngineError(f"blow-up {where}: particle {k} overlaps the base by "
-                              f"{sim._base_out[k, 0] / area[k]:.0%} of its area (limit {self.max_overlap:.0%})")
+                              f"{sim._out.base_out[k, 0] / area[k]:.0%} of its area (limit {self.max_overlap:.0%})")
         m = len(s.pi)
-        a = sim._pair_out[:m, 0]
+        a = sim._out.pair_out[:m, 0]
         deep = a > self.max_overlap * np.minimum(area[s.pi], area[s.pj])
         if deep.any():
             p = int(np.argmax(deep))

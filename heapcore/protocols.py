@@ -2,20 +2,9 @@
 and the settling that follows them.
 
 Each protocol is an iterator of release events over a running engine: it decides when and
-where the next particles enter and advances the engine in between. The engine is anything with
-this interface (refsolver's ``Simulation``, the YADE adapter in ``yade_scripts/``):
-
-    particles            the Particles being released, in order
-    dt, time, n_active   time step (s), simulated time (s), particles released so far
-    radius               (N,) circumradius of every particle, m
-    t_release            release time of each particle released so far, s
-    positions()          (n_active, 3) x, y, theta (m, m, rad)
-    velocities()         (n_active, 3) vx, vy, omega (m/s, m/s, rad/s)
-    kinetic_energy()     (n_active,) J
-    activate(x, y, theta, vx, vy, omega, t_release)   bring the next particle in
-    run(n_steps)         advance
-    start_averaging()    from now on, sum the base forces every step
-    averaging_samples    steps summed so far
+where the next particles enter and advances the engine in between. The engine is anything that
+implements ``Engine`` below (refsolver's ``Simulation``, YADE's ``YadeHeap`` in
+``yade_scripts/``).
 
 Resumable: every ``yield`` of the protocols, of ``settle_heap`` and of ``wait_until`` (the
 averaging window) is a *safe point*, where all they need to go on is the engine's state (and the phase record of
@@ -28,10 +17,50 @@ from __future__ import annotations
 
 import math
 import signal
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from refsolver.config import RunConfig
+from heapcore.config import RunConfig
+from heapcore.errors import EngineError, ReleaseError  # noqa: F401  (raised by the protocols and the engines)
+
+
+@runtime_checkable
+class Engine(Protocol):
+    """What the protocols need of an engine: its particles, its clock, its state, and four
+    actions. tests/test_architecture.py checks that every polygon engine of heapdip has them."""
+
+    particles: object  # heapcore.particles.Particles, released in their order
+    dt: float  # s
+
+    @property
+    def time(self) -> float: ...  # simulated time, s
+
+    @property
+    def n_active(self) -> int: ...  # particles released so far
+
+    @property
+    def radius(self) -> np.ndarray: ...  # (N,) circumradius of every particle, m
+
+    @property
+    def t_release(self) -> np.ndarray: ...  # (N,) release times, s (NaN: not released)
+
+    @property
+    def averaging_samples(self) -> int: ...  # steps summed since start_averaging
+
+    def positions(self) -> np.ndarray: ...  # (n_active, 3) x, y, theta (m, m, rad)
+
+    def velocities(self) -> np.ndarray: ...  # (n_active, 3) vx, vy, omega (m/s, m/s, rad/s)
+
+    def kinetic_energy(self) -> np.ndarray: ...  # (n_active,) J
+
+    def activate(self, x: float, y: float, theta: float, vx: float, vy: float, omega: float,
+                 t_release: float): ...  # bring the next particle in
+
+    def run(self, n_steps: int) -> None: ...  # advance by n_steps steps of dt
+
+    def start_averaging(self) -> None: ...  # from now on, sum the base forces every step
+
 
 FALLING_SPEED = 1.0  # m/s: particles moving down faster than this are in the falling stream
 HEAP_CLEARANCE = 4.0  # circumradii: a falling point is created this far above the heap's top
@@ -109,15 +138,6 @@ def blocker(sim, x: float, y: float, r: float) -> int | None:
     d2 = (pos[:, 0] - x) ** 2 + (pos[:, 1] - y) ** 2
     hit = np.flatnonzero(d2 <= (sim.radius[:n] + r) ** 2)
     return int(hit[0]) if len(hit) else None
-
-
-class ReleaseError(RuntimeError):
-    """A release that would put a particle into another one."""
-
-
-class EngineError(RuntimeError):
-    """The engine met a state it cannot go on from (a NaN, an impossible overlap, a failure
-    inside the engine); the message is one line naming it."""
 
 
 def steps_to(sim, t: float) -> int:
@@ -381,7 +401,7 @@ class _Signals:
             raise Interrupted(self.requested)
 
 
-def build_heap(sim, cfg: RunConfig, events, progress, phase: dict | None = None,
+def build_heap(sim: Engine, cfg: RunConfig, events, progress, phase: dict | None = None,
                safe_point=None) -> dict:
     """Release the particles (the protocol's ``events``), settle, average the base forces over
     average_time. Ctrl-C or SIGTERM stops it as ``interrupted``, a ReleaseError or EngineError

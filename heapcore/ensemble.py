@@ -1,0 +1,564 @@
+"""Ensembles: a grid of configurations and seeds of any engine, run as heaps, resumable (issues 8, 23).
+
+``python -m refsolver sweep SWEEP.toml`` expands the file into heaps, one run directory each,
+of refsolver, YADE or LIGGGHTS (each [[config]] names its ``engine``); keeps the ones already
+built, resumes the interrupted ones that have a checkpoint, starts the rest; runs each as its
+engine's own command (``ENGINES``): ``python -m refsolver run|resume``, ``yade -n -x
+yade_scripts/heap.py [--resume]`` (through tools/yade-repeatable), ``tools/liggghts_heap.sh``.
+They run on the local cores (default: one single-thread heap per core) or, given ``--scheduler
+ADDRESS``, on a Dask distributed cluster that shares the file system. One progress line covers
+the whole sweep. ``--hours H`` (or Ctrl-C, or SIGTERM) stops it: every running heap checkpoints
+and stops (a YADE cgal or LIGGGHTS heap, which cannot, starts again next time), and the next
+call goes on.
+
+One rule for which heaps are built already, whatever the engine (``Job.state``): a run
+directory whose run.json says complete or failed is kept, unless a polygon engine of another
+heapcore version wrote it, one that builds other heaps (``heapcore.same_heaps``: left alone, and
+said); a heap that the sweep's ``measured`` study lists, whose directory is gone, was built on
+another machine and is kept too.
+
+SWEEP.toml::
+
+    [sweep]
+    out = "runs/paper"            # run directories: OUT/<config name>[-<key>-<value>...]/seed-<seed>
+    seeds = [1, 2, 3, 4, 5]
+    measured = "docs/data/paper/runs.csv"   # optional: a study's runs.csv (postprocess.study);
+                                  # a heap listed there whose directory is gone is done ("measured")
+    [base]                        # RunConfig keys shared by all refsolver and YADE configurations
+    settle_max_time = 5.0
+    [grid]                        # optional: every combination, applied to every configuration
+    mu = [0.3, 0.6]
+    [[config]]                    # one table per configuration: a name, its engine, its keys
+    name = "wedge-4x5"
+    engine = "refsolver"          # the default; keys: RunConfig's
+    protocol = "wedge"
+    particles = "4x5"
+    n = 2600
+    [[config]]
+    name = "yade-wedge-4x5"
+    engine = "yade"               # keys: YadeHeapConfig's (YADE's defaults, contact, thickness)
+    n = 2600
+    [[config]]
+    name = "lig-wedge"
+    engine = "liggghts"           # keys: n, np (MPI ranks) and vars (the deck's variables)
+    n = 300
+    seeds = [10007, 10009]        # any [[config]] may have seeds of its own (LIGGGHTS: primes > 10000)
+    vars = { protocol = "wedge", drop = 0.30, v0 = 1.42, rate = 150 }
+"""
+from __future__ import annotations
+
+import csv
+import functools
+import itertools
+import json
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+from heapcore import __version__, same_heaps
+from heapcore.config import ConfigError, RunConfig, YadeHeapConfig, read_toml, validate
+from heapcore.progress import hms
+from heapcore.run_lock import is_held
+
+CHECKPOINT_EVERY = 60.0  # s: sweeps checkpoint often, so that the progress line moves
+ROOT = Path(__file__).resolve().parents[1]  # the repository: the engines' scripts are run from here
+
+
+def heaps_version(meta: dict) -> str | None:
+    """The heapcore version whose heaps a run is, for the polygon engines (refsolver's own
+    version; a YADE run's recorded code); None where the version does not set the heap (LIGGGHTS,
+    or a YADE run written before heapcore recorded it)."""
+    if meta.get("engine") == "refsolver":
+        return meta.get("engine_version")
+    if meta.get("engine") == "yade":
+        return (meta.get("code") or {}).get("heapcore")
+    return None
+
+
+class _Engine:
+    """How the sweep runs the heaps of one engine: the command that starts one, the command that
+    resumes one from its checkpoint (None: it cannot), and its estimated work."""
+
+    name = ""
+
+    def start(self, job: "Job", threads: int) -> list[str]:
+        raise NotImplementedError
+
+    def resume(self, job: "Job", threads: int) -> list[str] | None:
+        return None
+
+    def work(self, job: "Job") -> float:
+        """Estimated particle-steps of the whole heap: the release (the wedge at its rate; the
+        layered sequence at about ten particles a layer), then all of settle_max_time."""
+        c = job.cfg
+        from heapcore.config import time_step
+        from heapcore.particles import generate
+        dt = time_step(c, float(generate(c.particles, c.n, c.seed).mass(c.rho2d).min()))
+        release = c.n / c.release_rate if c.protocol == "wedge" else c.n * c.layer_settle_time / 10
+        return (0.5 * release + c.settle_max_time + c.average_time) / dt * c.n
+
+
+def _flags(cfg: RunConfig) -> list[str]:
+    """The config as command-line flags (heapcore.flags), but for out, threads and overwrite."""
+    args = []
+    for f in fields(cfg):
+        v = getattr(cfg, f.name)
+        if f.name in ("out", "threads", "overwrite") or v is None:
+            continue
+        args += [f"--{f.name.replace('_', '-')}", str(v).lower() if isinstance(v, bool) else str(v)]
+    return args
+
+
+class _Refsolver(_Engine):
+    name = "refsolver"
+
+    def start(self, job, threads):
+        return [sys.executable, "-m", "refsolver", "run", *_flags(job.cfg), "--threads", str(threads),
+                "--out", str(job.out), "--checkpoint-every", str(CHECKPOINT_EVERY), "--quiet"]
+
+    def resume(self, job, threads):
+        return [sys.executable, "-m", "refsolver", "resume", str(job.out), "--threads", str(threads),
+                "--checkpoint-every", str(CHECKPOINT_EVERY), "--quiet"]
+
+
+class _Yade(_Engine):
+    """yade_scripts/heap.py under tools/yade-repeatable (the same input, the same files); a
+    polygon2d heap checkpoints and resumes, a cgal heap starts again."""
+    name = "yade"
+
+    def _yade(self, threads):
+        return [str(ROOT / "tools" / "yade-repeatable"), f"-j{threads}", "-n", "-x", "yade_scripts/heap.py"]
+
+    def start(self, job, threads):
+        return [*self._yade(threads), *_flags(job.cfg), "--out", str(job.out), "--overwrite",
+                "--checkpoint-every", str(CHECKPOINT_EVERY), "--quiet"]
+
+    def resume(self, job, threads):
+        if job.cfg.contact != "polygon2d":
+            return None
+        return [*self._yade(threads), "--resume", str(job.out), "--checkpoint-every", str(CHECKPOINT_EVERY),
+                "--quiet"]
+
+
+class _Liggghts(_Engine):
+    """liggghts_inputs/heap.in through tools/liggghts_heap.sh (which converts its output into the
+    run directory); a LIGGGHTS heap does not resume: an unfinished one starts again."""
+    name = "liggghts"
+
+    def start(self, job, threads):
+        raw = job.out.parent / f"{job.out.name}.liggghts"
+        if raw.is_dir() and not (job.out / "run.json").is_file():
+            shutil.rmtree(raw)  # the raw output of a run that did not finish is not a result
+        variables = [a for k, v in sorted(job.keys.get("vars", {}).items()) for a in ("-var", k, str(v))]
+        return ["bash", str(ROOT / "tools" / "liggghts_heap.sh"), str(job.keys["n"]), str(job.out),
+                str(job.keys.get("np", 1)), "-var", "seed", str(job.seed), *variables]
+
+    def work(self, job):
+        """N times the deck's steps at its defaults (dt 2e-5 s; the pour at its rate, 2 s of
+        settling): a rough weight for the progress line."""
+        v = job.keys.get("vars", {})
+        n, rate, dt = job.keys["n"], float(v.get("rate", 30)), float(v.get("dt", 2e-5))
+        return (n / rate + float(v.get("settle_max", 2.0))) / dt * n
+
+
+ENGINES = {e.name: e for e in (_Refsolver(), _Yade(), _Liggghts())}
+
+
+@dataclass
+class Job:
+    """One heap of the sweep."""
+    name: str  # configuration label, e.g. wedge-4x5 or wedge-4x5-mu-0.3
+    seed: int
+    cfg: RunConfig  # its config (YADE: a YadeHeapConfig; LIGGGHTS: only n, seed and out are used)
+    engine: str = "refsolver"
+    keys: dict = field(default_factory=dict)  # the [[config]] keys as written (the engine's own included)
+    measured: bool = False  # listed in the sweep's ``measured`` study: built on another machine
+
+    @property
+    def out(self) -> Path:
+        return Path(self.cfg.out)
+
+    def state(self) -> str:
+        """new (no directory, or an empty one), measured (no directory, but the heap is in the
+        sweep's committed study), interrupted (a checkpoint to resume from, or an engine that
+        starts it again), complete, failed, foreign (files that are not a run: left alone), or
+        other-version (a polygon heap of another heapcore version, whose defaults may differ:
+        left alone)."""
+        if not self.out.exists() or not any(self.out.iterdir()):
+            return "measured" if self.measured else "new"
+        try:
+            meta = json.loads((self.out / "run.json").read_text())
+            status = meta["status"]
+        except (OSError, ValueError, KeyError, TypeError):
+            return "foreign"
+        version = heaps_version(meta)
+        if version is not None and not same_heaps(version, meta.get("protocol")):
+            return "other-version"
+        if status == "interrupted" and not (self.out / "checkpoint.npz").is_file() \
+                and ENGINES[self.engine].resume(self, 1) is not None:
+            return "foreign"
+        return status if status in ("complete", "failed", "interrupted") else "foreign"
+
+    def command(self, threads: int) -> list[str]:
+        engine = ENGINES[self.engine]
+        if self.state() == "interrupted":
+            return engine.resume(self, threads) or engine.start(self, threads)
+        return engine.start(self, threads)
+
+    @functools.cached_property
+    def work(self) -> float:
+        return ENGINES[self.engine].work(self)
+
+    def work_done(self) -> float:
+        try:
+            return float(json.loads((self.out / "run.json").read_text())["performance"]["particle_steps"])
+        except (OSError, ValueError, KeyError, TypeError):
+            return 0.0
+
+
+def _job_config(path, label: str, engine: str, keys: dict, seed: int, out: str) -> RunConfig:
+    """The validated config of one heap (YADE: a YadeHeapConfig, with YADE's defaults; LIGGGHTS:
+    n alone), or a one-line ConfigError naming the sweep file and the configuration."""
+    where = f"{path}: config {label!r}"
+    if engine == "liggghts":
+        bad = sorted(set(keys) - {"n", "np", "vars"})
+        if bad:
+            raise ConfigError(f"{where}: unknown LIGGGHTS key(s) {', '.join(bad)} (n, np, vars)")
+        n, np_ = keys.get("n"), keys.get("np", 1)
+        if not (isinstance(n, int) and not isinstance(n, bool) and 1 <= n <= 100_000):
+            raise ConfigError(f"{where}: n = {n!r} must be a whole number of spheres from 1 to 100000")
+        if not (isinstance(np_, int) and np_ >= 1):
+            raise ConfigError(f"{where}: np = {np_!r} must be a positive number of MPI ranks")
+        if not isinstance(keys.get("vars", {}), dict):
+            raise ConfigError(f"{where}: vars must be a table of the deck's variables")
+        if not (seed > 10000 and all(seed % d for d in range(2, int(seed ** 0.5) + 1))):
+            raise ConfigError(f"{where}: seed {seed} must be a prime above 10000 (LIGGGHTS requires it)")
+        return RunConfig(n=n, seed=seed, out=out)
+    config_class = YadeHeapConfig if engine == "yade" else RunConfig
+    names = {f.name for f in fields(config_class)} - {"out", "seed", "overwrite", "threads"}
+    bad = sorted(k for k in keys if k.replace("-", "_") not in names)
+    if bad:
+        raise ConfigError(f"{where}: unknown key(s) {', '.join(bad)}")
+    cfg = config_class(**{k.replace("-", "_"): v for k, v in keys.items()})
+    cfg.seed, cfg.out = seed, out
+    if engine == "yade" and cfg.force_point == "":  # the contact engine's own (yade_scripts/heap.py)
+        cfg.force_point = "centroid" if cfg.contact == "cgal" else "chord"
+    try:
+        validate(cfg)
+    except ConfigError as e:
+        raise ConfigError(f"{where}: {e}") from None
+    return cfg
+
+
+def expand(path, only: list[str] | None = None) -> list[Job]:
+    """The jobs of a sweep file, every configuration and grid point, each seed; with ``only``,
+    those of the named [[config]] tables alone."""
+    data = read_toml(path)
+    unknown = sorted(set(data) - {"sweep", "base", "grid", "config"})
+    if unknown:
+        raise ConfigError(f"{path}: unknown table(s) {', '.join(unknown)} (sweep, base, grid, config)")
+    sweep = data.get("sweep", {})
+    out, seeds = sweep.get("out"), sweep.get("seeds")
+    if not isinstance(out, str) or not out:
+        raise ConfigError(f"{path}: [sweep] needs out = \"a directory\"")
+
+    def check_seeds(seeds, where):
+        if not (isinstance(seeds, list) and seeds and all(isinstance(s, int) and s >= 0 for s in seeds)):
+            raise ConfigError(f"{path}: {where} needs seeds = [non-negative integers]")
+        return seeds
+    configs = data.get("config", [])
+    if not configs:
+        raise ConfigError(f"{path}: no [[config]] table")
+    grid = data.get("grid", {})
+    for key, values in grid.items():
+        if not (isinstance(values, list) and values):
+            raise ConfigError(f"{path}: [grid] {key} must be a non-empty list")
+    points = []  # (label, engine, keys, seeds) of every configuration and grid point
+    names_seen = []
+    for config in configs:
+        config = dict(config)
+        name = config.pop("name", None)
+        engine = config.pop("engine", "refsolver")
+        if not isinstance(name, str) or not name or "/" in name:
+            raise ConfigError(f"{path}: every [[config]] needs a name (no '/')")
+        if engine not in ENGINES:
+            raise ConfigError(f"{path}: config {name!r}: engine {engine!r} is not one of {', '.join(ENGINES)}")
+        own_seeds = check_seeds(config.pop("seeds"), f"config {name!r}") if "seeds" in config else None
+        names_seen.append(name)
+        if only and name not in only:
+            continue
+        base = data.get("base", {}) if engine != "liggghts" else {}
+        for point in itertools.product(*grid.values()) if grid and engine != "liggghts" else [()]:
+            keys = {**base, **config, **dict(zip(grid, point))}
+            label = name + "".join(f"-{k.replace('_', '-')}-{v}" for k, v in zip(grid, point))
+            points.append((label, engine, keys, own_seeds))
+    unknown = sorted(set(only or ()) - set(names_seen))
+    if unknown:
+        raise ConfigError(f"{path}: no [[config]] named {', '.join(map(repr, unknown))} "
+                          f"(there are {', '.join(names_seen)})")
+    if seeds is not None or any(own is None for *_, own in points):
+        seeds = check_seeds(seeds, "[sweep]")
+    else:  # every configuration has seeds of its own
+        seeds = []
+    order = list(seeds)
+    for *_, own in points:
+        order += [s for s in own or () if s not in order]
+    measured = _measured_runs(path, sweep.get("measured"))
+    jobs = []
+    for seed in order:  # seed by seed: every configuration has a first heap early on
+        for label, engine, keys, own in points:
+            if seed not in (own or seeds):
+                continue
+            run_dir = str(Path(out) / label / f"seed-{seed}")
+            cfg = _job_config(path, label, engine, keys, seed, run_dir)
+            jobs.append(Job(label, seed, cfg, engine, keys, measured=run_dir in measured))
+    return jobs
+
+
+def _measured_runs(path, study_csv) -> set[str]:
+    """The run directories that the study table ``study_csv`` (a runs.csv) lists, less the
+    refsolver heaps that a version named in its engine_version column built otherwise than this
+    one (``heapcore.same_heaps``; rows without a version, written before it was recorded, count)."""
+    if study_csv is None:
+        return set()
+    if not isinstance(study_csv, str):
+        raise ConfigError(f"{path}: [sweep] measured must be the path of a study's runs.csv")
+    try:
+        with open(study_csv, newline="") as f:
+            rows = csv.DictReader(f)
+            if "run" not in (rows.fieldnames or ()):
+                raise csv.Error("no column 'run'")
+            return {str(Path(row["run"])) for row in rows
+                    if row.get("engine") != "refsolver" or not row.get("engine_version")
+                    or same_heaps(row["engine_version"], row.get("protocol"))}
+    except (OSError, csv.Error) as e:
+        raise ConfigError(f"{path}: [sweep] measured = {study_csv!r}: not a study's runs.csv ({e})") from None
+
+
+def run_sweep(path, workers: int | None = None, threads: int = 1, hours: float | None = None,
+              scheduler: str | None = None, stream=sys.stderr, poll: float = 2.0,
+              only: list[str] | None = None) -> dict:
+    """Run every job of the sweep (of the configurations ``only`` names, if given) that is not
+    complete; return the count of each final state."""
+    jobs = expand(path, only)
+    todo = [j for j in jobs if j.state() in ("new", "interrupted")]
+    binaries = {"yade": ("yade",), "liggghts": ("liggghts", "lmp")}
+    for engine in sorted({j.engine for j in todo} & set(binaries)):
+        if not any(shutil.which(b) for b in binaries[engine]):
+            raise ConfigError(f"{path}: {engine} heaps to build, but this machine has no {' or '.join(binaries[engine])} "
+                              f"binary (make setup installs it)")
+    for j in jobs:
+        if j.state() == "failed":
+            print(f"sweep: skipping {j.out} (failed: {_reason(j)})", file=sys.stderr)
+        elif j.state() == "foreign":
+            print(f"sweep: skipping {j.out}: it holds files that are not a resumable run "
+                  f"(move them away to run it)", file=sys.stderr)
+        elif j.state() == "other-version":
+            print(f"sweep: skipping {j.out}: a heap of another heapcore version than {__version__} "
+                  f"(move it away to run it)", file=sys.stderr)
+    total = sum(j.work for j in jobs)
+    done_before = sum(j.work if j.state() in ("complete", "measured") else j.work_done() for j in jobs)
+    deadline = time.monotonic() + 3600 * hours if hours else math.inf
+    executor = _DaskPool(scheduler) if scheduler else _LocalPool(workers or os.cpu_count() or 1)
+    stop = {"why": None}
+
+    def on_signal(signum, frame):
+        stop["why"] = signal.Signals(signum).name
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    t0 = time.monotonic()
+    try:
+        pending = list(todo)
+        while pending or executor.running():
+            if stop["why"] is None and time.monotonic() > deadline:
+                stop["why"] = f"the {hours:g} h limit"
+            if stop["why"] is not None:
+                executor.stop_all()
+                pending = []
+            while pending and executor.has_room():
+                job = pending.pop(0)
+                if job.state() in ("new", "interrupted") and not is_held(job.out):
+                    executor.start(job, threads)
+                else:  # another sweep took it up since this one began
+                    print(f"sweep: skipping {job.out}: another process builds it or has built it", file=sys.stderr)
+            executor.reap()
+            _progress(stream, jobs, total, done_before, t0, executor)
+            time.sleep(poll)
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+        if stream is not None:
+            stream.write("\n")
+    counts = {}
+    for j in jobs:
+        counts[j.state()] = counts.get(j.state(), 0) + 1
+    if stop["why"]:
+        counts["stopped_by"] = stop["why"]
+    return counts
+
+
+def _reason(job) -> str:
+    try:
+        return json.loads((job.out / "run.json").read_text())["status_reason"]
+    except (OSError, ValueError, KeyError):
+        return "?"
+
+
+def _progress(stream, jobs, total, done_before, t0, executor):
+    if stream is None:
+        return
+    states = [j.state() for j in jobs]
+    done = sum(j.work if s in ("complete", "measured") else j.work_done() for j, s in zip(jobs, states))
+    rate = (done - done_before) / max(time.monotonic() - t0, 1e-9)  # particle-steps per second
+    eta = (total - done) / rate if rate > 0 else math.nan
+    eta_txt = hms(eta)
+    finished = states.count("complete") + states.count("measured")
+    stream.write(f"\rsweep: {finished}/{len(jobs)} complete, {states.count('failed')} failed, "
+                 f"{executor.running()} running; {100 * min(done / total, 1):5.1f} % of the estimated work, "
+                 f"ETA ~{eta_txt}   ")
+    stream.flush()
+
+
+class _Pool:
+    """At most ``size`` heaps in flight, held in ``running_now``; subclasses start, reap, stop."""
+
+    def __init__(self, size: int):
+        self.size, self.running_now = size, []
+
+    def has_room(self) -> bool:
+        return len(self.running_now) < self.size
+
+    def running(self) -> int:
+        return len(self.running_now)
+
+
+class _LocalPool(_Pool):
+    """Heaps as child processes on this machine: running_now holds (process, log file)."""
+
+    def start(self, job: Job, threads: int):
+        job.out.parent.mkdir(parents=True, exist_ok=True)
+        log = open(_log_file(job.out), "a")
+        self.running_now.append((subprocess.Popen(job.command(threads), stdout=log,
+                                                  stderr=subprocess.STDOUT, start_new_session=True), log))
+
+    def reap(self):
+        still = []
+        for p, log in self.running_now:
+            if p.poll() is None:
+                still.append((p, log))
+            else:
+                log.close()
+        self.running_now = still
+
+    def stop_all(self):
+        """SIGTERM: each heap checkpoints at its next safe point and stops (exit 130)."""
+        for p, _ in self.running_now:
+            if p.poll() is None:
+                p.send_signal(signal.SIGTERM)
+        for p, log in self.running_now:
+            p.wait()
+            log.close()
+        self.running_now = []
+
+
+class _DaskPool(_Pool):
+    """Heaps as tasks of a Dask distributed cluster (``dask.distributed``); each task runs the
+    heap's command on a worker, which must see the same file system (see ``execute``).
+    running_now holds (future, run directory)."""
+
+    def __init__(self, address: str):
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise ConfigError("--scheduler needs dask.distributed (pip install distributed)") from None
+        try:
+            self.client = Client(address, timeout="10s")
+        except (OSError, TimeoutError) as e:
+            raise ConfigError(f"cannot reach the Dask scheduler at {address}: {e}") from None
+        super().__init__(max(sum(self.client.nthreads().values()), 1))
+
+    def start(self, job: Job, threads: int):
+        job.out.parent.mkdir(parents=True, exist_ok=True)
+        _stop_file(job.out).unlink(missing_ok=True)
+        self.running_now.append((self.client.submit(execute, job.command(threads), str(job.out),
+                                                    pure=False), job.out))
+
+    def reap(self):
+        self.running_now = [(f, out) for f, out in self.running_now if not f.done()]
+
+    def stop_all(self):
+        """Ask every remote heap to checkpoint and stop (a stop file beside its run), then wait."""
+        for _, out in self.running_now:
+            _stop_file(out).touch()
+        for f, _ in self.running_now:
+            f.result()
+        self.running_now = []
+
+
+def _stop_file(out: Path) -> Path:
+    return out.parent / f"{out.name}.stop"
+
+
+def _log_file(out: Path) -> Path:
+    return out.parent / f"{out.name}.log"
+
+
+def execute(command: list[str], out: str) -> int:
+    """Run one heap's command (on a Dask worker), its output in OUT.log beside the run; a file
+    OUT.stop appearing asks it to checkpoint and stop (SIGTERM)."""
+    out = Path(out)
+    with open(_log_file(out), "a") as log:
+        p = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT)
+        asked = False
+        while True:
+            try:
+                return p.wait(timeout=1.0)
+            except subprocess.TimeoutExpired:
+                if not asked and _stop_file(out).exists():  # once: a second signal stops at once
+                    p.send_signal(signal.SIGTERM)
+                    asked = True
+
+
+# ----------------------------------------------------------------------------- the command line
+
+def add_sweep_arguments(p):
+    """The sweep command's arguments, on an argparse (sub)parser."""
+    p.add_argument("file", help="the sweep's TOML file (heapcore/ensemble.py)")
+    p.add_argument("--workers", type=int, default=None, help="heaps at a time on this machine (default: cores)")
+    p.add_argument("--threads", type=int, default=1, help="numba threads per heap (default 1)")
+    p.add_argument("--hours", type=float, default=None, help="stop (checkpointed) after this wall time")
+    p.add_argument("--scheduler", default=None, help="address of a Dask distributed scheduler")
+    p.add_argument("--only", action="append", metavar="NAME", default=None,
+                   help="only the [[config]] of this name (repeatable)")
+    p.add_argument("--list", action="store_true", help="list the heaps and their states, run nothing")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+
+
+def sweep_command(args) -> int:
+    """The sweep command (``python -m heapcore sweep``, ``python -m refsolver sweep``). Exit status: 0
+    all built, 1 heaps left undone (failed, foreign, other-version), 130 stopped; a ConfigError
+    for bad input."""
+    if args.list:
+        for job in expand(args.file, args.only):
+            print(f"{job.state():<12} {job.out}")
+        return 0
+    for name in ("workers", "threads"):
+        v = getattr(args, name)
+        if v is not None and v < 1:
+            raise ConfigError(f"{name} = {v} must be a positive integer")
+    if args.threads is not None and args.threads > (os.cpu_count() or 1):
+        raise ConfigError(f"threads = {args.threads} exceeds this machine's {os.cpu_count()} cores")
+    if args.hours is not None and not args.hours > 0:
+        raise ConfigError(f"hours = {args.hours!r} must be a positive number")
+    counts = run_sweep(args.file, args.workers, args.threads, args.hours, args.scheduler,
+                       None if args.quiet else sys.stderr, only=args.only)
+    print("sweep: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+    if "stopped_by" in counts:
+        return 130
+    undone = ("failed", "foreign", "other-version")
+    return 1 if any(counts.get(k) for k in undone) else 0  # heaps left undone

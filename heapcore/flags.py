@@ -1,0 +1,79 @@
+"""The run configuration as command-line flags, one per field of ``RunConfig`` (or of an
+engine's subclass of it): refsolver's ``run`` and YADE's ``heap.py`` take the same flags.
+"""
+from __future__ import annotations
+
+import argparse
+from dataclasses import fields
+
+from heapcore.config import RunConfig
+
+HELP = {
+    "protocol": "wedge or layered", "particles": "full ellipse axes in mm: 4x5, 4x4-5.5, 2-5.5x2-5.5",
+    "n": "number of particles", "seed": "random seed of the particle generator",
+    "rho2d": "2D density, kg/m^2", "Y": "2D modulus, N/m", "mu": "friction coefficient",
+    "mu_base": "the base's friction coefficient (default: mu, as in the paper)",
+    "snapshot_every": "s of simulated time between snapshots of the growing heap (snapshots/ of the run "
+                      "directory; 0: none)",
+    "gamma_n": "normal damping constant", "g": "gravity, m/s^2",
+    "rocking_damping": "not the paper's law: the normal dashpot also spread along the chord, so that it "
+                       "damps a rocking about the contact, times this (0: the paper's; docs/refsolver.md)",
+    "dt": "time step, s (default: dt_fraction of the paper's rule)",
+    "integrator": "gear (the paper's 5th-order Gear predictor-corrector, two force evaluations a step) "
+                  "or leapfrog (YADE's and LIGGGHTS' velocity Verlet, one)",
+    "dt_fraction": "time step as a fraction of the paper's rule 0.1 pi sqrt(m_min / Y) (default: the "
+                   "integrator's limit, 0.5 for gear, 1 for leapfrog; docs/refsolver.md)",
+    "force_dt": "accept a time step above the engine's stability limit",
+    "force_point": "chord (paper) or centroid", "drop_height": "release height above the base, m",
+    "release_speed": "initial downward speed, m/s", "release_rate": "wedge: particles per second",
+    "source_x": "x of the source, m",
+    "source_gap": "wedge, not the paper's: raise the source with the heap, this far above its top, m "
+                  "(0: fixed at drop_height)", "ballistic": "create falling particles low (free-fall state)",
+    "layer_angle_deg": "layered: angle of the stack of layer widths, degrees",
+    "layer_gap": "layered: release height above the surface, mean diameters",
+    "layer_settle_time": "layered: settling time per layer, s",
+    "settle_speed": "settled when the largest speed is below this, m/s",
+    "settle_ke": "... and the mean kinetic energy per particle below this, J",
+    "settle_max_time": "give up settling after this, s", "average_time": "force-averaging window, s",
+    "skin": "neighbour skin, mean diameters",
+    "max_overlap": "blow-up: overlap deeper than this fraction of the smaller particle's area",
+    "domain_half_width": "blow-up: a particle farther than this from x = 0, m",
+    "max_energy_gain": "blow-up: energy above (1 + this) times what the particles brought in",
+    "threads": "numba threads (0 = the cores that the tasks running now leave idle)",
+    "out": "output run directory", "overwrite": "replace an existing run directory",
+}
+
+
+def _bool(text: str) -> bool:
+    if text.lower() in ("1", "true", "yes", "on"):
+        return True
+    if text.lower() in ("0", "false", "no", "off"):
+        return False
+    raise argparse.ArgumentTypeError(f"{text!r} is not a boolean")
+
+
+def add_config_flags(p: argparse.ArgumentParser, config_class=RunConfig, help_text=HELP):
+    """One flag per field of the config dataclass, plus --config for a TOML file."""
+    p.add_argument("--config", help="TOML file with any of the keys below")
+    for f in fields(config_class):
+        flag = "--" + f.name.replace("_", "-")
+        type_name = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", str(f.type))
+        type_name = type_name.split("|")[0].strip()  # "float | None" -> "float"
+        kind = {"int": int, "float": float, "str": str}.get(type_name, float)
+        if type_name == "bool":
+            p.add_argument(flag, nargs="?", const=True, type=_bool, default=None, help=help_text.get(f.name))
+        else:
+            p.add_argument(flag, type=kind, default=None,
+                           help=f"{help_text.get(f.name, '')} (default {f.default})")
+
+
+def config_from_args(args, config_class=RunConfig, base=None):
+    """Defaults (or ``base``), then the TOML file of --config, then the flags given."""
+    cfg = base if base is not None else config_class()
+    if args.config:
+        cfg = config_class.from_toml(args.config, base=cfg)
+    for f in fields(config_class):
+        v = getattr(args, f.name)
+        if v is not None:
+            setattr(cfg, f.name, v)
+    return cfg

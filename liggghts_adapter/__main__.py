@@ -1,0 +1,43 @@
+"""``python -m liggghts_adapter run N OUT NP [-var NAME VALUE ...]`` | ``convert RAW OUT [--overwrite]``."""
+import argparse
+import sys
+
+from heapcore.errors import USER_ERRORS, EngineError
+from heapcore.provenance import add_version_flag
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="liggghts_adapter", description="heapdip's LIGGGHTS adapter")
+    add_version_flag(ap, "liggghts_adapter")
+    sub = ap.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="build one heap with liggghts_inputs/heap.in and write its run directory")
+    r.add_argument("n", type=int, help="spheres")
+    r.add_argument("out", help="the run directory to write (the deck's output: OUT.liggghts/)")
+    r.add_argument("np", type=int, help="MPI ranks")
+    r.add_argument("-var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
+                   help="a variable of the deck (repeatable)")
+    c = sub.add_parser("convert", help="turn the output of liggghts_inputs/heap.in into a run directory")
+    c.add_argument("raw", help="the deck's output directory (heap.dump, run.txt, log.lammps)")
+    c.add_argument("out", help="the run directory to write")
+    c.add_argument("--overwrite", action="store_true")
+    args = ap.parse_args(argv)
+    try:
+        if args.command == "convert":
+            from liggghts_adapter.read import convert
+            print(f"wrote {convert(args.raw, args.out, overwrite=args.overwrite)}")
+            return 0
+        from liggghts_adapter.heap import LiggghtsHeap
+        heap = LiggghtsHeap(args.n, args.out, args.np, dict(args.var))
+        heap.execute()
+        print(f"wrote {heap.read()}")
+        return 0
+    except USER_ERRORS as e:
+        print(f"liggghts-heap: error: {e}", file=sys.stderr)
+        return 2
+    except EngineError as e:
+        print(f"liggghts-heap: error: {e}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

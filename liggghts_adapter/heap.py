@@ -1,0 +1,92 @@
+"""One LIGGGHTS heap: the deck's variables in, LIGGGHTS run, its output read into a run directory."""
+from __future__ import annotations
+
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from heapcore.errors import ConfigError, EngineError
+from heapcore.progress import hms
+from liggghts_adapter.read import convert
+
+ROOT = Path(__file__).resolve().parents[1]
+DECK = ROOT / "liggghts_inputs" / "heap.in"
+PROGRESS_EVERY = 10.0  # s of wall time between progress lines
+THERMO = re.compile(rb"^ *(\d+) +([0-9.eE+-]+) +(\d+) ", re.M)  # the deck's thermo: step, time, atoms, ...
+
+
+class LiggghtsHeap:
+    """A heap of n spheres by ``liggghts_inputs/heap.in``: ``variables`` are the deck's (-var NAME
+    VALUE; its defaults otherwise), ``ranks`` MPI ranks; the deck's own output goes to
+    OUT.liggghts/, the run directory to ``out``."""
+
+    def __init__(self, n: int, out, ranks: int = 1, variables: dict | None = None):
+        self.n, self.out, self.ranks = n, Path(out), ranks
+        self.variables = dict(variables or {})
+        self.raw = self.out.parent / f"{self.out.name}.liggghts"
+
+    def command(self) -> list[str]:
+        """The LIGGGHTS command line: the binary (under mpirun for more than one rank), the deck,
+        its variables."""
+        exe = shutil.which("liggghts") or shutil.which("lmp")
+        if exe is None:
+            raise ConfigError("no liggghts or lmp binary (make setup installs Debian's liggghts)")
+        run = ["stdbuf", "-o0", exe]  # stdbuf: without it LIGGGHTS loses its error messages when redirected
+        if self.ranks > 1:
+            run = ["mpirun", "--allow-run-as-root", "-np", str(self.ranks), *run]
+        variables = {**self.variables, "out": str(self.raw), "N": str(self.n), "nprocs": str(self.ranks)}
+        return [*run, "-in", str(DECK), *[a for k, v in variables.items() for a in ("-var", k, str(v))],
+                "-log", str(self.raw / "log.lammps")]
+
+    def execute(self, stream=sys.stderr):
+        """Run LIGGGHTS (output in OUT.liggghts/screen.txt) with a progress line every 10 s: spheres
+        in, an ETA of the pour from its pace so far, then the settling. Ctrl-C or SIGTERM stops it
+        (exit 130: LIGGGHTS heaps do not resume). A failure raises EngineError naming LIGGGHTS'
+        first ERROR line."""
+        self.raw.mkdir(parents=True, exist_ok=True)
+        screen = self.raw / "screen.txt"
+        with open(screen, "wb") as fh:
+            p = subprocess.Popen(self.command(), cwd=ROOT, stdout=fh, stderr=subprocess.STDOUT)
+        stop = {}
+        old = {s: signal.signal(s, lambda signum, frame: stop.setdefault("why", signum))
+               for s in (signal.SIGINT, signal.SIGTERM)}
+        t0 = time.monotonic()
+        try:
+            while p.poll() is None:
+                deadline = time.monotonic() + PROGRESS_EVERY
+                while p.poll() is None and time.monotonic() < deadline and not stop:
+                    time.sleep(0.2)
+                if stop:
+                    p.terminate()
+                    p.wait()
+                    print("liggghts-heap: interrupted (LIGGGHTS runs do not resume: run it again)", file=stream)
+                    raise SystemExit(130)
+                self._progress(screen, time.monotonic() - t0, stream)
+        finally:
+            for s, h in old.items():
+                signal.signal(s, h)
+        text = screen.read_text(errors="replace")
+        if p.returncode != 0 or "\nHEAPDIP-LIGGGHTS" not in "\n" + text:
+            lines = text.splitlines()
+            msg = next((ln for ln in lines if "ERROR" in ln), lines[-1] if lines else "no output")
+            raise EngineError(f"LIGGGHTS failed (exit {p.returncode}): {msg} (full output: {screen})")
+        for line in text.splitlines():
+            if line.startswith("HEAPDIP-LIGGGHTS"):
+                print(line, file=stream)
+
+    def _progress(self, screen: Path, wall: float, stream):
+        found = THERMO.findall(screen.read_bytes())
+        if not found or stream is None:
+            return
+        step, t, atoms = int(found[-1][0]), float(found[-1][1]), int(found[-1][2])
+        eta = f"pour ETA ~{hms(wall * (self.n - atoms) / atoms)}" if 0 < atoms < self.n else "all in: settling"
+        print(f"liggghts-heap: step {step}, t = {t:.2f} s, {atoms}/{self.n} spheres in, {wall:.0f} s wall, {eta}",
+              file=stream)
+
+    def read(self, overwrite: bool = False) -> Path:
+        """The run directory, converted from the deck's output (liggghts_adapter.read)."""
+        return convert(self.raw, self.out, overwrite=overwrite)
