@@ -2,7 +2,7 @@
 import argparse
 import sys
 
-from heapcore.errors import USER_ERRORS, EngineError
+from heapcore.errors import ConfigError, ContractError, EngineError
 from heapcore.provenance import add_version_flag
 
 
@@ -31,10 +31,10 @@ def main(argv=None) -> int:
         heap.execute()
         print(f"wrote {heap.read()}")
         return 0
-    except USER_ERRORS as e:
+    except ConfigError as e:  # a value or a path: exit 2, as every heapdip command
         print(f"liggghts-heap: error: {e}", file=sys.stderr)
         return 2
-    except EngineError as e:
+    except (ContractError, EngineError) as e:  # data it cannot read, or LIGGGHTS failed: exit 1
         print(f"liggghts-heap: error: {e}", file=sys.stderr)
         return 1
 
