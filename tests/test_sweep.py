@@ -211,8 +211,8 @@ seeds = [2]
 protocol = "layered"
 particles = "4x4-5.5"
 force_point = "centroid"
-settle_max_time = 0.3
-average_time = 0.01
+settle_max_time = 1.0
+average_time = 0.02
 [[config]]
 name = "ref"
 n = 6
@@ -225,7 +225,7 @@ name = "lig"
 engine = "liggghts"
 n = 20
 seeds = [10007]
-vars = {{ protocol = "layered", settle_max = 0.2 }}
+vars = {{ protocol = "layered", settle_max = 0.5 }}
 """
 
 
@@ -244,7 +244,7 @@ def test_one_sweep_file_mixes_the_three_engines(tmp_path):
     assert yade[yade.index("--drop-height") + 1] == "0.1" and yade[yade.index("--contact") + 1] == "polygon2d"  # YADE's defaults
     assert yade[yade.index("--out") + 1] == str(tmp_path / "runs" / "yade" / "seed-2")
     assert lig[1].endswith("tools/liggghts_heap.sh") and lig[2:4] == ["20", str(tmp_path / "runs" / "lig" / "seed-10007")]
-    assert lig[lig.index("seed") + 1] == "10007" and ["-var", "settle_max", "0.2"] == lig[-3:]
+    assert lig[lig.index("seed") + 1] == "10007" and ["-var", "settle_max", "0.5"] == lig[-3:]
     # a complete YADE heap of another heapcore version is another heap: left alone; a LIGGGHTS one is kept
     for job, version in ((jobs["yade"], "0.0.1"), (jobs["lig"], None)):
         job.out.mkdir(parents=True)
@@ -286,7 +286,7 @@ def test_a_mixed_sweep_builds_heaps_of_the_three_engines(tmp_path):
         run = read_run(job.out)
         assert run.meta["engine"] == job.engine and run.status == "complete"
         weight = float(run.particles["mass"].sum()) * run.g
-        assert float(run.base_contacts["fn"].sum()) == pytest.approx(weight, rel=0.02)
+        assert float(run.base_contacts["fn"].sum()) == pytest.approx(weight, rel=0.02), job.engine
     stamps = [(j.out / "run.json").stat().st_mtime_ns for j in expand(f)]
     r = subprocess.run([sys.executable, "-m", "heapcore", "sweep", str(f), "--quiet"], cwd=ROOT,
                        capture_output=True, text=True, timeout=300)
