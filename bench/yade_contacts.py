@@ -6,7 +6,7 @@ Purpose  For each N and seed, the layered heap of yade_scripts/heap.py (4 x 4-5.
          --contact cgal, both at the overlap's centroid (cgal's only force point). Reads each
          run directory: the base-force sum over the weight, the height, the angle of repose, the
          wall time and the cost per particle-step. Runs already complete are read, not rebuilt
-         (resumable; Ctrl-C stops between heaps).
+         (resumable; Ctrl-C stops between heaps); the CSV's rows of heaps not at hand are kept.
 Run      .venv/bin/python bench/yade_contacts.py [--n 30 60 150] [--seeds 1 2 3] [--out runs/yade-contacts]
          [--read-only]   (tabulate what is built)
 Prints   a Markdown table per heap and one of the means, for docs/yade.md; writes
@@ -58,6 +58,22 @@ def row(out: Path, n: int, seed: int, contact: str) -> dict:
             "steps": meta["steps"], "us_per_particle_step": perf.get("us_per_particle_step", float("nan"))}
 
 
+def carried(path, rows) -> list[dict]:
+    """The rows of the CSV at path (built on earlier machines, or before) whose heaps this call
+    did not read: kept, so that the table grows heap by heap."""
+    if not Path(path).is_file():
+        return []
+    have = {(r["contact"], r["n"], r["seed"]) for r in rows}
+    out = []
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            r = {k: (v if k in ("contact", "status") else int(v) if k in ("n", "seed", "steps") else float(v))
+                 for k, v in r.items()}
+            if (r["contact"], r["n"], r["seed"]) not in have:
+                out.append(r)
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, nargs="+", default=[30, 60, 150])
@@ -76,6 +92,8 @@ def main():
             build(out, n, seed, contact)
         if (out / "run.json").exists():
             rows.append(row(out, n, seed, contact))
+    rows = carried(a.csv, rows) + rows
+    rows.sort(key=lambda r: (r["n"], CONTACTS.index(r["contact"]), r["seed"]))
     cols = list(rows[0]) if rows else []
     Path(a.csv).parent.mkdir(parents=True, exist_ok=True)
     with open(a.csv, "w", newline="") as f:
