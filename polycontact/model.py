@@ -15,13 +15,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from heapcore.config import tangential_stiffness
+from heapcore.config import RunConfig, tangential_stiffness
 from heapcore.particles import Particles
 from polycontact.blowup import BlowUpGuard
-from polycontact.forces import N_STATS, PAIR_COLUMNS, BaseHistory, Bodies, LawParameters, Outputs, Pairs
+from polycontact.forces import (FORCE_POINT_CENTROID, FORCE_POINT_CHORD, N_STATS, PAIR_COLUMNS, BaseHistory,
+                                Bodies, LawParameters, Outputs, Pairs)
 from polycontact.geometry import SEP_UNKNOWN
 from polycontact.neighbours import build_pairs, carry_history, pair_index
 from polycontact.step import Averages, contact_step
+
+_PAPER = RunConfig()  # the paper's parameters, as the run configuration defines them
 
 
 def half_step_back(v, a, dt):
@@ -33,15 +36,24 @@ def half_step_back(v, a, dt):
 
 @dataclass
 class Material:
-    rho2d: float = 5000.0  # kg/m^2
-    Y: float = 1e7  # N/m
-    mu: float = 0.6
-    gamma_n: float = 0.5
-    g: float = 9.81  # m/s^2, acting in -y
-    force_point: int = 0  # 0: middle of the chord (paper), 1: centroid of the overlap
+    """The model's material for the kernels; its defaults are the run configuration's (the
+    paper's, heapcore.config.RunConfig), so that they are defined once."""
+    rho2d: float = _PAPER.rho2d  # kg/m^2
+    Y: float = _PAPER.Y  # N/m
+    mu: float = _PAPER.mu
+    gamma_n: float = _PAPER.gamma_n
+    g: float = _PAPER.g  # m/s^2, acting in -y
+    force_point: int = FORCE_POINT_CHORD  # FORCE_POINT_CHORD (the paper) or FORCE_POINT_CENTROID
     g_x: float = 0.0  # m/s^2: a horizontal component of gravity (a tilted base, for tests)
-    mu_base: float | None = None  # the base's friction coefficient; None: mu
-    rocking: float = 0.0  # the rocking damping of forces.rocking_couple; 0: the paper's law
+    mu_base: float | None = _PAPER.mu_base  # the base's friction coefficient; None: mu
+    rocking: float = _PAPER.rocking_damping  # the rocking damping of forces.rocking_couple; 0: the paper's law
+
+    @classmethod
+    def from_config(cls, cfg: RunConfig) -> "Material":
+        """The material of a run configuration (its force point by name: chord or centroid)."""
+        return cls(cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g,
+                   FORCE_POINT_CHORD if cfg.force_point == "chord" else FORCE_POINT_CENTROID,
+                   mu_base=cfg.mu_base, rocking=cfg.rocking_damping)
 
     @property
     def base_mu(self) -> float:

@@ -20,7 +20,7 @@ from heapcore.contract import clear_cut_short_writes
 from heapcore import __version__, checkpoint
 from polycontact.blowup import BlowUpGuard
 from heapcore.config import ConfigError, RunConfig, validate, time_step
-from polycontact.forces import FORCE_POINT_CENTROID, FORCE_POINT_CHORD, STAT_MULTI_CROSS, STAT_NESTED
+from polycontact.forces import STAT_MULTI_CROSS, STAT_NESTED
 from polycontact.numba_setup import busy_machine_note, set_threads
 from heapcore.particles import Particles, generate
 from heapcore.record import heap_metadata, refuse_existing
@@ -51,10 +51,7 @@ def _setup(cfg: RunConfig) -> _Setup:
     validate(cfg, m_min)
     dt = time_step(cfg, m_min)
     set_threads(cfg.threads or None)
-    material = Material(cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g,
-                        FORCE_POINT_CHORD if cfg.force_point == "chord" else FORCE_POINT_CENTROID,
-                        mu_base=cfg.mu_base, rocking=cfg.rocking_damping)
-    sim = Simulation(parts, material, dt, skin=cfg.skin * parts.mean_diameter, integrator=cfg.integrator)
+    sim = Simulation(parts, Material.from_config(cfg), dt, skin=cfg.skin * parts.mean_diameter, integrator=cfg.integrator)
     sim.guard = BlowUpGuard(cfg.domain_half_width, 2.0 * cfg.drop_height + 1.0, cfg.max_overlap,
                             cfg.max_energy_gain)
     return _Setup(cfg, parts, m_min, dt, sim)
