@@ -50,7 +50,7 @@ def load(path: Path, sim, protocol: str) -> tuple[dict, float]:
     """Restore ``sim`` (built from the run's own config, of this protocol) from the checkpoint
     at path; return the phase record and the wall time spent before it (s). Raises ConfigError
     in one line when the file is missing, broken, of another format, of a heapdip version that
-    builds other heaps (``refsolver.same_heaps``), or of other particles."""
+    builds other heaps (``heapcore.same_heaps``), or of other particles."""
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"{path}: no checkpoint to resume from")
