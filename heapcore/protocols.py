@@ -15,6 +15,7 @@ numpy only: YADE's Python imports this module too.
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import signal
 from typing import Protocol, runtime_checkable
@@ -378,10 +379,12 @@ class Interrupted(Exception):
     """Ctrl-C or SIGTERM, taken at a safe point (the engine state is a consistent one)."""
 
 
-class _Signals:
+class StopSignals:
     """SIGINT and SIGTERM while a heap is built. With safe points (``deferred``) the first
     signal only asks to stop, and the run stops at the next safe point, after its checkpoint; a
-    second one, or any signal without safe points, stops at once."""
+    second one, or any signal without safe points, stops at once. An engine's run enters it
+    before it writes its first checkpoint (``heapcore.resumable``), so that a signal in between
+    is kept for the first safe point instead of killing the process."""
 
     def __init__(self, deferred: bool):
         self.deferred, self.requested = deferred, None
@@ -402,7 +405,7 @@ class _Signals:
 
 
 def build_heap(sim: Engine, cfg: RunConfig, events, progress, phase: dict | None = None,
-               safe_point=None) -> dict:
+               safe_point=None, signals: StopSignals | None = None) -> dict:
     """Release the particles (the protocol's ``events``), settle, average the base forces over
     average_time. Ctrl-C or SIGTERM stops it as ``interrupted``, a ReleaseError or EngineError
     as ``failed``; either way the engine keeps the state reached, to be written.
@@ -411,14 +414,16 @@ def build_heap(sim: Engine, cfg: RunConfig, events, progress, phase: dict | None
     engine's state), {"name": "settle", "t_start": s} or {"name": "average", "t_start": s,
     "settle": record}. ``safe_point(phase, stop)``, when given, is called at every safe point
     with the phase record (a checkpoint is the engine state plus it) and whether a signal asks
-    to stop; the run then stops there.
+    to stop; the run then stops there. ``signals``: a StopSignals the caller has entered already
+    (default: one of its own, for the build alone).
 
     Returns the run.json entries status, status_reason, settle and averaging_window.
     """
     out = {"status": "complete", "status_reason": "", "settle": {"reached": False},
            "averaging_window": None}
     phase = dict(phase or {"name": "release"})
-    with _Signals(deferred=safe_point is not None) as signals:
+    own = signals is None
+    with (StopSignals(deferred=safe_point is not None) if own else contextlib.nullcontext(signals)) as signals:
         def safe(label):
             progress.update(label)
             if safe_point is not None:

@@ -12,6 +12,7 @@ checkpoints.
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
 import time
@@ -19,7 +20,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from heapcore.config import ConfigError
-from heapcore.protocols import build_heap, plan_release
+from heapcore.protocols import StopSignals, build_heap, plan_release
 from heapcore.progress import Progress
 from heapcore.record import write_heap
 from heapcore.snapshots import SnapshotRecorder
@@ -103,11 +104,6 @@ def build_resumable(engine, cfg, out: Path, phase, t_wall: float, progress_strea
                                 f"{engine.time:.4f} s, {engine.n_active}/{cfg.n} particles released; "
                                 f"{resume_hint}"}, phase_now, overwrite=overwrite)
 
-    if first and save is not None:  # the run directory exists, resumable, from the first step on
-        write_so_far({"name": "release"}, overwrite=cfg.overwrite)
-    if note and progress_stream is not None:
-        print(note, file=progress_stream)
-    bar = Progress(engine, cfg.n, rate, after, progress_stream)
     checkpointer = Checkpointer(write_so_far, checkpoint_every) if save is not None else None
 
     def safe_point(phase_now: dict, stop: bool):
@@ -116,7 +112,15 @@ def build_resumable(engine, cfg, out: Path, phase, t_wall: float, progress_strea
             checkpointer(phase_now, stop)
 
     deferred = checkpointer is not None or snapshots.on  # signals wait for a safe point
-    result = build_heap(engine, cfg, events, bar, phase, safe_point if deferred else None)
+    # from before the first checkpoint on: a signal after it has been written, before the build
+    # begins, stops the run at its first safe point (it used to kill the process)
+    with StopSignals(deferred) if deferred else contextlib.nullcontext() as signals:
+        if first and save is not None:  # the run directory exists, resumable, from the first step on
+            write_so_far({"name": "release"}, overwrite=cfg.overwrite)
+        if note and progress_stream is not None:
+            print(note, file=progress_stream)
+        bar = Progress(engine, cfg.n, rate, after, progress_stream)
+        result = build_heap(engine, cfg, events, bar, phase, safe_point if deferred else None, signals=signals)
     if result["status"] == "interrupted" and save is not None:
         result["status_reason"] += f"; {resume_hint}"
     keep = () if result["status"] == "complete" or save is None else (NAME,)

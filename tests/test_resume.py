@@ -233,6 +233,31 @@ def test_a_checkpoint_that_cannot_be_written_keeps_the_previous_and_the_run_goes
         capsys.readouterr().err
 
 
+def test_a_signal_right_after_the_first_checkpoint_stops_at_the_first_safe_point(tmp_path, monkeypatch):
+    """SIGTERM arriving once the first checkpoint is written, before the build has begun (as a
+    sweep's stop can), is kept for the first safe point: the run ends interrupted, resumable,
+    instead of being killed (CI saw a YADE heap killed so, exit -15)."""
+    import os
+    from heapcore import checkpoint
+    from heapcore.config import RunConfig
+    from refsolver.run import run
+    real_save, calls = checkpoint.save, []
+
+    def save_then_signal(path, *args):
+        real_save(path, *args)
+        calls.append(path)
+        if len(calls) == 1:
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    monkeypatch.setattr(checkpoint, "save", save_then_signal)
+    cfg = RunConfig(protocol="layered", particles="4x4-5.5", n=8, seed=2, force_point="centroid",
+                    settle_max_time=0.1, average_time=0.01, threads=1, out=str(tmp_path / "run"))
+    path = run(cfg, progress_stream=None)
+    meta = _meta(path)
+    assert meta["status"] == "interrupted" and meta["status_reason"].startswith("SIGTERM")
+    assert (path / "checkpoint.npz").is_file() and len(calls) == 2  # the first, and the stop's
+
+
 def test_resume_clears_what_a_killed_write_left_behind(killed):
     leftover = killed.parent / ".killed.k3j_9x0q"  # write_run's temporary, cut short by the kill
     other = killed.parent / ".killed.5.abcdefgh"  # a sibling run's ("killed.5") temporary
