@@ -19,6 +19,6 @@ def test_second_setup_does_nothing_and_is_fast():
     assert "Debian packages present" in r.stdout and ".venv up to date" in r.stdout
     assert "installing" not in r.stdout and "compiling" not in r.stdout  # nothing installed or compiled again
     # what is left is checking: dpkg, the .venv's hash, the two kernel caches (each a Python that
-    # imports numba). About 5 s on a quiet 2-core machine, 13.7 s beside two YADE heaps and a test
+    # imports numba). Under 10 s on a quiet 2-core machine (the bound it had), 13.7 s beside two YADE heaps and a test
     # run; a second setup that installed or compiled anything would take minutes
     assert elapsed < 60.0
