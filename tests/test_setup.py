@@ -18,7 +18,7 @@ def test_second_setup_does_nothing_and_is_fast():
     assert r.returncode == 0, r.stdout + r.stderr
     assert "Debian packages present" in r.stdout and ".venv up to date" in r.stdout
     assert "installing" not in r.stdout and "compiling" not in r.stdout  # nothing installed or compiled again
-    # what is left is checking: dpkg, the .venv's hash, the two kernel caches (each a Python that
-    # imports numba). Under 10 s on a quiet 2-core machine (the bound it had), 13.7 s beside two YADE heaps and a test
-    # run; a second setup that installed or compiled anything would take minutes
-    assert elapsed < 60.0
+    # what is left is checking: dpkg, the .venv's hash, the two kernel caches (2.3 s measured beside
+    # two YADE heaps; 13.7 s when a renamed kernel made it warm YADE's cache again, which the line
+    # above now names)
+    assert elapsed < 10.0

@@ -18,7 +18,7 @@ if [ -z "${HEAPDIP_NO_ENGINES:-}" ]; then
     command -v yade >/dev/null 2>&1 || missing+=(yade)
     command -v liggghts >/dev/null 2>&1 || command -v lmp >/dev/null 2>&1 || missing+=(liggghts)
     command -v mpirun >/dev/null 2>&1 || missing+=(openmpi-bin)
-    # YADE's polygon2d contact engine compiles refsolver's kernels with Debian's numba
+    # YADE's polygon2d contact engine compiles polycontact's kernels with Debian's numba
     # (yade_scripts/polygon2d.py); YADE runs Debian's python3, not .venv's
     /usr/bin/python3 -c 'import numba' >/dev/null 2>&1 || missing+=(python3-numba)
 fi
@@ -70,11 +70,11 @@ else
 fi
 
 # --- 4. YADE's polygon2d kernels ----------------------------------------------
-# compiled once per version of refsolver's sources by Debian's numba (about 10 min of one core;
+# compiled once per version of polycontact's and refsolver's sources by Debian's numba (about 10 min of one core;
 # yade_scripts/polygon2d.py), here rather than inside the first YADE heap or test
 if [ -z "${HEAPDIP_NO_ENGINES:-}" ]; then
     cache=$(/usr/bin/python3 -c 'import sys; sys.path.insert(0, "."); import numba, polycontact.numba_setup; print(numba.config.CACHE_DIR)')
-    if ls "$cache"/*/dynamics.contact_step-*.nbi >/dev/null 2>&1; then
+    if ls "$cache"/*/step.contact_step-*.nbi >/dev/null 2>&1; then
         say "YADE's polygon2d kernels compiled"
     else
         say "compiling YADE's polygon2d kernels with Debian's numba (once; about 10 min)"
