@@ -133,7 +133,7 @@ class _Yade(_Engine):
     name = "yade"
 
     def _yade(self, threads):
-        return [str(ROOT / "tools" / "yade-repeatable"), f"-j{threads}", "-n", "-x", "yade_scripts/heap.py"]
+        return [str(ROOT / "tools" / "yade-repeatable"), f"-j{threads}", "-n", "-x", str(ROOT / "yade_scripts" / "heap.py")]
 
     def start(self, job, threads):
         return [*self._yade(threads), *_flags(job.cfg), "--out", str(job.out), "--overwrite",
@@ -156,7 +156,8 @@ class _Liggghts(_Engine):
         if raw.is_dir() and not (job.out / "run.json").is_file():
             shutil.rmtree(raw)  # the raw output of a run that did not finish is not a result
         variables = [a for k, v in sorted(job.keys.get("vars", {}).items()) for a in ("-var", k, str(v))]
-        return ["bash", str(ROOT / "tools" / "liggghts_heap.sh"), str(job.keys["n"]), str(job.out),
+        # absolute: the wrapper runs from the repository's root
+        return ["bash", str(ROOT / "tools" / "liggghts_heap.sh"), str(job.keys["n"]), str(job.out.absolute()),
                 str(job.keys.get("np", 1)), "-var", "seed", str(job.seed), *variables]
 
     def work(self, job):
