@@ -82,16 +82,19 @@ def heaps_version(meta: dict) -> str | None:
 
 
 class _Engine:
-    """How the sweep runs the heaps of one engine: the command that starts one, the command that
-    resumes one from its checkpoint (None: it cannot), and its estimated work."""
+    """How the sweep runs the heaps of one engine: the command that starts one, whether one
+    resumes from its checkpoint and the command that does, and its estimated work."""
 
     name = ""
 
     def start(self, job: "Job", threads: int) -> list[str]:
         raise NotImplementedError
 
-    def resume(self, job: "Job", threads: int) -> list[str] | None:
-        return None
+    def resumes(self, job: "Job") -> bool:
+        return False
+
+    def resume(self, job: "Job", threads: int) -> list[str]:
+        raise NotImplementedError
 
     def work(self, job: "Job") -> float:
         """Estimated particle-steps of the whole heap: the release (the wedge at its rate; the
@@ -122,6 +125,9 @@ class _Refsolver(_Engine):
         return [sys.executable, "-m", "refsolver", "run", *_flags(job.cfg), "--threads", str(threads),
                 "--out", str(job.out), "--checkpoint-every", str(CHECKPOINT_EVERY), "--quiet"]
 
+    def resumes(self, job):
+        return True
+
     def resume(self, job, threads):
         return [sys.executable, "-m", "refsolver", "resume", str(job.out), "--threads", str(threads),
                 "--checkpoint-every", str(CHECKPOINT_EVERY), "--quiet"]
@@ -139,9 +145,10 @@ class _Yade(_Engine):
         return [*self._yade(threads), *_flags(job.cfg), "--out", str(job.out), "--overwrite",
                 "--checkpoint-every", str(CHECKPOINT_EVERY), "--quiet"]
 
+    def resumes(self, job):
+        return job.cfg.contact == "polygon2d"
+
     def resume(self, job, threads):
-        if job.cfg.contact != "polygon2d":
-            return None
         return [*self._yade(threads), "--resume", str(job.out), "--checkpoint-every", str(CHECKPOINT_EVERY),
                 "--quiet"]
 
@@ -202,14 +209,14 @@ class Job:
         if version is not None and not same_heaps(version, meta.get("protocol")):
             return "other-version"
         if status == "interrupted" and not (self.out / "checkpoint.npz").is_file() \
-                and ENGINES[self.engine].resume(self, 1) is not None:
+                and ENGINES[self.engine].resumes(self):
             return "foreign"
         return status if status in ("complete", "failed", "interrupted") else "foreign"
 
     def command(self, threads: int) -> list[str]:
         engine = ENGINES[self.engine]
-        if self.state() == "interrupted":
-            return engine.resume(self, threads) or engine.start(self, threads)
+        if self.state() == "interrupted" and engine.resumes(self):
+            return engine.resume(self, threads)
         return engine.start(self, threads)
 
     @functools.cached_property

@@ -25,6 +25,7 @@ from polycontact.neighbours import build_pairs, carry_history, pair_index
 from polycontact.step import Averages, contact_step
 
 _PAPER = RunConfig()  # the paper's parameters, as the run configuration defines them
+FORCE_POINTS = {"chord": FORCE_POINT_CHORD, "centroid": FORCE_POINT_CENTROID}  # the config's names
 
 
 def half_step_back(v, a, dt):
@@ -51,8 +52,7 @@ class Material:
     @classmethod
     def from_config(cls, cfg: RunConfig) -> "Material":
         """The material of a run configuration (its force point by name: chord or centroid)."""
-        return cls(cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g,
-                   FORCE_POINT_CHORD if cfg.force_point == "chord" else FORCE_POINT_CENTROID,
+        return cls(cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, FORCE_POINTS[cfg.force_point],
                    mu_base=cfg.mu_base, rocking=cfg.rocking_damping)
 
     @property

@@ -29,10 +29,7 @@ from numba import njit
 
 from heapcore.errors import EngineError
 from yade_scripts.contact_engine import PyRunnerContacts
-from polycontact.model import ContactModel, Material
-
-FORCE_POINTS = {"chord": 0, "centroid": 1}
-
+from polycontact.model import FORCE_POINTS, ContactModel, Material
 
 @njit(cache=True, error_model="numpy")
 def turns(q, p, theta0, out):
