@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from heapcore.contract import BASE_ELEMENT, refuse_unwritable, write_run
-from heapcore.errors import ContractError
+from heapcore.errors import ConfigError, ContractError
 
 DUMP_COLUMNS = ("id", "type", "x", "y", "z", "radius", "mass", "vx", "vz", "f_avg[1]", "f_avg[2]", "f_trel")
 
@@ -93,6 +93,8 @@ def engine_version(log_path) -> str:
 def convert(raw, out, overwrite: bool = False) -> Path:
     """Write the run directory ``out`` from the deck's output directory ``raw``."""
     raw = Path(raw)
+    if not raw.is_dir():
+        raise ConfigError(f"{raw}: no such directory (the output of liggghts_inputs/heap.in, -var out)")
     refuse_unwritable(out, overwrite)  # before the reading
     s = read_summary(raw / "run.txt")
     dump = read_dump(raw / "heap.dump")

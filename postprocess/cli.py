@@ -14,7 +14,9 @@ stderr and exit status 1; a wrong command line in exit status 2.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import subprocess
 from pathlib import Path
 
 from heapcore.provenance import add_version_flag
@@ -255,6 +257,14 @@ def cmd_synthetic(args):
     print(f"wrote synthetic run {path}")
 
 
+def cmd_liggghts(args):
+    """Hand the conversion to the LIGGGHTS adapter: analysis never reads an engine's files."""
+    cmd = [sys.executable, "-m", "liggghts_adapter", "convert", args.raw, args.out]
+    r = subprocess.run(cmd + (["--overwrite"] if args.overwrite else []), stderr=subprocess.PIPE, text=True)
+    print(r.stderr, end="", file=sys.stderr)
+    return r.returncode
+
+
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog=PROG, description="heapdip post-processing of run directories")
     add_version_flag(ap, PROG, postprocess=__version__)
@@ -289,6 +299,12 @@ def parser() -> argparse.ArgumentParser:
                    help="measure only the runs given; drop the heaps of OUT's earlier study that are not among them")
     _measure_args(p)
     p.set_defaults(func=cmd_study)
+    p = sub.add_parser("liggghts", help="the output of liggghts_inputs/heap.in as a run directory "
+                                        "(python -m liggghts_adapter convert)")
+    p.add_argument("raw", help="the deck's output directory (heap.dump, run.txt, log.lammps)")
+    p.add_argument("out", help="the run directory to write")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing run directory")
+    p.set_defaults(func=cmd_liggghts)
     p = sub.add_parser("check", help="check run directories against the data contract")
     p.add_argument("runs", nargs="+")
     p.set_defaults(func=cmd_check)
@@ -309,11 +325,14 @@ def parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     args = parser().parse_args(argv)
     try:
-        args.func(args)
+        status = args.func(args)
     except USER_ERRORS as e:  # 2: a value or a path the command cannot take; 1: data it cannot read or measure
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return 2 if isinstance(e, ConfigError) else 1
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130
-    return 0
+    except BrokenPipeError:  # `heapdip-post profile RUN | head`: the reader has what it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    return status or 0

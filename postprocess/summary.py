@@ -13,6 +13,7 @@ from postprocess import __version__
 from postprocess.balance import MassBalance
 from heapcore.contract import Run
 from postprocess.pressure import BasePressureProfile
+from postprocess.reference import paper_heap
 from postprocess.repose import AngleOfRepose
 from postprocess.strata import Strata
 from postprocess.surface import HeapSurface
@@ -147,6 +148,11 @@ def _strata_lines(st: Strata) -> list[str]:
             "  (deciles)    height " + " ".join(f"{v:.2f}" for v in st.stratum_height)]
 
 
+def _paper_line(h: dict) -> str:
+    return (f"{h['protocol']} {h['spec']}: {h['angle_deg']:g} deg, {h['height_m']:g} m high, "
+            f"{h['n_particles']} particles, dip {h['dip']} (Tables 3-4)")
+
+
 def format_summary(m: Measurement) -> str:
     s, pr = summary(m), m.profile
     a = s["angle_of_repose_deg"]
@@ -160,6 +166,8 @@ def format_summary(m: Measurement) -> str:
           if pr.min_per_bin != pr.min_per_bin_asked else []),
         f"height h       {s['height_m']:.4g} m     radius R {s['radius_m']:.4g} m",
         f"repose angle   left {a['left']:.2f}  right {a['right']:.2f}  mean {a['mean']:.2f} deg",
+        *([f"the paper's    {_paper_line(paper)}"] if s["engine"] != "synthetic"  # a made-up heap: no paper's
+          and (paper := paper_heap(s["protocol"], s["particles"].get("spec"))) else []),
         f"dip p(0)/max   bins {s['dip_ratio_bins']:.3f}   fit {s['dip_ratio_fit']:.3f}   (1.0 = no dip)",
         f"mass balance   {s['mass_balance']:.6f}  (base {s['base_force_N']:.6g} N / weight {s['weight_N']:.6g} N)",
         *_strata_lines(m.strata),

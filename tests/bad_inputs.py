@@ -277,6 +277,10 @@ CASES = [
          "run.json: missing (not a heapdip run directory)", keep),
     Case("out", "ParaView files into a file", [*POST, "vtk", "{tmp}/run", "--out", "{tmp}/notes.txt"], 2,
          "is a file, not a directory; --out names the folder for the VTK files", both(run(), notes)),
+    Case("broken run", "LIGGGHTS output that is not there", [*POST, "liggghts", "{tmp}/raw", "{tmp}/run"], 2,
+         "raw: no such directory (the output of liggghts_inputs/heap.in"),
+    Case("broken run", "LIGGGHTS output without its run.txt", [*POST, "liggghts", "{tmp}/raw", "{tmp}/run"], 1,
+         "raw/run.txt: cannot read", write("raw/heap.dump", "ITEM: TIMESTEP\n")),
     # ---------------------------------------------------------------- sweeps and wrappers
     Case("sweep", "a sweep key that is no parameter", [*REFSOLVER, "sweep", "{tmp}/s.toml"], 2,
          "config 'a': unknown key(s) wobble", sweep_file('[[config]]\nname = "a"\nwobble = 1\n')),

@@ -33,6 +33,27 @@ def test_profile_writes_summary_and_prints_the_table(dip_heap, tmp_path):
     assert {"x_over_R", "p_N_m", "p_norm", "p_norm_fit", "n_left", "n_right"} <= set(header)
 
 
+def test_profile_names_the_papers_heap_of_its_kind_and_survives_a_closed_pipe(dip_heap, tmp_path, capsys):
+    from postprocess.cli import main
+    run = tmp_path / "run"
+    shutil.copytree(dip_heap, run)
+    assert main(["profile", str(run)]) == 0
+    assert "the paper's" not in capsys.readouterr().out  # a synthetic heap is no simulation of the paper's
+    meta = json.loads((run / "run.json").read_text())
+    (run / "run.json").write_text(json.dumps({**meta, "engine": "refsolver"}))
+    assert main(["profile", str(run)]) == 0
+    assert "the paper's    wedge 4x5: 23 deg, 0.14 m high, 2600 particles" in capsys.readouterr().out
+    meta["particles"]["spec"] = "3x5"
+    (run / "run.json").write_text(json.dumps({**meta, "engine": "refsolver"}))
+    assert main(["profile", str(run)]) == 0
+    assert "the paper's" not in capsys.readouterr().out  # the paper has no heap of 3 x 5 mm
+    # `| head`: the reader has gone before the table is printed (the imports take a second)
+    p = subprocess.Popen([sys.executable, "-m", "postprocess", "profile", str(run)], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    p.stdout.close()
+    assert p.wait(timeout=120) == 0 and p.stderr.read() == ""  # no BrokenPipeError
+
+
 def _one_error_line(r):
     assert r.returncode != 0
     assert "Traceback" not in r.stderr

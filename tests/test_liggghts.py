@@ -40,6 +40,24 @@ def test_slab_heap_is_a_heap_that_balances_its_weight(slab_heap):
     assert repose.left_deg > 15 and repose.right_deg > 15  # a heap, not a carpet
 
 
+@pytest.mark.liggghts
+@requires_liggghts
+def test_the_cards_command_in_an_empty_directory(tmp_path):
+    """`liggghts -in liggghts_inputs/heap.in` run where nothing is, its output two levels deep,
+    then `heapdip-post liggghts` on what it wrote: a run directory, and no stray entry beside it."""
+    binary = shutil.which("liggghts") or shutil.which("lmp")
+    r = subprocess.run([binary, "-in", str(ROOT / "liggghts_inputs" / "heap.in"), "-var", "N", "40",
+                        "-var", "out", "raw/deck"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and "HEAPDIP-LIGGGHTS atoms=40" in r.stdout, r.stdout[-2000:]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["log.liggghts", "raw"]
+    r = subprocess.run([sys.executable, "-m", "postprocess", "liggghts", "raw/deck", "run"], cwd=tmp_path,
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    run = read_run(tmp_path / "run")
+    assert run.meta["engine"] == "liggghts" and len(run.particles["id"]) == 40
+    assert MassBalance().compute(run).ratio == pytest.approx(1.0, abs=0.01)
+
+
 def _raw_copy(src: Path, dst: Path) -> Path:
     shutil.copytree(src, dst)
     return dst

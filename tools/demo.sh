@@ -12,15 +12,16 @@ yade -n -x yade_scripts/env_check.py 2>/dev/null | grep HEAPDIP-ENV || echo "yad
 (command -v liggghts >/dev/null && liggghts -in liggghts_inputs/env_check.in -log none | grep HEAPDIP-ENV) \
     || echo "liggghts: check failed"
 
-echo "== refsolver: a wedge heap of 250 heptagons 4 x 5 mm (about half a minute)"
-# at the corner of the model that docs/results.md found nearest the paper's strata (leapfrog,
-# gamma_n 4, mu 1, 50 particles per second from 20 cm): it stands near the paper's 23 degrees
-# (27.5 here); at the paper's own gamma_n 0.5 and mu 0.6 a heap this small spreads to about 13
+echo "== refsolver: a wedge heap of 250 polydisperse heptagons 2-5.5 x 2-5.5 mm (about a minute)"
+# the paper's heap with the strongest dip (its Sec. 4.3), at the corner of the model that
+# docs/results.md found nearest the paper's strata (leapfrog, gamma_n 4, mu 1, 50 particles per
+# second from 20 cm). Seeds 1-3 stand at 31.9, 28.1 and 26.2 degrees (paper 28; docs/refsolver.md,
+# "The demo's heap"); at the paper's own gamma_n 0.5 and mu 0.6 a heap this small spreads flat
 W="$OUT/wedge-250"
 if [ -f "$W/run.json" ]; then
     echo "keeping the existing $W (make clean to rebuild)"
 else
-    $PY -m refsolver run --protocol wedge --particles 4x5 --n 250 --seed 3 --integrator leapfrog \
+    $PY -m refsolver run --protocol wedge --particles 2-5.5x2-5.5 --n 250 --seed 3 --integrator leapfrog \
         --gamma-n 4 --mu 1 --release-rate 50 --drop-height 0.2 --settle-max-time 2 --out "$W"
 fi
 $PY -m postprocess profile "$W" --min-per-bin 3
