@@ -21,6 +21,7 @@ def main(argv=None) -> int:
     c.add_argument("out", help="the run directory to write")
     c.add_argument("--overwrite", action="store_true")
     args = ap.parse_args(argv)
+    prog = "liggghts-heap" if args.command == "run" else "liggghts_adapter"  # run is make liggghts-heap's
     try:
         if args.command == "convert":
             from liggghts_adapter.read import convert
@@ -32,10 +33,10 @@ def main(argv=None) -> int:
         print(f"wrote {heap.read()}")
         return 0
     except ConfigError as e:  # a value or a path: exit 2, as every heapdip command
-        print(f"liggghts-heap: error: {e}", file=sys.stderr)
+        print(f"{prog}: error: {e}", file=sys.stderr)
         return 2
     except (ContractError, EngineError) as e:  # data it cannot read, or LIGGGHTS failed: exit 1
-        print(f"liggghts-heap: error: {e}", file=sys.stderr)
+        print(f"{prog}: error: {e}", file=sys.stderr)
         return 1
 
 

@@ -261,7 +261,7 @@ def cmd_liggghts(args):
     """Hand the conversion to the LIGGGHTS adapter: analysis never reads an engine's files."""
     cmd = [sys.executable, "-m", "liggghts_adapter", "convert", args.raw, args.out]
     r = subprocess.run(cmd + (["--overwrite"] if args.overwrite else []), stderr=subprocess.PIPE, text=True)
-    print(r.stderr, end="", file=sys.stderr)
+    print(r.stderr.replace("liggghts_adapter: error:", f"{PROG}: error:"), end="", file=sys.stderr)
     return r.returncode
 
 
