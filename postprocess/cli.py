@@ -4,6 +4,7 @@
     plot RUN...           profile.png, heap.png and force_chains.png of each run
     vtk RUN               the run as VTK files for ParaView and OVITO
     compare RUN...        one table and one plot across runs, beside the paper's values
+    contrast STUDY...     the same heap kinds built by two or more engines, side by side
     liggghts RAW OUT      the LIGGGHTS deck's output -> a run directory
     check RUN...          check run directories against the data contract
     synthetic OUT         write a synthetic run with a prescribed dip, flank angle and balance
@@ -157,6 +158,36 @@ def cmd_study(args):
           f"figures in {img}")
 
 
+def cmd_contrast(args):
+    import pandas as pd
+    from postprocess.engine_contrast import EngineContrast, format_contrast_table
+    from postprocess.plot import plot_engine_contrast
+    from postprocess.study import has_study, read_study
+    missing = [d for d in args.studies if not has_study(d)]
+    if missing:
+        raise ConfigError(f"{missing[0]}: no study here (runs.csv; written by heapdip-post study --out)")
+    studies = [read_study(d) for d in args.studies]
+    per_run = pd.concat([s["runs"] for s in studies], ignore_index=True)
+    contrast = EngineContrast(args.reference).compute(per_run, pd.concat([s["profiles"] for s in studies]))
+    if not contrast.kinds:
+        raise AnalysisError(f"no heap kind (protocol, particles, count) built by {args.reference} and another "
+                            f"engine among {len(per_run)} heaps")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    contrast.table.to_csv(out / "contrast.csv", index=False)
+    text = format_contrast_table(contrast)
+    (out / "contrast.md").write_text(text + "\n")
+    ensemble = pd.concat([s["ensemble"] for s in studies], ignore_index=True)
+    img = Path(args.img or args.out)
+    img.mkdir(parents=True, exist_ok=True)
+    png = plot_engine_contrast(contrast, ensemble, img / "contrast.png",
+                               title=f"the same heaps in {', '.join(dict.fromkeys(contrast.table['engine']))}")
+    print(text)
+    if args.doc:
+        _fill_doc(Path(args.doc), out.name, text, block="contrast")
+    print(f"\nwrote {out / 'contrast.csv'}, {out / 'contrast.md'} and {png}")
+
+
 PHASE_AXES = {"drop_height_m": "drop height [m]", "release_rate_per_s": "release rate [1/s]",
               "gamma_n": "gamma_n", "mu": "mu (particles)", "mu_base": "mu of the base", "Y_N_m": "Y [N/m]",
               "rocking_damping": "rocking damping"}
@@ -305,6 +336,13 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("out", help="the run directory to write")
     p.add_argument("--overwrite", action="store_true", help="replace an existing run directory")
     p.set_defaults(func=cmd_liggghts)
+    p = sub.add_parser("contrast", help="the same heap kinds built by two or more engines, from studies")
+    p.add_argument("studies", nargs="+", help="study directories (heapdip-post study --out)")
+    p.add_argument("--out", required=True, help="directory for contrast.csv, contrast.md (and contrast.png)")
+    p.add_argument("--img", help="directory for contrast.png (default: OUT)")
+    p.add_argument("--reference", default="refsolver", help="the engine the others are compared with")
+    p.add_argument("--doc", help="a Markdown file whose contrast:NAME markers (NAME = OUT's name) get the table")
+    p.set_defaults(func=cmd_contrast)
     p = sub.add_parser("check", help="check run directories against the data contract")
     p.add_argument("runs", nargs="+")
     p.set_defaults(func=cmd_check)

@@ -199,6 +199,30 @@ def plot_ensemble(ensemble, path: Path, title: str = "") -> Path:
     return _finish(fig, path, title, dpi=130)
 
 
+def plot_engine_contrast(contrast, ensemble, path: Path, title: str = "") -> Path:
+    """The same heap kinds in two or more engines (``postprocess.engine_contrast``): one panel
+    per kind, each engine's base-pressure profile averaged over its seeds (a band of mean +-
+    standard error; ``ensemble`` holds the studies' ensemble.csv rows)."""
+    kinds = contrast.kinds
+    fig, axes = plt.subplots(1, len(kinds), figsize=(4.6 * len(kinds) + 0.8, 4.2), sharey=True, squeeze=False)
+    colors = {e: f"C{k}" for k, e in enumerate(dict.fromkeys(contrast.table["engine"]))}
+    for ax, kind in zip(axes[0], kinds):
+        for r in contrast.table[contrast.table["kind"] == kind].itertuples():
+            g = ensemble[ensemble["configuration"] == r.configuration]
+            x, y, se = g["x_over_R"].to_numpy(), g["p_norm_mean"].to_numpy(), np.nan_to_num(g["p_norm_se"].to_numpy())
+            ax.plot(x, y, "-", color=colors[r.engine], lw=1.5,
+                    label=f"{r.engine} ({r.runs} seed{'s' if r.runs > 1 else ''})")
+            ax.fill_between(x, y - se, y + se, color=colors[r.engine], alpha=0.25, lw=0)
+        ax.set_title(kind, fontsize=10)
+        ax.set_xlabel("x / R")
+        ax.set_xlim(0.0, 1.2)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, loc="lower left")
+    axes[0][0].set_ylabel(r"p / (g $\rho_{bulk}$ h)")
+    axes[0][0].set_ylim(0.0, None)
+    return _finish(fig, path, title, dpi=130)
+
+
 def plot_growth(growth, path: Path, title: str = "") -> Path:
     """How the heaps grew (``postprocess.growth``; growth: a DataFrame of configuration, seed,
     time_s, height_m, radius_m, mean_deg, and dip_fit where the snapshots held base forces): the
