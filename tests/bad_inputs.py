@@ -277,6 +277,8 @@ CASES = [
          "run.json: missing (not a heapdip run directory)", keep),
     Case("out", "ParaView files into a file", [*POST, "vtk", "{tmp}/run", "--out", "{tmp}/notes.txt"], 2,
          "is a file, not a directory; --out names the folder for the VTK files", both(run(), notes)),
+    Case("broken run", "an engine contrast of a directory that holds no study",
+         [*POST, "contrast", "{tmp}/keep", "--out", "{tmp}/engines"], 2, "keep: no study here (runs.csv", keep),
     Case("broken run", "LIGGGHTS output that is not there", [*POST, "liggghts", "{tmp}/raw", "{tmp}/run"], 2,
          "raw: no such directory (the output of liggghts_inputs/heap.in"),
     Case("broken run", "LIGGGHTS output without its run.txt", [*POST, "liggghts", "{tmp}/raw", "{tmp}/run"], 1,
