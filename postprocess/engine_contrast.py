@@ -12,13 +12,15 @@ the spread the same experiment has.
 
 The input is what studies write (``postprocess.study.read_study``): runs.csv (one row per heap,
 its ``run``, ``engine``, ``protocol``, ``spec``, ``n_particles`` and measures) and profiles.csv
-(each heap's folded profile), so heaps whose run directories are gone still count.
+(each heap's folded profile), so heaps whose run directories are gone still count. Each engine
+must bring one configuration of a kind: two parameter sets of one kind are refused.
 """
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
 
+from heapcore.errors import AnalysisError
 from postprocess.centre_shape import centre_over_next
 from postprocess.compare import plus_minus, standard_error
 
@@ -62,6 +64,11 @@ class EngineContrast:
             if len(engines) < 2 or self.reference not in engines:
                 continue
             kinds.append(kind_label(*key))
+            for engine, e in g.groupby("engine"):
+                if e["configuration"].nunique() > 1:  # another parameter set: not the same experiment
+                    raise AnalysisError(f"{engine} has {e['configuration'].nunique()} configurations of "
+                                        f"{kinds[-1]} ({'; '.join(sorted(set(e['configuration'])))}): "
+                                        "give studies of one parameter set each")
             ref = g[g["engine"] == self.reference]
             for engine in engines:
                 mine = g[g["engine"] == engine]

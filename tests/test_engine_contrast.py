@@ -4,6 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from heapcore.errors import AnalysisError
 from postprocess import cli
 from postprocess.engine_contrast import EngineContrast
 
@@ -79,3 +80,11 @@ def test_studies_without_a_shared_kind_are_refused_in_one_line(tmp_path, capsys)
     assert err.count("\n") == 0 and "no heap kind (protocol, particles, count) built by refsolver and another" in err
     assert cli.main(["contrast", str(tmp_path / "nothing"), "--out", str(tmp_path / "o")]) == 2
     assert not (tmp_path / "o").exists()
+
+
+def test_two_parameter_sets_of_one_kind_in_one_engine_are_refused():
+    corner = _heaps("refsolver", [26.0, 27.0])
+    corner[0]["configuration"] = "refsolver wedge 4x5, gamma_n 4"
+    runs, prof = _both(_heaps("refsolver", [24.0, 25.0]), corner, _heaps("yade", [25.0, 26.0]))
+    with pytest.raises(AnalysisError, match="refsolver has 2 configurations of wedge 4x5, 2600"):
+        EngineContrast().compute(runs, prof)
