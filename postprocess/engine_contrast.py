@@ -36,9 +36,11 @@ def kind_label(protocol: str, spec: str, n: int) -> str:
 
 def _difference_se(v: np.ndarray, ref: np.ndarray) -> float:
     """The standard error of mean(v) - mean(ref); a single heap in v gets ref's scatter per heap."""
-    se_ref = standard_error(ref)
-    se_v = standard_error(v) if len(v) > 1 else float(np.std(ref, ddof=1)) if len(ref) > 1 else np.nan
-    return float(np.hypot(se_v, se_ref))
+    if len(v) > 1:
+        se_v = standard_error(v)
+    else:  # one heap: the reference's scatter per heap (nan with fewer than two reference heaps)
+        se_v = float(np.std(ref, ddof=1)) if len(ref) > 1 else np.nan
+    return float(np.hypot(se_v, standard_error(ref)))
 
 
 class EngineContrast:

@@ -167,6 +167,20 @@ def plot_compare(groups: list[dict], path: Path) -> Path:
     return path
 
 
+def _profile_band(ax, g, color, label: str, seeds: int):
+    """One ensemble profile (rows of ensemble.csv) as its mean line and a band of +- its standard error."""
+    x, y, se = g["x_over_R"].to_numpy(), g["p_norm_mean"].to_numpy(), np.nan_to_num(g["p_norm_se"].to_numpy())
+    ax.plot(x, y, "-", color=color, lw=1.5, label=f"{label} ({seeds} seed{'s' if seeds > 1 else ''})")
+    ax.fill_between(x, y - se, y + se, color=color, alpha=0.25, lw=0)
+
+
+def _profile_axes(ax, legend_size: int):
+    ax.set_xlabel("x / R")
+    ax.set_xlim(0.0, 1.2)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=legend_size, loc="lower left")
+
+
 def plot_ensemble(ensemble, path: Path, title: str = "") -> Path:
     """Base-pressure profiles averaged over seeds, one band (mean +- standard error) per
     configuration, against x/R: the paper's Fig. 6 (wedge sequence) and Fig. 7 (layered) side by
@@ -181,16 +195,8 @@ def plot_ensemble(ensemble, path: Path, title: str = "") -> Path:
     for ax, protocol in zip(axes[0], panels):
         part = ensemble if protocol is None else ensemble[ensemble["protocol"] == protocol]
         for label, g in part.groupby("configuration", sort=False):
-            se = np.nan_to_num(g["p_norm_se"].to_numpy())
-            x, y = g["x_over_R"].to_numpy(), g["p_norm_mean"].to_numpy()
-            seeds = int(g["seeds"].max())
-            ax.plot(x, y, "-", color=colors[label], lw=1.5,
-                    label=f"{label} ({seeds} seed{'s' if seeds > 1 else ''})")
-            ax.fill_between(x, y - se, y + se, color=colors[label], alpha=0.25, lw=0)
-        ax.set_xlabel("x / R")
-        ax.set_xlim(0.0, 1.2)
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="lower left")
+            _profile_band(ax, g, colors[label], label, int(g["seeds"].max()))
+        _profile_axes(ax, legend_size=7)
         if protocol is not None:
             ax.set_title(figure_of.get(protocol, protocol), fontsize=10)
     axes[0][0].set_ylabel(r"p / (g $\rho_{bulk}$ h)")
@@ -208,16 +214,9 @@ def plot_engine_contrast(contrast, ensemble, path: Path, title: str = "") -> Pat
     colors = {e: f"C{k}" for k, e in enumerate(dict.fromkeys(contrast.table["engine"]))}
     for ax, kind in zip(axes[0], kinds):
         for r in contrast.table[contrast.table["kind"] == kind].itertuples():
-            g = ensemble[ensemble["configuration"] == r.configuration]
-            x, y, se = g["x_over_R"].to_numpy(), g["p_norm_mean"].to_numpy(), np.nan_to_num(g["p_norm_se"].to_numpy())
-            ax.plot(x, y, "-", color=colors[r.engine], lw=1.5,
-                    label=f"{r.engine} ({r.runs} seed{'s' if r.runs > 1 else ''})")
-            ax.fill_between(x, y - se, y + se, color=colors[r.engine], alpha=0.25, lw=0)
+            _profile_band(ax, ensemble[ensemble["configuration"] == r.configuration], colors[r.engine], r.engine, r.runs)
         ax.set_title(kind, fontsize=10)
-        ax.set_xlabel("x / R")
-        ax.set_xlim(0.0, 1.2)
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8, loc="lower left")
+        _profile_axes(ax, legend_size=8)
     axes[0][0].set_ylabel(r"p / (g $\rho_{bulk}$ h)")
     axes[0][0].set_ylim(0.0, None)
     return _finish(fig, path, title, dpi=130)

@@ -156,6 +156,8 @@ def _paper_line(h: dict) -> str:
 def format_summary(m: Measurement) -> str:
     s, pr = summary(m), m.profile
     a = s["angle_of_repose_deg"]
+    # the paper's heap of this kind; a synthetic heap is made up, so it has none
+    paper = None if s["engine"] == "synthetic" else paper_heap(s["protocol"], s["particles"].get("spec"))
     head = [
         f"run            {m.run.path}  ({s['engine']}, {s['protocol']}, {s['status']})",
         *([f"NOT A HEAP     {m.not_a_heap}: its angle and dip below mean little"] if m.not_a_heap else []),
@@ -166,8 +168,7 @@ def format_summary(m: Measurement) -> str:
           if pr.min_per_bin != pr.min_per_bin_asked else []),
         f"height h       {s['height_m']:.4g} m     radius R {s['radius_m']:.4g} m",
         f"repose angle   left {a['left']:.2f}  right {a['right']:.2f}  mean {a['mean']:.2f} deg",
-        *([f"the paper's    {_paper_line(paper)}"] if s["engine"] != "synthetic"  # a made-up heap: no paper's
-          and (paper := paper_heap(s["protocol"], s["particles"].get("spec"))) else []),
+        *([f"the paper's    {_paper_line(paper)}"] if paper else []),
         f"dip p(0)/max   bins {s['dip_ratio_bins']:.3f}   fit {s['dip_ratio_fit']:.3f}   (1.0 = no dip)",
         f"mass balance   {s['mass_balance']:.6f}  (base {s['base_force_N']:.6g} N / weight {s['weight_N']:.6g} N)",
         *_strata_lines(m.strata),
