@@ -12,16 +12,18 @@
 
 numpy only (no numba, no pandas): YADE's scripts import it under Debian's Python.
 """
-__version__ = "0.5.0"
+__version__ = "0.6.0"
 
 # The version of the heaps that heapcore's protocols and the polygon kernels (polycontact,
 # refsolver) build: a run or checkpoint of another version is another heap. Earlier versions
-# whose runs of a protocol are the same heaps as this version's, bit for bit: 0.5.0 added the
+# whose runs of a protocol are the same heaps as this version's, bit for bit: 0.6.0 added the
+# readings of the contact law (heapcore.config.LAW_READINGS; the paper's by default, and then the
+# same arithmetic), so 0.5.0's heaps are its own; 0.5.0 added the
 # rocking damping (off by default, and then the same arithmetic) and the base's forces in the
 # snapshots, so 0.4.0's heaps are its own. 0.4.0's overlap kernel (the clip of geometry.py)
 # rounds differently from 0.3's, so the same seed grows another heap of the same statistics.
 # (0.3.0 built Gear's heaps as 0.2.1 did, and 0.2.1 changed the layered rule alone.)
-SAME_HEAPS: dict[str, tuple[str, ...]] = {"0.4.0": ("wedge", "layered")}
+SAME_HEAPS: dict[str, tuple[str, ...]] = {"0.5.0": ("wedge", "layered"), "0.4.0": ("wedge", "layered")}
 
 
 def same_heaps(version: str, protocol: str) -> bool:

@@ -32,6 +32,57 @@ MAX_AXIS_OF_DROP = 0.25  # the largest full axis, as a fraction of the drop heig
 MIN_DT = 1e-7  # s: 100 times below the paper's smallest step; a heap would take > 1e8 steps
 
 
+# The two readings of the contact law (docs/model.md "Two readings of the contact law"), each as
+# the values of its switches; a run's own value of a switch (a RunConfig field not None or "")
+# overrides its reading's. paper1998: Appendix A as printed. hgm2014: the author's later
+# published code, HGM_DEM_2D (Matuttis and Chen, Understanding the Discrete Element Method,
+# Wiley 2014; its DEM_findForce, DEM_overlap and wall data).
+LAW_READINGS = {
+    "paper1998": {"force_point": "chord", "tangential_damping": 1.0, "tangential_cut": "sum",
+                  "length_factor": 1.0, "approach_cap": 0.0, "floor_thickness": 0.0},
+    "hgm2014": {"force_point": "centroid", "tangential_damping": 0.25, "tangential_cut": "spring",
+                "length_factor": 4.0, "approach_cap": 4.0, "floor_thickness": 0.006},
+}
+LAW_SWITCHES = tuple(LAW_READINGS["paper1998"])
+TANGENTIAL_CUTS = ("sum", "spring")
+# Gear (two correctors) at the paper's rule itself is stable when the tangential damping is at
+# most this prefactor: measured on the caged heap and the 600-particle wedge (docs/refsolver.md,
+# "The time step"); the damping ratio of the caged rotation falls from about 0.75 to 0.19
+GEAR_RULE_DAMPING = 0.25
+
+
+def law_switches(cfg: "RunConfig") -> dict:
+    """The run's contact law, every switch of LAW_SWITCHES resolved: the run's own value where it
+    gives one, else its reading's (cfg.law)."""
+    reading = LAW_READINGS[cfg.law]
+    return {k: reading[k] if getattr(cfg, k) in (None, "") else getattr(cfg, k) for k in LAW_SWITCHES}
+
+
+def law_label(cfg: "RunConfig") -> str:
+    """The reading in words: its name, with the switches set apart from it ("paper1998 +
+    tangential_damping 0.25, tangential_cut spring")."""
+    reading, law = LAW_READINGS[cfg.law], law_switches(cfg)
+    own = [f"{k} {law[k]:g}" if isinstance(law[k], float) else f"{k} {law[k]}"
+           for k in LAW_SWITCHES if law[k] != reading[k]]
+    return cfg.law + (" + " + ", ".join(own) if own else "")
+
+
+def kernel_switches(cfg: "RunConfig") -> dict:
+    """The law's switches under the names of the kernels' material (polycontact.model.Material),
+    but the force point: the floor's centroid under the source."""
+    law = law_switches(cfg)
+    return {"damping_t": law["tangential_damping"], "spring_cut": law["tangential_cut"] == "spring",
+            "length_factor": law["length_factor"], "approach_cap": law["approach_cap"],
+            "floor_thickness": law["floor_thickness"], "floor_x": cfg.source_x}
+
+
+def resolve_law(cfg: "RunConfig") -> "RunConfig":
+    """cfg with every switch of its law set (law_switches), so that run.json records them all."""
+    for k, v in law_switches(cfg).items():
+        setattr(cfg, k, v)
+    return cfg
+
+
 def tangential_stiffness(Y: float) -> float:
     """Y_t = 2/7 Y (N/m), the tangential stiffness of the paper's law (A.5), from the normal Y."""
     return 2.0 / 7.0 * Y
@@ -56,10 +107,19 @@ def stable_dt(m_min: float, Y: float, integrator: str = "gear") -> float:
     return DT_LIMIT_FRACTION[integrator] * paper_dt(m_min, Y)
 
 
+def dt_limit_fraction(cfg: "RunConfig") -> float:
+    """The largest fraction of the paper's rule at which the run's integrator is stable under its
+    law, which is also its default: DT_LIMIT_FRACTION, but Gear at the rule itself (1) when the
+    tangential damping is at most GEAR_RULE_DAMPING (docs/refsolver.md, "The time step")."""
+    if cfg.integrator == "gear" and law_switches(cfg)["tangential_damping"] <= GEAR_RULE_DAMPING:
+        return 1.0
+    return DT_LIMIT_FRACTION[cfg.integrator]
+
+
 def dt_fraction(cfg: "RunConfig") -> float:
     """The run's time step as a fraction of the paper's rule: cfg.dt_fraction if given, else
-    the default of its integrator (DT_LIMIT_FRACTION)."""
-    return cfg.dt_fraction if cfg.dt_fraction is not None else DT_LIMIT_FRACTION[cfg.integrator]
+    the default of its integrator under its law (dt_limit_fraction)."""
+    return cfg.dt_fraction if cfg.dt_fraction is not None else dt_limit_fraction(cfg)
 
 
 def time_step(cfg: "RunConfig", m_min: float) -> float:
@@ -109,7 +169,15 @@ class RunConfig:
     dt: float | None = None  # s; None: dt_fraction of the paper's rule
     dt_fraction: float | None = None  # of the paper's rule 0.1 pi sqrt(m_min / Y); None: the integrator's
     force_dt: bool = False  # accept a dt above the engine's limit (the paper's own rule, say)
-    force_point: str = "chord"  # chord (paper) | centroid (the later book code)
+    # the reading of the contact law (LAW_READINGS): paper1998 (Appendix A as printed) | hgm2014
+    # (the author's later code); each switch below, when given, overrides the reading's
+    law: str = "paper1998"
+    force_point: str = ""  # chord (paper1998) | centroid (hgm2014); "": the reading's
+    tangential_damping: float | None = None  # prefactor of sqrt(m_t Y_t) v_t: 1 (paper1998), 0.25 (hgm2014)
+    tangential_cut: str = ""  # sum (paper1998: only the sum cut) | spring (hgm2014: the spring cut first, kept)
+    length_factor: float | None = None  # l = length_factor l1 l2 / (l1 + l2): 1 (paper1998), 4 (hgm2014)
+    approach_cap: float | None = None  # normal damping on approach at most this x F_el: 0 = none (paper1998), 4
+    floor_thickness: float | None = None  # m: 0 = the half-plane (paper1998), 0.006 = hgm2014's slab
     drop_height: float = 0.40  # m above the base
     release_speed: float = 0.2  # m/s downwards
     release_rate: float = 200.0  # particles per second (wedge); not in the paper
@@ -233,17 +301,28 @@ def validate(cfg: RunConfig, m_min: float | None = None):
     need(cfg.release_speed >= 0, f"release_speed = {cfg.release_speed!r} must be >= 0 (downwards)")
     need(0 <= cfg.source_gap <= 1, f"source_gap = {cfg.source_gap!r} m must lie in [0, 1]")
     need(0 < cfg.layer_angle_deg < 90, f"layer_angle_deg = {cfg.layer_angle_deg!r} must lie in (0, 90)")
-    need(cfg.force_point in ("chord", "centroid"), f"force_point {cfg.force_point!r} is not chord or centroid")
+    need(cfg.law in LAW_READINGS, f"law {cfg.law!r} is not one of the readings: {', '.join(LAW_READINGS)}")
+    need(cfg.force_point in ("", "chord", "centroid"), f"force_point {cfg.force_point!r} is not chord or centroid")
+    need(cfg.tangential_cut in ("",) + TANGENTIAL_CUTS,
+         f"tangential_cut {cfg.tangential_cut!r} is not {' or '.join(TANGENTIAL_CUTS)}")
+    need(cfg.tangential_damping is None or 0 <= cfg.tangential_damping <= 10,
+         f"tangential_damping = {cfg.tangential_damping!r} must lie in [0, 10]")
+    need(cfg.length_factor is None or 0.1 <= cfg.length_factor <= 10,
+         f"length_factor = {cfg.length_factor!r} must lie in [0.1, 10]")
+    need(cfg.approach_cap is None or 0 <= cfg.approach_cap <= 1000,
+         f"approach_cap = {cfg.approach_cap!r} must lie in [0, 1000] (0: no cap)")
+    need(cfg.floor_thickness is None or 0 <= cfg.floor_thickness <= 1,
+         f"floor_thickness = {cfg.floor_thickness!r} m must lie in [0, 1] (0: the half-plane)")
     need(isinstance(cfg.threads, int) and cfg.threads >= 0, f"threads = {cfg.threads!r} must be >= 0")
     cores = os.cpu_count() or 1
     need(cfg.threads <= cores, f"threads = {cfg.threads} exceeds this machine's {cores} cores")
     need(cfg.integrator in cfg.INTEGRATORS,
          f"integrator {cfg.integrator!r} is not one of this engine's: {', '.join(cfg.INTEGRATORS)}")
     need(cfg.dt_fraction is None or cfg.dt_fraction > 0, f"dt_fraction = {cfg.dt_fraction!r} must be a positive number")
-    limit = DT_LIMIT_FRACTION[cfg.integrator]
+    limit = dt_limit_fraction(cfg)
     need(cfg.force_dt or cfg.dt is not None or dt_fraction(cfg) <= limit * (1 + 1e-12),
          f"dt_fraction = {dt_fraction(cfg):g} of the paper's rule exceeds the stability rule of the "
-         f"{cfg.integrator} integrator, {limit:g} of it (use --force-dt to run anyway)")
+         f"{cfg.integrator} integrator under this law, {limit:g} of it (use --force-dt to run anyway)")
     if cfg.dt is not None:
         need(isinstance(cfg.dt, (int, float)) and cfg.dt > 0, f"dt = {cfg.dt!r} must be a positive number")
         need(cfg.dt >= MIN_DT, f"dt = {cfg.dt:g} s is below the bound of {MIN_DT:g} s")

@@ -62,7 +62,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 from heapcore import __version__, same_heaps
-from heapcore.config import ConfigError, RunConfig, YadeHeapConfig, read_toml, validate
+from heapcore.config import ConfigError, RunConfig, YadeHeapConfig, read_toml, resolve_law, validate
 from heapcore.progress import hms
 from heapcore.run_lock import is_held
 
@@ -255,13 +255,13 @@ def _job_config(path, label: str, engine: str, keys: dict, seed: int, out: str) 
         raise ConfigError(f"{where}: unknown key(s) {', '.join(bad)}")
     cfg = config_class(**{k.replace("-", "_"): v for k, v in keys.items()})
     cfg.seed, cfg.out = seed, out
-    if engine == "yade" and cfg.force_point == "":  # the contact engine's own (yade_scripts/heap.py)
-        cfg.force_point = "centroid" if cfg.contact == "cgal" else "chord"
     try:
         validate(cfg)
     except ConfigError as e:
         raise ConfigError(f"{where}: {e}") from None
-    return cfg
+    if engine == "yade" and cfg.force_point == "" and cfg.contact == "cgal":  # yade_scripts/heap.py
+        cfg.force_point = "centroid"
+    return resolve_law(cfg)
 
 
 def expand(path, only: list[str] | None = None) -> list[Job]:

@@ -24,7 +24,17 @@ HELP = {
     "dt_fraction": "time step as a fraction of the paper's rule 0.1 pi sqrt(m_min / Y) (default: the "
                    "integrator's limit, 0.5 for gear, 1 for leapfrog; docs/refsolver.md)",
     "force_dt": "accept a time step above the engine's stability limit",
-    "force_point": "chord (paper) or centroid", "drop_height": "release height above the base, m",
+    "law": "the reading of the contact law: paper1998 (Appendix A as printed) or hgm2014 (the author's later "
+           "code, HGM_DEM_2D); the switches below override it one by one (docs/model.md)",
+    "force_point": "chord (paper1998) or centroid (hgm2014); default: the reading's",
+    "tangential_damping": "prefactor of the tangential damping sqrt(m_t Y_t) v_t: 1 (paper1998), 0.25 (hgm2014)",
+    "tangential_cut": "sum (paper1998: spring plus damping cut at mu F_n, the spring set to the cut) or spring "
+                      "(hgm2014: the spring cut on its own first and kept, then the sum cut)",
+    "length_factor": "l = factor x l1 l2 / (l1 + l2) in F_n = Y A / l: 1 (paper1998), 4 (hgm2014)",
+    "approach_cap": "the normal damping force on approach at most this times F_el: 0 = no cap (paper1998), 4 (hgm2014)",
+    "floor_thickness": "m: 0 = the base is a half-plane (paper1998); > 0 a slab of this thickness whose centroid "
+                       "gives l2, 0.006 (hgm2014)",
+    "drop_height": "release height above the base, m",
     "release_speed": "initial downward speed, m/s", "release_rate": "wedge: particles per second",
     "source_x": "x of the source, m",
     "source_gap": "wedge, not the paper's: raise the source with the heap, this far above its top, m "

@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from heapcore.contract import ContractError, is_run_directory, write_run
-from heapcore.config import ConfigError, RunConfig, base_friction, dt_rule, tangential_stiffness
+from heapcore.config import (ConfigError, RunConfig, base_friction, dt_rule, law_label, law_switches,
+                             tangential_stiffness)
 from heapcore.protocols import HEAP_CLEARANCE, STREAM_MARGIN
 
 NAME_MAX, PATH_MAX = 255, 4096  # bytes: Linux's limits on one name and on a whole path
@@ -49,6 +50,11 @@ def refuse_existing(cfg: RunConfig, resume_command: str = "python -m refsolver r
     return out
 
 
+def contact_law_record(cfg: RunConfig) -> dict:
+    """run.json's "contact_law": the reading, its label and every switch, resolved."""
+    return {"reading": cfg.law, "label": law_label(cfg), **law_switches(cfg)}
+
+
 def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result: dict, sim) -> dict:
     """run.json entries common to all engines: particles, material, time step, release,
     settling, averaging window, status, the whole configuration."""
@@ -59,9 +65,13 @@ def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result
                       "polydisperse": not parts.spec.monodisperse, "seed": cfg.seed,
                       "redrawn": parts.redrawn, "n_requested": cfg.n},
         "material": {"rho2d": cfg.rho2d, "Y": cfg.Y, "mu": cfg.mu, "gamma_n": cfg.gamma_n,
-                     "Y_t": tangential_stiffness(cfg.Y), "force_point": cfg.force_point,
+                     "Y_t": tangential_stiffness(cfg.Y), "force_point": law_switches(cfg)["force_point"],
                      # only when on (so the configurations of the runs before match)
-                     **({"rocking_damping": cfg.rocking_damping} if cfg.rocking_damping else {})},
+                     **({"rocking_damping": cfg.rocking_damping} if cfg.rocking_damping else {}),
+                     # the law's reading only when it is not the paper's as printed (so the
+                     # configurations of the runs before match)
+                     **({"law": contact_law_record(cfg)} if law_label(cfg) != "paper1998" else {})},
+        "contact_law": contact_law_record(cfg),
         # the base's own friction only when it has one (so the configurations of the runs before match)
         **({"base_material": {"mu": base_friction(cfg)}} if cfg.mu_base is not None else {}),
         "g": cfg.g, "dt": dt,

@@ -1,38 +1,56 @@
 """The contact law of the paper's model for one contact and its kinematics (docs/model.md "Contact
-between two polygons"; paper A.3-A.5), as plain Python functions of scalars.
+between two polygons" and "Two readings of the contact law"; paper A.3-A.5), as plain Python
+functions of scalars.
 
-Normal: F_el = Y A / l with 1/l = 1/l1 + 1/l2; damping F_d = gamma_n sqrt(m_red Y) (dA/dt) / l
-with dA/dt = (A - A_prev) / dt from the last accepted step, cut so that F_d >= -F_el (a contact
-never pulls). Tangential, at the force point S: F_t,el = F_t,el,prev + Y_t v_t dt with
-Y_t = 2/7 Y, the damping sqrt(m_t Y_t) v_t, their sum truncated at mu F_n (then the elastic part
-is put on the Coulomb limit).
+Normal: F_el = Y A / l with 1/l = (1/l1 + 1/l2) / length_factor; damping F_d = gamma_n
+sqrt(m_red Y) (dA/dt) / l with dA/dt = (A - A_prev) / dt from the last accepted step, cut so
+that F_d >= -F_el (a contact never pulls) and, with approach_cap > 0, F_d <= approach_cap F_el.
+Tangential, at the force point S: the spring F_t,el = F_t,el,prev + Y_t v_t dt with Y_t = 2/7 Y,
+the damping c_t sqrt(m_t Y_t) v_t, their sum truncated at mu F_n.
+
+Two readings of these (heapcore.config.LAW_READINGS). The paper as printed (length_factor 1,
+no approach cap, c_t = 1, ``spring_cut`` off: only the sum is cut, and the spring is then put on
+the Coulomb limit). The author's later code (HGM_DEM_2D, 2014: length_factor 4, approach cap 4,
+c_t = 0.25, ``spring_cut`` on: the spring is cut at mu F_n on its own before the damping is
+added, the sum is cut again, and only the spring is kept as history). With the paper's values
+the arithmetic is the printed law's, bit for bit (a product or quotient by 1.0 is exact).
 
 math only: ``polycontact.forces`` compiles it with numba, YADE's scripts call it as it is.
 """
 import math
 
 
-def contact_law(A, A_prev, ft_prev, l1, l2, m_red, m_t, vt, Y, Yt, gamma_n, mu, dt):
+def contact_law(A, A_prev, ft_prev, l1, l2, m_red, m_t, vt, Y, Yt, gamma_n, mu, dt,
+                damping_t=1.0, spring_cut=False, length_factor=1.0, approach_cap=0.0):
     """Normal and tangential force magnitudes of one contact.
 
     A, A_prev: overlap area now and at the last accepted step (m^2); ft_prev: the elastic
     tangential force of the last accepted step (N); l1, l2: distances of S from the centres of
-    mass (m; l2 = inf for a wall); m_red, m_t: reduced and tangential mass (kg); vt: relative
-    tangential velocity at S (m/s); Y, Yt: normal and tangential stiffness (N/m); dt: s.
+    mass (m; l2 = inf for the half-plane base); m_red, m_t: reduced and tangential mass (kg);
+    vt: relative tangential velocity at S (m/s); Y, Yt: normal and tangential stiffness (N/m);
+    dt: s. The reading's switches (defaults: the paper's): damping_t, the prefactor c_t of the
+    tangential damping; spring_cut, whether the spring is cut at mu F_n on its own and kept as
+    it is when the sum slips; length_factor, l = length_factor l1 l2 / (l1 + l2); approach_cap,
+    the largest normal damping force on approach in units of F_el (0: none).
     Returns (F_n, F_t, new elastic F_t), in N.
     """
-    inv_l = 1.0 / l1 + (0.0 if math.isinf(l2) else 1.0 / l2)
+    inv_l = (1.0 / l1 + (0.0 if math.isinf(l2) else 1.0 / l2)) / length_factor
     f_el = Y * A * inv_l
     f_d = gamma_n * math.sqrt(m_red * Y) * (A - A_prev) / dt * inv_l
     if f_d < -f_el:
         f_d = -f_el
+    if approach_cap > 0.0 and f_d > approach_cap * f_el:
+        f_d = approach_cap * f_el
     fn = f_el + f_d
-    ft_el = ft_prev + Yt * vt * dt
-    ft = ft_el + math.sqrt(m_t * Yt) * vt
     limit = mu * fn
+    ft_el = ft_prev + Yt * vt * dt
+    if spring_cut and abs(ft_el) > limit:
+        ft_el = limit if ft_el > 0.0 else -limit
+    ft = ft_el + damping_t * math.sqrt(m_t * Yt) * vt
     if abs(ft) > limit:
         ft = limit if ft > 0.0 else -limit
-        ft_el = ft
+        if not spring_cut:
+            ft_el = ft
     return fn, ft, ft_el
 
 

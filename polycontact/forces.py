@@ -41,6 +41,14 @@ LawParameters = namedtuple("LawParameters", [
     "g", "g_x",     # m/s^2: gravity in -y and along x (0, 0 for an engine that adds gravity itself)
     "dt",           # s
     "force_point",  # FORCE_POINT_CHORD or FORCE_POINT_CENTROID
+    # the reading of the law (contact_law; heapcore.config.LAW_READINGS), the paper's: 1, False, 1, 0, 0
+    "damping_t",       # the prefactor of the tangential damping
+    "spring_cut",      # the spring cut at mu F_n on its own and kept through a slip
+    "length_factor",   # l = length_factor l1 l2 / (l1 + l2)
+    "approach_cap",    # the largest normal damping force on approach, in units of F_el; 0: none
+    "floor_thickness", # m: 0, the base is the half-plane y <= 0 (l2 infinite); > 0, a slab of this
+                       # thickness under y = 0, whose centroid (floor_x, -thickness / 2) gives l2
+    "floor_x",         # m: the x of the slab's centroid (the source's)
 ])
 Bodies = namedtuple("Bodies", [
     "body",     # (N, K, 2) body-frame vertices, m, counter-clockwise
@@ -98,8 +106,9 @@ def rocking_couple(rocking, gamma_n, m_red, Y, inv_l, chord, d_omega, inv_inerti
 
 @njit(cache=True, error_model="numpy")
 def _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base, law, base_out):
-    """Particle i on the base (the half-plane y <= 0): writes base_out[i] (A, F_t,el, F_n, F_t,
-    Sx, Sy) and returns the force (N) and torque (N m) on the particle."""
+    """Particle i on the base (the half-plane y <= 0; or a fixed slab under y = 0, whose overlap
+    with a particle is the same and whose centroid gives l2): writes base_out[i] (A, F_t,el,
+    F_n, F_t, Sx, Sy) and returns the force (N) and torque (N m) on the particle."""
     A, ox, oy, x1, y1, x2, y2, n_cross = base_overlap(verts[i], n_vert[i])
     if A <= 0.0:
         return 0.0, 0.0, 0.0
@@ -109,8 +118,12 @@ def _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base, law, base_out
     sy = 0.0 if law.force_point == FORCE_POINT_CHORD else oy
     rx, ry = sx - pos[i, 0], sy - pos[i, 1]
     l1, vt, m_t = base_kinematics(rx, ry, vel[i, 0], vel[i, 2], mass[i], inertia[i])
-    fn, ft, ft_el = contact_law(A, base.area[i], base.ft[i], l1, np.inf, mass[i], m_t,
-                                vt, law.Y, law.Yt, law.gamma_n, law.mu_base, law.dt)
+    l2 = np.inf
+    if law.floor_thickness > 0.0:
+        l2 = np.sqrt((sx - law.floor_x) ** 2 + (sy + 0.5 * law.floor_thickness) ** 2)
+    fn, ft, ft_el = contact_law(A, base.area[i], base.ft[i], l1, l2, mass[i], m_t,
+                                vt, law.Y, law.Yt, law.gamma_n, law.mu_base, law.dt,
+                                law.damping_t, law.spring_cut, law.length_factor, law.approach_cap)
     base_out[i, 0] = A
     base_out[i, 1] = ft_el
     base_out[i, 2] = fn
@@ -144,6 +157,7 @@ def evaluate(pos, vel, n, bodies, pairs, base, law, out, stats):
     m_pairs = pi.shape[0]
     Y, Yt, gamma_n, mu, rocking, dt = law.Y, law.Yt, law.gamma_n, law.mu, law.rocking, law.dt
     g, g_x, force_point = law.g, law.g_x, law.force_point
+    damping_t, spring_cut, length_factor, approach_cap = law.damping_t, law.spring_cut, law.length_factor, law.approach_cap
     for i in prange(n):
         world_vertices_of(pos, body, n_vert, i, verts)
         xmin = xmax = verts[i, 0, 0]
@@ -198,7 +212,8 @@ def evaluate(pos, vel, n, bodies, pairs, base, law, out, stats):
                                                      vel[j, 0], vel[j, 1], vel[j, 2], nx, ny,
                                                      mass[i], mass[j], inertia[i], inertia[j])
             fn, ft, ft_el = contact_law(A, hist_area[p], hist_ft[p], l1, l2, m_red, m_t, vt,
-                                        Y, Yt, gamma_n, mu, dt)
+                                        Y, Yt, gamma_n, mu, dt, damping_t, spring_cut, length_factor,
+                                        approach_cap)
             pair_out[p, 0] = A
             pair_out[p, 1] = ft_el
             pair_out[p, 2] = fn

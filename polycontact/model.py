@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from heapcore.config import RunConfig, tangential_stiffness
+from heapcore.config import RunConfig, kernel_switches, law_switches, tangential_stiffness
 from heapcore.particles import Particles
 from polycontact.blowup import BlowUpGuard
 from polycontact.forces import (FORCE_POINT_CENTROID, FORCE_POINT_CHORD, N_STATS, PAIR_COLUMNS, BaseHistory,
@@ -48,12 +48,19 @@ class Material:
     g_x: float = 0.0  # m/s^2: a horizontal component of gravity (a tilted base, for tests)
     mu_base: float | None = _PAPER.mu_base  # the base's friction coefficient; None: mu
     rocking: float = _PAPER.rocking_damping  # the rocking damping of forces.rocking_couple; 0: the paper's law
+    # the reading of the contact law (contact_law, heapcore.config.LAW_READINGS); the paper's by default
+    damping_t: float = 1.0  # the prefactor of the tangential damping c_t sqrt(m_t Y_t) v_t
+    spring_cut: bool = False  # the tangential spring cut at mu F_n on its own, kept through a slip
+    length_factor: float = 1.0  # l = length_factor l1 l2 / (l1 + l2)
+    approach_cap: float = 0.0  # the normal damping force on approach at most this times F_el; 0: none
+    floor_thickness: float = 0.0  # m: 0, the half-plane base; > 0, a slab of this thickness
+    floor_x: float = 0.0  # m: the x of the slab's centroid
 
     @classmethod
     def from_config(cls, cfg: RunConfig) -> "Material":
-        """The material of a run configuration (its force point by name: chord or centroid)."""
-        return cls(cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, FORCE_POINTS[cfg.force_point],
-                   mu_base=cfg.mu_base, rocking=cfg.rocking_damping)
+        """The material of a run configuration, its law's reading resolved (law_switches)."""
+        return cls(cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, FORCE_POINTS[law_switches(cfg)["force_point"]],
+                   mu_base=cfg.mu_base, rocking=cfg.rocking_damping, **kernel_switches(cfg))
 
     @property
     def base_mu(self) -> float:
@@ -70,7 +77,10 @@ class Material:
         return LawParameters(Y=float(self.Y), Yt=float(self.Yt), mu=float(self.mu), mu_base=float(self.base_mu),
                              gamma_n=float(self.gamma_n), rocking=float(self.rocking),
                              g=float(self.g) if gravity else 0.0, g_x=float(self.g_x) if gravity else 0.0,
-                             dt=float(dt), force_point=int(self.force_point))
+                             dt=float(dt), force_point=int(self.force_point),
+                             damping_t=float(self.damping_t), spring_cut=bool(self.spring_cut),
+                             length_factor=float(self.length_factor), approach_cap=float(self.approach_cap),
+                             floor_thickness=float(self.floor_thickness), floor_x=float(self.floor_x))
 
 
 @dataclass

@@ -64,6 +64,8 @@ def configuration(meta: dict) -> tuple[str, str]:
         label += f", source {meta['release']['source_gap_m']:g} m above the heap"
     if meta["material"].get("rocking_damping"):  # not the paper's law: always named
         label += f", rocking damping {meta['material']['rocking_damping']:g}"
+    if meta["material"].get("law"):  # not the paper's law as printed: always named
+        label += f", law {meta['material']['law']['label']}"
     if meta.get("yade", {}).get("contact") == "polygon2d":
         # YADE's compiled contact engine (issue 22); cgal's runs, and those written before the
         # choice, keep their keys

@@ -10,7 +10,9 @@ groups them by configuration (``postprocess.compare``), and keeps
 - ``triangle``: whether the heaps' and the paper's heights, angles and counts fit triangles
   (``heap_shape.TriangleCheck``);
 - ``centre``: the profiles' innermost bin over the next, per configuration and per protocol
-  (``centre_shape.CentreShape``).
+  (``centre_shape.CentreShape``);
+- ``dip_bound``: per configuration, the dip of the mean profile and the smallest dip the
+  ensemble excludes at 95 % (``dip_bound.DipBound``).
 ``write(out)`` puts them in OUT as CSV and Markdown with a study.json and a PROVENANCE.md, so
 that the figures (``postprocess.plot.plot_ensemble``) can be redrawn from these files without the
 run directories (``read_study``). These files are also the study's memory: a run directory lives
@@ -33,6 +35,7 @@ from postprocess.strata import S_Q_FRACTIONS
 from postprocess.compare import PARAMETER_COLUMNS, configuration, format_table, label_configurations, parameters, table_of
 from heapcore.errors import ConfigError
 from postprocess.centre_shape import CentreShape
+from postprocess.dip_bound import COLUMNS as DIP_COLUMNS, DipBound
 from postprocess.heap_shape import TriangleCheck
 from postprocess.summary import measure, summary
 
@@ -69,6 +72,10 @@ class Study:
                          "particles_per_bin": s["particles_per_bin"],
                          **{c: (m.strata.s_q[q] if m.strata.available else np.nan) for q, c in STRATA_COLUMNS},
                          "settled": bool(m.run.meta.get("settle", {}).get("reached", False)),
+                         # the end state of the settling, how far from rest a heap that did not settle is
+                         "max_speed_m_s": _number(m.run.meta.get("settle", {}).get("max_speed_m_s")),
+                         "mean_ke_J": _number(m.run.meta.get("settle", {}).get("mean_ke_J")),
+                         "law": law_of(m.run.meta),
                          "engine_version": m.run.meta.get("engine_version"),
                          "commit": m.run.meta.get("code", {}).get("commit", "")})
             prof += [{"run": str(m.run.path), "x_over_R": float(x), "p_norm": float(p)}
@@ -81,6 +88,7 @@ class Study:
         per_run = per_run.sort_values(["label", "seed"], kind="stable", ignore_index=True)  # a stable order
         if per_run.empty:
             self.per_run = self.profiles = self.ensemble = self.table = self.triangle = pd.DataFrame()
+            self.dip_bound = pd.DataFrame(columns=DIP_COLUMNS)
             self.centre = CentreShape().compute(pd.DataFrame(columns=RUN_COLUMNS), pd.DataFrame(columns=PROFILE_COLUMNS))
             self.groups = []
             return self
@@ -96,6 +104,7 @@ class Study:
         protocol = self.per_run.groupby("configuration")["protocol"].first()
         ensemble = ensemble_profiles(self.profiles, self.s_grid)
         self.ensemble = ensemble.assign(protocol=ensemble["configuration"].map(protocol))
+        self.dip_bound = DipBound().compute(self.ensemble).table
         self.groups = [{"label": label, "runs": g, "measurements": [
             m for m in self.measurements if str(m.run.path) in set(g["run"])]}
             for label, g in self.per_run.groupby("configuration", sort=False)]
@@ -125,7 +134,7 @@ class Study:
 
     def write(self, out, command: str = "") -> Path:
         """runs.csv, profiles.csv, ensemble.csv, table.csv, table.md, triangle.csv, centre.csv,
-        centre_contrast.csv, study.json and PROVENANCE.md in out."""
+        centre_contrast.csv, dip_bound.csv (postprocess.dip_bound), study.json and PROVENANCE.md in out."""
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         self.per_run.to_csv(out / "runs.csv", index=False)
@@ -135,6 +144,7 @@ class Study:
         self.triangle.to_csv(out / "triangle.csv", index=False)
         self.centre.table.to_csv(out / "centre.csv", index=False)
         self.centre.contrast.to_csv(out / "centre_contrast.csv", index=False)
+        self.dip_bound.to_csv(out / "dip_bound.csv", index=False)
         (out / "table.md").write_text((format_table(self.table) if len(self.table) else "(no complete run)") + "\n")
         measurement = {"min_per_bin": self.min_per_bin, "flank_window": list(self.flank_window),
                        "s_grid": [round(float(e), 4) for e in self.s_grid]}
@@ -158,11 +168,26 @@ class Study:
         return out
 
 
+def _number(v) -> float:
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else np.nan
+
+
+def law_of(meta: dict) -> str:
+    """The contact law of a run in words: its reading and the switches set apart from it
+    (run.json's contact_law); "paper1998" for a polygon run written before the readings, ""
+    for an engine without the polygon law (LIGGGHTS)."""
+    recorded = meta.get("contact_law") or meta.get("material", {}).get("law")
+    if recorded:
+        return recorded["label"]
+    return "paper1998" if meta.get("engine") in ("refsolver", "yade") else ""
+
+
 STRATA_COLUMNS = tuple((q, f"S_{q:g}") for q in S_Q_FRACTIONS)  # postprocess.strata
 RUN_COLUMNS = ["configuration", "key", "seed", "run", "engine", "protocol", "spec", *PARAMETER_COLUMNS,
                "n_particles",
                "angle_left_deg", "angle_right_deg", "angle_deg", "dip_bins", "dip_fit", "mass_balance",
                "height_m", "radius_m", "particles_per_bin", *(c for _, c in STRATA_COLUMNS), "settled",
+               "max_speed_m_s", "mean_ke_J", "law",
                "engine_version", "commit"]  # commit: of the code that made the run ("" before run.json kept it)
 PROFILE_COLUMNS = ["configuration", "seed", "run", "x_over_R", "p_norm"]
 

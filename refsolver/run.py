@@ -19,7 +19,7 @@ import numba
 from heapcore.contract import clear_cut_short_writes
 from heapcore import __version__, checkpoint
 from polycontact.blowup import BlowUpGuard
-from heapcore.config import ConfigError, RunConfig, validate, time_step
+from heapcore.config import ConfigError, RunConfig, resolve_law, validate, time_step
 from polycontact.forces import STAT_MULTI_CROSS, STAT_NESTED
 from polycontact.numba_setup import busy_machine_note, set_threads
 from heapcore.particles import Particles, generate
@@ -49,6 +49,7 @@ def _setup(cfg: RunConfig) -> _Setup:
     parts = generate(cfg.particles, cfg.n, cfg.seed)
     m_min = float(parts.mass(cfg.rho2d).min())
     validate(cfg, m_min)
+    resolve_law(cfg)  # run.json records every switch of the law
     dt = time_step(cfg, m_min)
     set_threads(cfg.threads or None)
     sim = Simulation(parts, Material.from_config(cfg), dt, skin=cfg.skin * parts.mean_diameter, integrator=cfg.integrator)

@@ -6,6 +6,8 @@ which YADE's polygon2d engine uses too); the numba kernels do the work.
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from heapcore.config import stable_dt  # noqa: F401  (re-exported: the time-step rule)
@@ -55,3 +57,17 @@ class Simulation(ContactModel):
             if done < n_steps:
                 self.rebuild()
         s.time = s.step * self.dt
+
+    def at_time_step(self, dt: float) -> "Simulation":
+        """A copy that goes on from this state at time step dt (s): the integrator's scaled
+        derivatives rescaled, r_k (dt' / dt)^k, and the contact history copied, so that the
+        copy's motion is this one's at the new step (bench/gear_rule.py, tests/test_time_step.py).
+        The copy has no blow-up guard."""
+        state = self.state
+        motion = np.stack([state.motion[k] * (dt / self.dt) ** k for k in range(len(state.motion))])
+        moved = Simulation(self.particles, self.material, dt, skin=self.skin, integrator=self.integrator)
+        moved.restore(replace(state, motion=motion, hist_area=state.hist_area.copy(), hist_ft=state.hist_ft.copy(),
+                              pair_sep=state.pair_sep.copy(), base_area=state.base_area.copy(),
+                              base_ft=state.base_ft.copy()))
+        moved.guard = None
+        return moved

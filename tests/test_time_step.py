@@ -2,8 +2,6 @@
 corrector is unstable for strongly damped modes; leapfrog is stable at the rule itself
 (heapcore.config.stable_dt, docs/refsolver.md "The time step").
 """
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
@@ -13,7 +11,7 @@ from refsolver.gear import correct, predict
 from refsolver.leapfrog import kick_drift
 from heapcore.progress import Progress
 from heapcore.protocols import build_heap, plan_release
-from refsolver.simulation import Simulation
+from refsolver.stability import amplification, stability_limit
 
 
 def _damped_oscillator_growth(omega_dt, zeta, steps=2000):
@@ -64,6 +62,20 @@ def test_gear_corrector_is_unstable_for_a_strongly_damped_mode_at_the_papers_rul
     assert _damped_oscillator_growth(0.3, 0.0) == pytest.approx(1.0, abs=1e-2)  # undamped: kept
 
 
+def test_the_linear_stability_limit_is_where_the_kernels_oscillator_starts_to_grow():
+    """refsolver.stability's limit of Gear with two correctors against a direct run of the same
+    corrector: a mode of damping ratio 0.75 (the caged rotation under the paper's tangential
+    damping) is stable up to w dt = 0.55, one of 0.19 (the later code's damping, a quarter of it)
+    up to 1.12; one corrector alone, up to 0.11 and 0.35; leapfrog, up to 1.0 at 0.75."""
+    for zeta, limit, one in ((0.75, 0.552, 0.107), (0.19, 1.122, 0.348)):
+        w = stability_limit(zeta)
+        assert w == pytest.approx(limit, abs=2e-3)
+        assert stability_limit(zeta, correctors=1) == pytest.approx(one, abs=2e-3)
+        assert _damped_oscillator_growth(0.95 * w, zeta) < 1.0 < _damped_oscillator_growth(1.05 * w, zeta)
+    assert stability_limit(0.75, "leapfrog") == pytest.approx(1.0, abs=2e-3)
+    assert amplification(0.6, 0.75) > 1.0 > amplification(0.6, 0.19)  # at the paper's rule
+
+
 def test_default_dt_is_half_the_papers_rule_for_gear_and_the_rule_for_leapfrog():
     cfg = RunConfig()
     assert time_step(cfg, 0.05) == pytest.approx(GEAR_DT_FRACTION * paper_dt(0.05, cfg.Y))
@@ -72,10 +84,11 @@ def test_default_dt_is_half_the_papers_rule_for_gear_and_the_rule_for_leapfrog()
     assert paper_dt(0.05, 1e7) == pytest.approx(0.1 * np.pi * np.sqrt(0.05 / 1e7))
 
 
-def _caged_heap(integrator="gear"):
-    """A layered heap of 60 monodisperse heptagons (most of them caged), built at the default dt."""
+def _caged_heap(integrator="gear", **law):
+    """A layered heap of 60 monodisperse heptagons (most of them caged), built at the default dt
+    of its integrator under the law's switches ``law``."""
     cfg = RunConfig(protocol="layered", particles="4x5", n=60, seed=1, drop_height=0.1,
-                    settle_max_time=0.3, threads=1, integrator=integrator)
+                    settle_max_time=0.3, threads=1, integrator=integrator, **law)
     s = R._setup(cfg)
     s.sim.guard = None
     events, _, rate, after = plan_release(s.sim, cfg)
@@ -86,16 +99,9 @@ def _caged_heap(integrator="gear"):
 def _median_turn_deg(setup, fraction, seconds=0.5):
     """Median |rotation| of the particles over ``seconds`` when the built heap goes on at
     ``fraction`` of the paper's rule (the integrator's state rescaled to the new dt)."""
-    sim, dt = setup.sim, fraction * paper_dt(setup.m_min, setup.cfg.Y)
-    state = sim.state
-    motion = np.stack([state.motion[k] * (dt / sim.dt) ** k for k in range(6)])
-    moved = Simulation(sim.particles, sim.material, dt, skin=sim.skin, integrator=sim.integrator)
-    moved.restore(replace(state, motion=motion, hist_area=state.hist_area.copy(), hist_ft=state.hist_ft.copy(),
-                          pair_sep=state.pair_sep.copy(),
-                          base_area=state.base_area.copy(), base_ft=state.base_ft.copy()))
-    moved.guard = None
+    moved = setup.sim.at_time_step(fraction * paper_dt(setup.m_min, setup.cfg.Y))
     before = moved.positions()[:, 2].copy()
-    moved.run(round(seconds / dt))
+    moved.run(round(seconds / moved.dt))
     return float(np.degrees(np.median(np.abs(moved.positions()[:, 2] - before))))
 
 
@@ -107,6 +113,15 @@ def test_a_caged_heap_rests_at_the_default_dt_and_keeps_turning_at_the_papers_ru
 
 def test_a_caged_heap_rests_under_leapfrog_at_the_papers_rule():
     assert _median_turn_deg(_caged_heap("leapfrog"), 1.0) < 0.02
+
+
+def test_a_caged_heap_rests_under_gear_at_the_papers_rule_with_the_later_tangential_damping():
+    """The paper's own claim, Gear with two correctors at its rule, holds under the author's later
+    tangential law (damping x 0.25, the spring cut on its own): the caged rotation's damping ratio
+    falls from about 0.75 to 0.19, where the corrector's limit is w dt = 1.12, not 0.55."""
+    setup = _caged_heap(tangential_damping=0.25, tangential_cut="spring")
+    assert setup.dt == pytest.approx(paper_dt(setup.m_min, setup.cfg.Y))  # its default: the rule
+    assert _median_turn_deg(setup, 1.0) < 0.02
 
 
 def test_progress_eta_follows_the_recent_cost_per_particle_step():

@@ -133,13 +133,14 @@ def test_small_cgal_heap_balances_its_weight(tmp_path):
     assert run.meta["yade"]["contact"] == "cgal" and run.meta["config"]["force_point"] == "centroid"
 
 
-def test_polygon2d_builds_refsolvers_heap(tmp_path):
+@pytest.mark.parametrize("law", [[], ["--law", "hgm2014"]], ids=["paper1998", "hgm2014"])
+def test_polygon2d_builds_refsolvers_heap(tmp_path, law):
     """The same kernels under YADE's integrator: three prisms dropped into a layered heap
     (leapfrog at the paper's rule in both) come to rest where refsolver puts them, to rounding.
     The two leapfrogs round differently (YADE: v += dt a, x += dt v; refsolver: dt v += dt^2 a,
     x += dt v), and the contacts amplify it: measured, 2e-9 m and 1e-6 rad apart after 0.3 s
     (one prism: identical to 10 digits; eight: 0.1 mm, a different sample of the same heap)."""
-    flags = ["--n", "3", "--seed", "3", "--settle-max-time", "0.3", "--quiet"]
+    flags = ["--n", "3", "--seed", "3", "--settle-max-time", "0.3", "--quiet", *law]
     r = _yade("yade_scripts/heap.py", *flags, "--out", str(tmp_path / "yade"), timeout=300)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     yade = read_run(tmp_path / "yade")
@@ -152,6 +153,8 @@ def test_polygon2d_builds_refsolvers_heap(tmp_path):
                         "--out", str(tmp_path / "ref")], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
     ref = read_run(tmp_path / "ref")
+    assert yade.meta["contact_law"] == ref.meta["contact_law"]  # the same reading, every switch
+    assert yade.meta["contact_law"]["reading"] == (law[1] if law else "paper1998")
     assert ref.meta["dt"] == pytest.approx(yade.meta["dt"], rel=1e-12)
     for col, tol in (("x", 1e-7), ("y", 1e-7), ("theta", 1e-5)):
         assert yade.particles[col] == pytest.approx(ref.particles[col], abs=tol), col
@@ -165,6 +168,9 @@ def test_polygon2d_builds_refsolvers_heap(tmp_path):
     (["--n", "0"], "n = 0 must be a positive integer"),
     (["--integrator", "gear"], "integrator 'gear' is not one of this engine's: leapfrog"),  # YADE's own only
     (["--contact", "cgal", "--rocking-damping", "1"], "the rocking damping needs --contact polygon2d"),
+    (["--contact", "cgal", "--tangential-damping", "0.25"], "the cgal contact runs the paper's law as printed; "
+                                                             "tangential_damping need --contact polygon2d"),
+    (["--law", "hgm2015"], "law 'hgm2015' is not one of the readings: paper1998, hgm2014"),
 ])
 def test_bad_input_is_one_line_and_writes_nothing(tmp_path, flags, message):
     out = tmp_path / "run"

@@ -37,7 +37,8 @@ from pathlib import Path  # noqa: E402
 
 from heapcore.flags import HELP, add_config_flags, config_from_args  # noqa: E402
 from heapcore.provenance import add_version_flag  # noqa: E402
-from heapcore.config import ConfigError, YadeHeapConfig, time_step, validate  # noqa: E402
+from heapcore.config import (LAW_READINGS, ConfigError, YadeHeapConfig, kernel_switches, law_label,  # noqa: E402
+                             law_switches, resolve_law, time_step, validate)
 from yade_scripts.yade_engine import CONTACTS  # noqa: E402
 
 
@@ -78,8 +79,8 @@ def parse_config(argv):
     from yade.params import table
     for f in fields(cfg):  # a yade-batch table overrides; without one these are cfg's own values
         setattr(cfg, f.name, getattr(table, f.name))
-    if cfg.force_point == "":
-        cfg.force_point = "centroid" if cfg.contact == "cgal" else "chord"
+    if cfg.force_point == "" and cfg.contact == "cgal":
+        cfg.force_point = "centroid"
     return cfg, args
 
 
@@ -96,12 +97,18 @@ def resumed_config(path: Path) -> YadeHeapConfig:
 
 def check(cfg, m_min, threads):
     validate(cfg, m_min)
+    resolve_law(cfg)  # run.json records every switch of the law
     if cfg.contact not in CONTACTS:
         raise ConfigError(f"contact {cfg.contact!r} is not one of {', '.join(CONTACTS)}")
     if cfg.contact == "cgal":
         if cfg.force_point != "centroid":
             raise ConfigError(f"force_point {cfg.force_point!r}: the cgal contact point is the overlap "
                               f"centroid; only 'centroid' can run with --contact cgal")
+        paper = LAW_READINGS["paper1998"]
+        other = [k for k, v in law_switches(cfg).items() if k != "force_point" and v != paper[k]]
+        if other:
+            raise ConfigError(f"law {law_label(cfg)}: the cgal contact runs the paper's law as printed; "
+                              f"{', '.join(other)} need --contact polygon2d")
         if cfg.rocking_damping:
             raise ConfigError(f"rocking_damping = {cfg.rocking_damping!r}: the cgal contact runs the "
                               f"paper's law (0); the rocking damping needs --contact polygon2d")
@@ -155,7 +162,8 @@ def main(argv, yade_globals):
     with hold(out):  # held until the heap is built: no other process writes here meanwhile
         heap = YadeHeap(parts, cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, dt, cfg.thickness,
                         cfg.skin * parts.mean_diameter, yade_globals, mu_base=cfg.mu_base,
-                        contact=cfg.contact, force_point=cfg.force_point, rocking=cfg.rocking_damping)
+                        contact=cfg.contact, force_point=cfg.force_point, rocking=cfg.rocking_damping,
+                        law=kernel_switches(cfg) if cfg.contact == "polygon2d" else None)
         phase, save = None, None  # cgal: no checkpoints (its law keeps Python objects per interaction)
         if cfg.contact == "polygon2d":
             from yade_scripts import scene_checkpoint

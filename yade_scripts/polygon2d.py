@@ -50,15 +50,16 @@ class Polygon2DContacts(PyRunnerContacts):
     first_id: the body id of particle 0 (particle k is body first_id + k, created in order);
     rho2d (kg/m^2), Y (N/m), mu, gamma_n, g (m/s^2), mu_base, rocking, force_point ("chord" |
     "centroid"): the model's parameters; dt: time step (s); skin: Verlet distance (m);
-    threads: numba threads of the kernels (yade -jN).
+    threads: numba threads of the kernels (yade -jN); law: the other switches of the law's
+    reading (heapcore.config.kernel_switches; None: the paper's).
     """
 
     def __init__(self, O, particles, first_id, rho2d, Y, mu, gamma_n, g, dt, skin, mu_base=None,
-                 rocking=0.0, force_point="chord", threads=1):
+                 rocking=0.0, force_point="chord", threads=1, law=None):
         from yade import _utils
         self.O, self._coords, self.first_id, self.dt = O, _utils.coordsAndDisplacements, first_id, dt
         material = Material(rho2d=rho2d, Y=Y, mu=mu, gamma_n=gamma_n, g=g, mu_base=mu_base,
-                            rocking=rocking, force_point=FORCE_POINTS[force_point])
+                            rocking=rocking, force_point=FORCE_POINTS[force_point], **(law or {}))
         self.sim = ContactModel(particles, material, dt, skin)  # leapfrog's rates, as YADE's integrator
         self.forces = O.forces
         self.states, self.body_ids = [], []
@@ -176,6 +177,7 @@ class Polygon2DContacts(PyRunnerContacts):
         return {"contact": "polygon2d", "contact_point": ("middle of the chord (the paper)"
                 if self.sim.material.force_point == 0 else "centroid of the overlap"),
                 "normal": "perpendicular to the chord (the paper)",
-                "base": "the half-plane y <= 0 (polycontact's kernel)",
+                "base": ("the half-plane y <= 0 (polycontact's kernel)" if not self.sim.material.floor_thickness
+                         else f"a slab {self.sim.material.floor_thickness:g} m thick under y = 0 (polycontact's kernel)"),
                 "law": "polycontact.forces.evaluate, called once a step by a PyRunner",
                 "neighbour_rebuilds": s.rebuilds}

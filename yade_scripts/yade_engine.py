@@ -39,11 +39,12 @@ class YadeHeap:
     skin: Verlet distance (m); yade_globals: the builtins of the yade binary; contact: the contact
     engine (``CONTACTS``); force_point: "chord" (the paper's; polygon2d only) or "centroid"
     (None: polygon2d's chord, cgal's centroid); rocking: refsolver's rocking damping (polygon2d
-    only; 0 is the paper's law).
+    only; 0 is the paper's law); law: the other switches of the law's reading
+    (heapcore.config.kernel_switches; polygon2d only; None: the paper's).
     """
 
     def __init__(self, particles, rho2d, Y, mu, gamma_n, g, dt, t, skin, yade_globals, mu_base=None,
-                 contact="polygon2d", force_point=None, rocking=0.0):
+                 contact="polygon2d", force_point=None, rocking=0.0, law=None):
         from yade import polyhedra_utils, utils
         if contact not in CONTACTS:
             raise ValueError(f"contact {contact!r} is not one of {', '.join(CONTACTS)}")
@@ -80,7 +81,7 @@ class YadeHeap:
             # and cgal's results follow addresses; docs/yade.md)
             from yade_scripts.polygon2d import Polygon2DContacts
             self.law = Polygon2DContacts(O, particles, self.base_id + 1, rho2d, Y, mu, gamma_n, g, dt,
-                                         skin, mu_base, rocking, force_point or "chord", O.numThreads)
+                                         skin, mu_base, rocking, force_point or "chord", O.numThreads, law)
             geometry = []
         import __main__
         __main__.heapdip_contacts = self.law  # the PyRunner's command runs in __main__
