@@ -20,15 +20,20 @@ math only: ``polycontact.forces`` compiles it with numba, YADE's scripts call it
 import math
 
 
+# the switches of the paper's reading, in contact_law's order (damping_t, spring_cut, length_factor,
+# approach_cap): for a caller with the paper's law as printed (YADE's cgal engine)
+PAPER_SWITCHES = (1.0, False, 1.0, 0.0)
+
+
 def contact_law(A, A_prev, ft_prev, l1, l2, m_red, m_t, vt, Y, Yt, gamma_n, mu, dt,
-                damping_t=1.0, spring_cut=False, length_factor=1.0, approach_cap=0.0):
+                damping_t, spring_cut, length_factor, approach_cap):
     """Normal and tangential force magnitudes of one contact.
 
     A, A_prev: overlap area now and at the last accepted step (m^2); ft_prev: the elastic
     tangential force of the last accepted step (N); l1, l2: distances of S from the centres of
     mass (m; l2 = inf for the half-plane base); m_red, m_t: reduced and tangential mass (kg);
     vt: relative tangential velocity at S (m/s); Y, Yt: normal and tangential stiffness (N/m);
-    dt: s. The reading's switches (defaults: the paper's): damping_t, the prefactor c_t of the
+    dt: s. The reading's switches (the paper's: PAPER_SWITCHES): damping_t, the prefactor c_t of the
     tangential damping; spring_cut, whether the spring is cut at mu F_n on its own and kept as
     it is when the sum slips; length_factor, l = length_factor l1 l2 / (l1 + l2); approach_cap,
     the largest normal damping force on approach in units of F_el (0: none).

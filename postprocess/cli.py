@@ -120,6 +120,7 @@ def cmd_study(args):
     from postprocess.compare import format_table
     from postprocess.plot import plot_ensemble, plot_heap
     from postprocess.centre_shape import format_centre_table
+    from postprocess.dip_bound import format_dip_bound_table
     from postprocess.heap_shape import format_triangle_table
     from postprocess.study import Study, has_study, read_study
     out, img = Path(args.out), Path(args.img or args.out)
@@ -154,7 +155,8 @@ def cmd_study(args):
         _fill_doc(doc, out.name, format_table(study.table) + "\n\n" + _left_out_text(study))
         _fill_doc(doc, out.name, format_triangle_table(study.triangle), block="triangle", required=False)
         _fill_doc(doc, out.name, format_centre_table(study.centre), block="centre", required=False)
-    print(f"\nwrote {out}/runs.csv, profiles.csv, ensemble.csv, table.md, triangle.csv, centre.csv; "
+        _fill_doc(doc, out.name, format_dip_bound_table(study.dip_bound), block="dip", required=False)
+    print(f"\nwrote {out}/runs.csv, profiles.csv, ensemble.csv, table.md, triangle.csv, centre.csv, dip_bound.csv; "
           f"figures in {img}")
 
 

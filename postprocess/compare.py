@@ -185,6 +185,9 @@ def table_of(per_run: pd.DataFrame) -> pd.DataFrame:
         for c in MEASURES:
             row[c] = g[c].mean()
             row[c + "_se"] = standard_error(g[c])
+        if "settled" in g:  # a study's rows: how many heaps met the settling criteria, how far the rest were
+            row["settled_runs"] = int(g["settled"].astype(bool).sum())
+            row["max_speed_m_s"] = g["max_speed_m_s"].max() if "max_speed_m_s" in g else np.nan
         row.update({"paper_angle_deg": paper["angle_deg"] if paper else np.nan,
                     "paper_height_m": paper["height_m"] if paper else np.nan,
                     "paper_n_particles": paper["n_particles"] if paper else np.nan,
@@ -214,7 +217,7 @@ def plus_minus(v, se, fmt="%.3f") -> str:
 def format_table(table: pd.DataFrame) -> str:
     """Markdown table of the comparison."""
     head = ("| configuration | runs | angle [deg] | paper angle | dip (bins) | dip (fit) | paper dip "
-            "| mass balance | height [m] | paper height | particles | per bin | S_0.2 |")
+            "| mass balance | height [m] | paper height | particles | per bin | S_0.2 | settled |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in (SimpleNamespace(**row) for row in table.to_dict("records")):  # "S_0.2" is no identifier
         lines.append("| " + " | ".join([
@@ -224,5 +227,14 @@ def format_table(table: pd.DataFrame) -> str:
             plus_minus(r.mass_balance, r.mass_balance_se, "%.4f"), plus_minus(r.height_m, r.height_m_se, "%.3f"),
             "" if np.isnan(r.paper_height_m) else f"{r.paper_height_m:g}",
             f"{r.n_particles:.0f}", f"{r.particles_per_bin:.1f}",
-            plus_minus(getattr(r, "S_0.2", np.nan), getattr(r, "S_0.2_se", np.nan), "%.2f")]) + " |")
+            plus_minus(getattr(r, "S_0.2", np.nan), getattr(r, "S_0.2_se", np.nan), "%.2f"), _settled(r)]) + " |")
     return "\n".join(lines)
+
+
+def _settled(r) -> str:
+    """'4/5' heaps that met the settling criteria, with the largest end speed of any where known."""
+    runs = getattr(r, "settled_runs", None)
+    if runs is None or (isinstance(runs, float) and np.isnan(runs)):
+        return ""
+    speed = getattr(r, "max_speed_m_s", np.nan)
+    return f"{int(runs)}/{r.runs}" + (f", largest speed {1e3 * speed:.1f} mm/s" if np.isfinite(speed) else "")

@@ -19,15 +19,21 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-# Student's t, one-sided 95 % quantile, for 1-10 degrees of freedom; 1.645 (the normal's) beyond 30
-T95 = {1: 6.314, 2: 2.920, 3: 2.353, 4: 2.132, 5: 2.015, 6: 1.943, 7: 1.895, 8: 1.860, 9: 1.833, 10: 1.812}
+# Student's t quantiles for 1-10 degrees of freedom, and the normal's (from 30 on): 0.95 for a
+# one-sided 95 % bound, 0.975 for a two-sided 95 % band
+T_QUANTILES = {
+    0.95: ((6.314, 2.920, 2.353, 2.132, 2.015, 1.943, 1.895, 1.860, 1.833, 1.812), 1.645),
+    0.975: ((12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228), 1.960),
+}
 
 
-def t95(dof: int) -> float:
-    """Student's t one-sided 95 % quantile for ``dof`` degrees of freedom (to 0.01 above 10)."""
-    if dof in T95:
-        return T95[dof]
-    return 1.645 + (1.812 - 1.645) * max(0.0, (30 - dof) / 20) if dof < 30 else 1.645
+def t_quantile(q: float, dof: int) -> float:
+    """Student's t quantile q (0.95 or 0.975) for ``dof`` >= 1 degrees of freedom; linear in dof
+    from 10 to 30 (within 0.01 of the exact value), the normal's beyond."""
+    table, normal = T_QUANTILES[q]
+    if dof <= len(table):
+        return table[dof - 1]
+    return normal + (table[-1] - normal) * max(0.0, (30 - dof) / 20)
 
 
 COLUMNS = ["configuration", "seeds", "p0_mean", "p0_se", "p_max", "dip_of_mean", "dip_excluded_95"]
@@ -53,9 +59,21 @@ class DipBound:
             p0, se = float(centre["p_norm_mean"]), float(centre["p_norm_se"])
             bound = np.nan
             if n >= 2 and np.isfinite(se):
-                t = t95(n - 1)
+                t = t_quantile(0.95, n - 1)
                 bound = max(0.0, 1.0 - (p0 - t * se) / p_max)
             rows.append({"configuration": label, "seeds": n, "p0_mean": p0, "p0_se": se, "p_max": p_max,
                          "dip_of_mean": 1.0 - p0 / p_max, "dip_excluded_95": bound})
         self.table = pd.DataFrame(rows, columns=COLUMNS)
         return self
+
+
+def format_dip_bound_table(table: pd.DataFrame) -> str:
+    """Markdown: per configuration, the mean profile's centre and maximum, its dip, and the
+    smallest dip the ensemble excludes at 95 %."""
+    lines = ["| configuration | seeds | p(0) of the mean profile | its maximum | dip of the mean, 1 - p(0)/max "
+             "| smallest dip excluded at 95 % |", "|---|---|---|---|---|---|"]
+    for r in table.itertuples():
+        p0 = f"{r.p0_mean:.3f}" + (f" ± {r.p0_se:.3f}" if np.isfinite(r.p0_se) else "")
+        bound = f"{r.dip_excluded_95:.3f}" if np.isfinite(r.dip_excluded_95) else "- (one seed)"
+        lines.append(f"| {r.configuration} | {r.seeds} | {p0} | {r.p_max:.3f} | {r.dip_of_mean:.3f} | {bound} |")
+    return "\n".join(lines)

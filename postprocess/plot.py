@@ -11,6 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import PolyCollection  # noqa: E402
 
+from postprocess.dip_bound import t_quantile  # noqa: E402
 from postprocess.summary import Measurement  # noqa: E402
 
 
@@ -167,9 +168,13 @@ def plot_compare(groups: list[dict], path: Path) -> Path:
     return path
 
 
-def _profile_band(ax, g, color, label: str, seeds: int):
-    """One ensemble profile (rows of ensemble.csv) as its mean line and a band of +- its standard error."""
+def _profile_band(ax, g, color, label: str, seeds: int, confidence95: bool = False):
+    """One ensemble profile (rows of ensemble.csv) as its mean line and a band of +- its standard
+    error, or with ``confidence95`` its two-sided 95 % confidence band (Student's t for each
+    point's seeds)."""
     x, y, se = g["x_over_R"].to_numpy(), g["p_norm_mean"].to_numpy(), np.nan_to_num(g["p_norm_se"].to_numpy())
+    if confidence95:
+        se = se * np.array([t_quantile(0.975, int(n) - 1) if n > 1 else 0.0 for n in g["seeds"]])
     ax.plot(x, y, "-", color=color, lw=1.5, label=f"{label} ({seeds} seed{'s' if seeds > 1 else ''})")
     ax.fill_between(x, y - se, y + se, color=color, alpha=0.25, lw=0)
 
@@ -182,7 +187,7 @@ def _profile_axes(ax, legend_size: int):
 
 
 def plot_ensemble(ensemble, path: Path, title: str = "") -> Path:
-    """Base-pressure profiles averaged over seeds, one band (mean +- standard error) per
+    """Base-pressure profiles averaged over seeds, one band (the mean's 95 % confidence band) per
     configuration, against x/R: the paper's Fig. 6 (wedge sequence) and Fig. 7 (layered) side by
     side, one panel per protocol when ``ensemble`` (``postprocess.study.ensemble_profiles``) has
     a protocol column."""
@@ -195,12 +200,14 @@ def plot_ensemble(ensemble, path: Path, title: str = "") -> Path:
     for ax, protocol in zip(axes[0], panels):
         part = ensemble if protocol is None else ensemble[ensemble["protocol"] == protocol]
         for label, g in part.groupby("configuration", sort=False):
-            _profile_band(ax, g, colors[label], label, int(g["seeds"].max()))
+            _profile_band(ax, g, colors[label], label, int(g["seeds"].max()), confidence95=True)
         _profile_axes(ax, legend_size=7)
+        ax.text(0.98, 0.98, "bands: 95 % confidence of the mean", transform=ax.transAxes, ha="right", va="top",
+                fontsize=7, color="0.3")
         if protocol is not None:
             ax.set_title(figure_of.get(protocol, protocol), fontsize=10)
     axes[0][0].set_ylabel(r"p / (g $\rho_{bulk}$ h)")
-    top = (ensemble["p_norm_mean"] + ensemble["p_norm_se"].fillna(0.0)).max()
+    top = (ensemble["p_norm_mean"] + 4.0 * ensemble["p_norm_se"].fillna(0.0)).max()
     axes[0][0].set_ylim(0.0, 1.08 * top)
     return _finish(fig, path, title, dpi=130)
 

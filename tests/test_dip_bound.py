@@ -3,7 +3,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postprocess.dip_bound import DipBound, t95
+from postprocess.dip_bound import DipBound, t_quantile
 from postprocess.study import ensemble_profiles
 
 
@@ -42,5 +42,17 @@ def test_one_seed_bounds_nothing():
 
 
 def test_students_quantiles():
-    assert t95(4) == 2.132 and t95(1) == 6.314 and t95(100) == 1.645
-    assert t95(20) == pytest.approx(1.725, abs=0.01)
+    assert t_quantile(0.95, 4) == 2.132 and t_quantile(0.95, 1) == 6.314 and t_quantile(0.95, 100) == 1.645
+    assert t_quantile(0.95, 20) == pytest.approx(1.725, abs=0.01)
+    assert t_quantile(0.975, 4) == 2.776 and t_quantile(0.975, 20) == pytest.approx(2.086, abs=0.01)
+
+
+def test_the_table_says_what_one_seed_cannot_bound():
+    from postprocess.dip_bound import format_dip_bound_table
+    grid = np.round(np.arange(0.0, 1.001, 0.05), 4)
+    ens = pd.concat([ensemble_profiles(_profiles([1.02, 0.98, 1.0], label="five"), grid),
+                     ensemble_profiles(_profiles([0.9], label="one"), grid)])
+    text = format_dip_bound_table(DipBound().compute(ens).table)
+    five, one = text.splitlines()[2:]
+    assert five.startswith("| five | 3 | 1.000 ± 0.012 | 1.000 | 0.000 | 0.034 |")
+    assert one == "| one | 1 | 0.900 | 1.000 | 0.100 | - (one seed) |"

@@ -25,7 +25,8 @@ import math
 
 import numpy as np
 
-from polycontact.contact_law import base_kinematics, contact_law, force_on_j, pair_kinematics, torque
+from polycontact.contact_law import (PAPER_SWITCHES, base_kinematics, contact_law, force_on_j, pair_kinematics,
+                                     torque)
 from heapcore.config import tangential_stiffness
 from heapcore.errors import EngineError
 from yade_scripts.contact_engine import PyRunnerContacts
@@ -108,7 +109,7 @@ class AreaOverlapLaw(PyRunnerContacts):
                 A = vol / self.t
                 a_prev, ft_prev = history.get((id1, id2), (0.0, 0.0))
                 fn, ft, ft_el = contact_law(A, a_prev, ft_prev, l1, math.inf, m, m_t, vt,
-                                            self.Y, self.Yt, self.gamma_n, self.mu_base, self.dt)
+                                            self.Y, self.Yt, self.gamma_n, self.mu_base, self.dt, *PAPER_SWITCHES)
                 new_history[(id1, id2)] = (A, ft_el)
                 fx, fy = ft, fn  # F_n n - F_t t
                 O.forces.addF(pid, V3(fx, fy, 0.0))
@@ -140,7 +141,7 @@ class AreaOverlapLaw(PyRunnerContacts):
             A = vol / self.t
             a_prev, ft_prev = history.get((id1, id2), (0.0, 0.0))
             fn, ft, ft_el = contact_law(A, a_prev, ft_prev, l1, l2, m_red, m_t, vt,
-                                        self.Y, self.Yt, self.gamma_n, self.mu, self.dt)
+                                        self.Y, self.Yt, self.gamma_n, self.mu, self.dt, *PAPER_SWITCHES)
             new_history[(id1, id2)] = (A, ft_el)
             fx, fy = force_on_j(fn, ft, nx, ny)
             O.forces.addF(id2, V3(fx, fy, 0.0))
