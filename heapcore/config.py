@@ -69,11 +69,11 @@ def law_label(cfg: "RunConfig") -> str:
 
 def kernel_switches(cfg: "RunConfig") -> dict:
     """The law's switches under the names of the kernels' material (polycontact.model.Material),
-    but the force point: the floor's centroid under the source."""
+    but the force point."""
     law = law_switches(cfg)
     return {"damping_t": law["tangential_damping"], "spring_cut": law["tangential_cut"] == "spring",
             "length_factor": law["length_factor"], "approach_cap": law["approach_cap"],
-            "floor_thickness": law["floor_thickness"], "floor_x": cfg.source_x}
+            "floor_thickness": law["floor_thickness"]}
 
 
 def resolve_law(cfg: "RunConfig") -> "RunConfig":

@@ -47,9 +47,9 @@ LawParameters = namedtuple("LawParameters", [
     "length_factor",   # l = length_factor l1 l2 / (l1 + l2)
     "approach_cap",    # the largest normal damping force on approach, in units of F_el; 0: none
     "floor_thickness", # m: 0, the base is the half-plane y <= 0 (l2 infinite); > 0, a slab of this
-                       # thickness under y = 0, whose centroid (floor_x, -thickness / 2) gives l2
-    "floor_x",         # m: the x of the slab's centroid (the source's)
+                       # thickness under y = 0, whose centroid (0, -thickness / 2) gives l2
 ])
+# (Debian's numba 0.56 cannot pass a record of more than 15 fields into a parallel loop: keep it so)
 Bodies = namedtuple("Bodies", [
     "body",     # (N, K, 2) body-frame vertices, m, counter-clockwise
     "n_vert",   # (N,) vertices used per row
@@ -120,7 +120,7 @@ def _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base, law, base_out
     l1, vt, m_t = base_kinematics(rx, ry, vel[i, 0], vel[i, 2], mass[i], inertia[i])
     l2 = np.inf
     if law.floor_thickness > 0.0:
-        l2 = np.sqrt((sx - law.floor_x) ** 2 + (sy + 0.5 * law.floor_thickness) ** 2)
+        l2 = np.sqrt(sx * sx + (sy + 0.5 * law.floor_thickness) ** 2)
     fn, ft, ft_el = contact_law(A, base.area[i], base.ft[i], l1, l2, mass[i], m_t,
                                 vt, law.Y, law.Yt, law.gamma_n, law.mu_base, law.dt,
                                 law.damping_t, law.spring_cut, law.length_factor, law.approach_cap)
@@ -157,7 +157,6 @@ def evaluate(pos, vel, n, bodies, pairs, base, law, out, stats):
     m_pairs = pi.shape[0]
     Y, Yt, gamma_n, mu, rocking, dt = law.Y, law.Yt, law.gamma_n, law.mu, law.rocking, law.dt
     g, g_x, force_point = law.g, law.g_x, law.force_point
-    damping_t, spring_cut, length_factor, approach_cap = law.damping_t, law.spring_cut, law.length_factor, law.approach_cap
     for i in prange(n):
         world_vertices_of(pos, body, n_vert, i, verts)
         xmin = xmax = verts[i, 0, 0]
@@ -212,8 +211,8 @@ def evaluate(pos, vel, n, bodies, pairs, base, law, out, stats):
                                                      vel[j, 0], vel[j, 1], vel[j, 2], nx, ny,
                                                      mass[i], mass[j], inertia[i], inertia[j])
             fn, ft, ft_el = contact_law(A, hist_area[p], hist_ft[p], l1, l2, m_red, m_t, vt,
-                                        Y, Yt, gamma_n, mu, dt, damping_t, spring_cut, length_factor,
-                                        approach_cap)
+                                        Y, Yt, gamma_n, mu, dt, law.damping_t, law.spring_cut, law.length_factor,
+                                        law.approach_cap)
             pair_out[p, 0] = A
             pair_out[p, 1] = ft_el
             pair_out[p, 2] = fn

@@ -53,8 +53,7 @@ class Material:
     spring_cut: bool = False  # the tangential spring cut at mu F_n on its own, kept through a slip
     length_factor: float = 1.0  # l = length_factor l1 l2 / (l1 + l2)
     approach_cap: float = 0.0  # the normal damping force on approach at most this times F_el; 0: none
-    floor_thickness: float = 0.0  # m: 0, the half-plane base; > 0, a slab of this thickness
-    floor_x: float = 0.0  # m: the x of the slab's centroid
+    floor_thickness: float = 0.0  # m: 0, the half-plane base; > 0, a slab of this thickness centred on x = 0
 
     @classmethod
     def from_config(cls, cfg: RunConfig) -> "Material":
@@ -80,7 +79,7 @@ class Material:
                              dt=float(dt), force_point=int(self.force_point),
                              damping_t=float(self.damping_t), spring_cut=bool(self.spring_cut),
                              length_factor=float(self.length_factor), approach_cap=float(self.approach_cap),
-                             floor_thickness=float(self.floor_thickness), floor_x=float(self.floor_x))
+                             floor_thickness=float(self.floor_thickness))
 
 
 @dataclass

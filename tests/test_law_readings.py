@@ -136,7 +136,7 @@ def test_the_readings_give_the_kernels_their_switches():
 def _resting_particle(floor_thickness, x=0.01):
     """A 4 x 5 heptagon pressed 0.2 mm into the base at x (m), its base contact evaluated."""
     parts = generate("4x5", 1, 1)
-    model = ContactModel(parts, Material(g=0.0, gamma_n=0.0, floor_thickness=floor_thickness, floor_x=0.0), 1e-5, 1e-3)
+    model = ContactModel(parts, Material(g=0.0, gamma_n=0.0, floor_thickness=floor_thickness), 1e-5, 1e-3)
     low = parts.vertices[0][:, 1].min()
     model.activate(x, -low - 2e-4, 0.0, 0.0, 0.0, 0.0, 0.0)
     model.contact_forces(model.positions().copy(), np.zeros((1, 3)))
@@ -210,3 +210,10 @@ def test_a_run_records_its_reading_and_the_papers_keeps_its_old_configuration(tm
     assert paper["contact_law"]["label"] == "paper1998" and "law" not in paper["material"]
     assert configuration(later)[0].endswith(", law hgm2014")
     assert configuration(paper)[0] == "refsolver layered 4x5"
+
+
+def test_the_law_record_fits_debian_numbas_parallel_loops():
+    """Debian 12's numba 0.56 fails to lower a parallel loop that takes a record of more than 15
+    fields ("CALL_FUNCTION_EX with **kwargs not supported"), and YADE's polygon2d engine runs on
+    it: the law's record must stay within 15."""
+    assert len(forces.LawParameters._fields) <= 15
