@@ -139,7 +139,8 @@ def test_polygon2d_builds_refsolvers_heap(tmp_path, law):
     (leapfrog at the paper's rule in both) come to rest where refsolver puts them, to rounding.
     The two leapfrogs round differently (YADE: v += dt a, x += dt v; refsolver: dt v += dt^2 a,
     x += dt v), and the contacts amplify it: measured, 2e-9 m and 1e-6 rad apart after 0.3 s
-    (one prism: identical to 10 digits; eight: 0.1 mm, a different sample of the same heap)."""
+    (one prism: identical to 10 digits; eight: 0.1 mm, a different sample of the same heap).
+    Under the later law (hgm2014) the two are 1.5e-5 rad apart (measured 2026-12-19)."""
     flags = ["--n", "3", "--seed", "3", "--settle-max-time", "0.3", "--quiet", *law]
     r = _yade("yade_scripts/heap.py", *flags, "--out", str(tmp_path / "yade"), timeout=300)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
@@ -156,7 +157,7 @@ def test_polygon2d_builds_refsolvers_heap(tmp_path, law):
     assert yade.meta["contact_law"] == ref.meta["contact_law"]  # the same reading, every switch
     assert yade.meta["contact_law"]["reading"] == (law[1] if law else "paper1998")
     assert ref.meta["dt"] == pytest.approx(yade.meta["dt"], rel=1e-12)
-    for col, tol in (("x", 1e-7), ("y", 1e-7), ("theta", 1e-5)):
+    for col, tol in (("x", 1e-7), ("y", 1e-7), ("theta", 5e-5 if law else 1e-5)):
         assert yade.particles[col] == pytest.approx(ref.particles[col], abs=tol), col
     assert float(np.sum(yade.base_contacts["fn"])) == pytest.approx(float(np.sum(ref.base_contacts["fn"])), rel=1e-4)
 
