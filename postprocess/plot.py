@@ -2,6 +2,7 @@
 (Fig. 8), force chains, and comparisons across runs."""
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -175,7 +176,8 @@ def _profile_band(ax, g, color, label: str, seeds: int, confidence95: bool = Fal
     x, y, se = g["x_over_R"].to_numpy(), g["p_norm_mean"].to_numpy(), np.nan_to_num(g["p_norm_se"].to_numpy())
     if confidence95:
         se = se * np.array([t_quantile(0.975, int(n) - 1) if n > 1 else 0.0 for n in g["seeds"]])
-    ax.plot(x, y, "-", color=color, lw=1.5, label=f"{label} ({seeds} seed{'s' if seeds > 1 else ''})")
+    text = textwrap.fill(f"{label} ({seeds} seed{'s' if seeds > 1 else ''})", 52, subsequent_indent="  ")
+    ax.plot(x, y, "-", color=color, lw=1.5, label=text)  # a long label wrapped, to stay inside the axes
     ax.fill_between(x, y - se, y + se, color=color, alpha=0.25, lw=0)
 
 
