@@ -58,6 +58,7 @@ def contact_law_record(cfg: RunConfig) -> dict:
 def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result: dict, sim) -> dict:
     """run.json entries common to all engines: particles, material, time step, release,
     settling, averaging window, status, the whole configuration."""
+    law = contact_law_record(cfg)
     return {
         "protocol": cfg.protocol,
         "particles": {"shape": "polygon", "spec": parts.spec.label, "n_corners": parts.spec.n_corners,
@@ -65,13 +66,13 @@ def heap_metadata(cfg: RunConfig, parts, dt: float, m_min: float, layers, result
                       "polydisperse": not parts.spec.monodisperse, "seed": cfg.seed,
                       "redrawn": parts.redrawn, "n_requested": cfg.n},
         "material": {"rho2d": cfg.rho2d, "Y": cfg.Y, "mu": cfg.mu, "gamma_n": cfg.gamma_n,
-                     "Y_t": tangential_stiffness(cfg.Y), "force_point": law_switches(cfg)["force_point"],
+                     "Y_t": tangential_stiffness(cfg.Y), "force_point": law["force_point"],
                      # only when on (so the configurations of the runs before match)
                      **({"rocking_damping": cfg.rocking_damping} if cfg.rocking_damping else {}),
                      # the law's reading only when it is not the paper's as printed (so the
                      # configurations of the runs before match)
-                     **({"law": contact_law_record(cfg)} if law_label(cfg) != "paper1998" else {})},
-        "contact_law": contact_law_record(cfg),
+                     **({"law": law} if law["label"] != "paper1998" else {})},
+        "contact_law": law,
         # the base's own friction only when it has one (so the configurations of the runs before match)
         **({"base_material": {"mu": base_friction(cfg)}} if cfg.mu_base is not None else {}),
         "g": cfg.g, "dt": dt,

@@ -12,7 +12,8 @@ se(0). The one-sided 95 % lower bound of the true mean centre is p(0) - t se(0),
 would have put the mean centre below that bound, so the ensemble excludes it at 95 %. p_max is
 the largest point of the mean profile within |x/R| <= 1 (its own scatter is left out: it makes
 D_95 a little optimistic where the mean profile's maximum is a noisy shoulder). A heap kind
-whose D_95 is 0.05 could not have hidden a dip of 5 %; the paper's dips are 5-15 %.
+whose D_95 is 0.05 could not have hidden a dip of 5 %. The paper gives its simulated dips in
+words only; its experiments' (Table 1) are 13-40 %.
 """
 from __future__ import annotations
 
