@@ -23,6 +23,7 @@ LAYERED = ["--protocol", "layered", "--particles", "4x4-5.5", "--n", "20", "--se
            "--threads", "1", "--quiet"]
 FILES = ("particles.csv", "base_contacts.csv", "contacts.csv", "shapes.csv")
 WEDGE_FILES = (*FILES, "snapshots/index.csv", "snapshots/positions.csv")  # the wedge takes snapshots
+KILL_CHECKPOINT_S = 0.02  # wall time between the checkpoints of a run that is killed at random
 INTEGRATORS = ("gear", "leapfrog")  # checkpoints hold either's state: both resume bit for bit
 
 
@@ -47,9 +48,10 @@ def _contents(run_dir):
     return {str(p.relative_to(run_dir)): p.read_bytes() for p in sorted(run_dir.rglob("*")) if p.is_file()}
 
 
-def _start(args, out):
-    """Start a run and wait until its run directory (with the first checkpoint) exists."""
-    p = subprocess.Popen(_cmd("run", *args, "--checkpoint-every", 0.1, "--out", out), cwd=ROOT,
+def _start(args, out, every=0.1):
+    """Start a run checkpointed every `every` s of wall time and wait until its run directory
+    (with the first checkpoint) exists."""
+    p = subprocess.Popen(_cmd("run", *args, "--checkpoint-every", every, "--out", out), cwd=ROOT,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     while not (out / "run.json").exists():
         assert p.poll() is None, p.communicate()
@@ -84,13 +86,15 @@ def test_runs_killed_at_random_moments_resume_to_the_same_files(reference, tmp_p
     killed_at = []
     for k in range(kills):
         out = tmp_path / f"kill{k}"
-        p = _start(args, out)
+        # checkpoints 0.02 s apart: on a fast machine the whole run takes well under a second, and
+        # coarser ones left too few moments to kill at (CI once saw 2 of 5 kills come after the end)
+        p = _start(args, out, every=KILL_CHECKPOINT_S)
         # one kill in each part of the run (1 / kills of it), by its progress rather than by the clock (a loaded
-        # machine is slower), and at a random moment between two checkpoints (0.1 s apart)
+        # machine is slower), and at a random moment between two checkpoints
         target = steps * (k + rng.uniform(0.2, 0.9)) / kills
         while _steps_written(out) < target and p.poll() is None:
             time.sleep(0.002)
-        time.sleep(rng.uniform(0.0, 0.1))
+        time.sleep(rng.uniform(0.0, KILL_CHECKPOINT_S))
         p.send_signal(signal.SIGKILL)
         p.communicate()
         meta = _meta(out)
