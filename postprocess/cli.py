@@ -1,8 +1,9 @@
 """Command line: ``python -m postprocess`` or ``heapdip-post``.
 
     profile RUN           base pressure profile, dip, angle of repose, mass balance
-    plot RUN...           profile.png, heap.png and force_chains.png of each run
+    plot RUN...           profile.png, heap.png, force_chains.png (and stress.png) of each run
     vtk RUN               the run as VTK files for ParaView and OVITO
+    stress RUN...         the coarse-grained stress field, principal directions and fabric inside
     compare RUN...        one table and one plot across runs, beside the paper's values
     contrast STUDY...     the same heap kinds built by two or more engines, side by side
     liggghts RAW OUT      the LIGGGHTS deck's output -> a run directory
@@ -73,7 +74,12 @@ def cmd_plot(args):
             raise
         a = plot_profile(m, out / f"{stem}profile.png")
         b = plot_heap(run, out / f"{stem}heap.png", m)
-        print(f"wrote {a}, {b} and {chains}")
+        inner = ""
+        if run.contacts is not None:  # the stress field needs the particle contacts
+            from postprocess.inside import measure_inside
+            from postprocess.plot import plot_stress
+            inner = f", {plot_stress(measure_inside(run), out / f'{stem}stress.png')}"
+        print(f"wrote {a}, {b}, {chains}{inner}")
 
 
 def cmd_vtk(args):
@@ -85,6 +91,27 @@ def cmd_vtk(args):
     files = write_vtk(run, out)
     print(f"wrote {len(files)} files to {out}: " + ", ".join(f.name for f in files)
           + " (ParaView: File > Open; docs/paraview.md)")
+
+
+def cmd_stress(args):
+    from postprocess.inside import measure_inside, write_inside
+    from postprocess.plot import plot_stress
+    for name in ("cutoff", "spacing"):
+        v = getattr(args, name)
+        if v is not None and not v > 0:
+            raise ConfigError(f"--{name} {v:g}: must be a positive length in m")
+    for path in args.runs:
+        run = read_run(path)
+        out = Path(args.out) / run.path.name if args.out and len(args.runs) > 1 else Path(args.out or run.path)
+        if out.exists() and not out.is_dir():
+            raise ConfigError(f"{out} is a file, not a directory; --out names a folder")
+        state = measure_inside(run, args.cutoff, args.spacing)
+        files = write_inside(state, out)
+        files.append(plot_stress(state, out / "stress.png"))
+        ch = state.checks()
+        print(f"{run.path}: cutoff {state.stress.cutoff * 1e3:.1f} mm, grid {len(state.stress.x)} x "
+              f"{len(state.stress.y)}; base line carries {ch['base_line_over_weight']:.3f} of the weight; "
+              f"wrote " + ", ".join(str(f.relative_to(out)) for f in files) + f" in {out}")
 
 
 def cmd_compare(args):
@@ -306,7 +333,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("run")
     _measure_args(p)
     p.set_defaults(func=cmd_profile)
-    p = sub.add_parser("plot", help="profile.png, heap.png and force_chains.png of each run")
+    p = sub.add_parser("plot", help="profile.png, heap.png, force_chains.png and, where the run has "
+                                    "contacts.csv, stress.png of each run")
     p.add_argument("runs", nargs="+")
     p.add_argument("--out", help="directory for the PNGs (default: each run directory)")
     _measure_args(p)
@@ -315,6 +343,17 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("run")
     p.add_argument("--out", help="folder for the files (default: RUN/vtk)")
     p.set_defaults(func=cmd_vtk)
+    p = sub.add_parser("stress", help="the coarse-grained stress, principal directions and contact fabric "
+                                      "inside each run: CSV, VTK and stress.png",
+                       description="The stress field of each run by coarse-graining its contacts (Lucy kernel; "
+                                   "docs/measurements.md, 'Inside the heap'), with the contact fabric of the "
+                                   "centre and the flanks. Example: heapdip-post stress runs/demo/wedge")
+    p.add_argument("runs", nargs="+", metavar="RUN", help="run directories")
+    p.add_argument("--cutoff", type=float, help="the kernel's cutoff in m (default 3 mean particle diameters)")
+    p.add_argument("--spacing", type=float, help="the grid's spacing in m (default cutoff / 3)")
+    p.add_argument("--out", help="folder for the files (default: each run directory; with several runs, "
+                                 "one subfolder each)")
+    p.set_defaults(func=cmd_stress)
     p = sub.add_parser("compare", help="one table and plot across runs and engines")
     p.add_argument("runs", nargs="+")
     p.add_argument("--out", default="runs/compare", help="output directory (default runs/compare)")

@@ -323,3 +323,77 @@ def _finish(fig, path: Path, title: str = "", dpi: int = 120, rect=(0, 0, 1, 1))
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
+
+
+def plot_stress(state, path: Path, label: str = "") -> Path:
+    """A heap's inner state (postprocess/inside.py): sigma_yy / (rho_bulk g h) inside the heap
+    with the major principal direction as short bars; below, the fabric roses of contact normals
+    in the centre and on the flanks, and the major direction's outward tilt along rows at a few
+    heights (positive: leaning away from the centre line on its way down, as under an arch)."""
+    cg, surface, run = state.stress, state.surface, state.run
+    inside = state.inside
+    field = np.where(inside, cg.sigma[..., 1, 1] / state.norm, np.nan)
+    span_x = min(cg.x[-1] - cg.x[0], 2.3 * state.repose.radius + 2 * cg.cutoff)
+    span_y = min(cg.y[-1], 1.15 * surface.height + cg.cutoff)
+    width = 10.0
+    map_h = max(1.5, 0.9 * width * span_y / span_x)
+    fig = plt.figure(figsize=(width, map_h + 3.6))
+    gs = fig.add_gridspec(2, 4, height_ratios=[map_h, 3.0])
+    ax = fig.add_subplot(gs[0, :])
+    h = cg.spacing
+    im = ax.imshow(field, origin="lower", extent=(cg.x[0] - h / 2, cg.x[-1] + h / 2, -h / 2, cg.y[-1] + h / 2),
+                   cmap="magma_r", vmin=0.0, vmax=np.nanmax(field) if np.isfinite(field).any() else 1.0,
+                   interpolation="nearest")
+    fig.colorbar(im, ax=ax, fraction=0.03, pad=0.01).set_label(r"$\sigma_{yy}$ / ($\rho_{bulk}$ g h)")
+    step = max(1, int(round(cg.cutoff / h)))  # one bar a cutoff apart
+    J, I = np.meshgrid(np.arange(0, len(cg.y), step), np.arange(0, len(cg.x), step), indexing="ij")
+    keep = inside[J, I]
+    tilt = cg.major_tilt[J, I][keep]
+    half = 0.4 * cg.cutoff
+    xc, yc = cg.x[I][keep], cg.y[J][keep]
+    from matplotlib.collections import LineCollection
+    dx, dy = half * np.sin(tilt), -half * np.cos(tilt)
+    ax.add_collection(LineCollection(np.stack([np.column_stack([xc - dx, yc - dy]),
+                                               np.column_stack([xc + dx, yc + dy])], axis=1),
+                                     colors="tab:cyan", linewidths=1.0))
+    ax.axvline(surface.centre, color="0.5", lw=0.6, ls=":")
+    ax.axhline(0, color="k", lw=1.0)
+    ax.set_aspect("equal")
+    reach = 1.15 * state.repose.radius + cg.cutoff  # the heap, not the strays rolled off it
+    ax.set_xlim(max(cg.x[0], surface.centre - reach), min(cg.x[-1], surface.centre + reach))
+    ax.set_ylim(-h / 2, min(cg.y[-1], 1.15 * surface.height + cg.cutoff))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    meta = run.meta
+    label = label or f"{meta['engine']} {meta['protocol']} {meta['particles'].get('spec', '')}"
+    if meta["particles"].get("seed") is not None:
+        label += f", seed {meta['particles']['seed']}"
+    syy = r"$\sigma_{yy}$"
+    ax.set_title(f"{label}: coarse-grained {syy} (Lucy kernel, cutoff {cg.cutoff * 1e3:.1f} mm) "
+                 f"and major principal directions", fontsize=9)
+    names = ("left flank", "centre", "right flank")
+    for k, name in enumerate(names):
+        axr = fig.add_subplot(gs[1, k], projection="polar")
+        if state.fabric is None:
+            axr.set_title(f"{name}: no contacts.csv", fontsize=8)
+            continue
+        r = state.fabric.regions[name]
+        angles = np.r_[r["angles"], r["angles"] + np.pi]
+        hist, edges = np.histogram(angles, bins=36, range=(0.0, 2 * np.pi))
+        axr.bar(0.5 * (edges[:-1] + edges[1:]), hist / max(1, hist.max()), width=edges[1] - edges[0],
+                color="tab:blue", alpha=0.7)
+        axr.set_yticklabels([])
+        axr.set_xticks(np.radians([0, 90, 180, 270]))
+        axr.tick_params(labelsize=7)
+        axr.set_title(f"{name}: {r['n_contacts']} contacts\na = {r['anisotropy_count']:.2f}, "
+                      f"tilt {np.degrees(r['tilt_count']):+.0f} deg", fontsize=8)
+    axl = fig.add_subplot(gs[1, 3])
+    for frac, line in state.lines().items():
+        order = np.argsort(line["s"])
+        axl.plot(line["s"][order], np.degrees(line["outward"][order]), ".-", ms=3, lw=0.8, label=f"y = {frac:.1f} h")
+    axl.axhline(0, color="0.6", lw=0.6)
+    axl.set_xlabel("(x - x_c) / R")
+    axl.set_ylabel("outward tilt of the major direction [deg]", fontsize=8)
+    axl.legend(fontsize=7)
+    axl.tick_params(labelsize=7)
+    return _finish(fig, path, dpi=130)

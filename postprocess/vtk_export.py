@@ -9,6 +9,11 @@ meshio), for any engine: what a DEM user looks at first.
   on the base for the base contacts, with fn and ft (N) and kind (0 particle, 1 base). Coloured
   or scaled by fn these are the force chains.
 - ``base.vtu``: the base, a line under the heap.
+- ``stress.vtu`` (written by ``heapdip-post stress``, postprocess/inside.py): the coarse-grained
+  stress field on its grid as quads with point data: density (kg/m^2), the stress components
+  sxx, sxy, syx, syy, pressure, shear (N/m, compression positive), stress_ratio,
+  major_tilt_deg, inside (1 inside the heap) and the major principal direction as a vector
+  scaled by the shear (``major``).
 - For a run with snapshots (``--snapshot-every``): ``growth/particles_NNNN.vtu`` (with velocity
   vx, vy in m/s and omega in rad/s) and ``growth.pvd``, the time series ParaView plays.
 """
@@ -88,6 +93,26 @@ def _pvd(entries: list[tuple[float, str]], path: Path) -> Path:
         ET.SubElement(coll, "DataSet", timestep=repr(t), part="0", file=name)
     ET.ElementTree(root).write(path, xml_declaration=True, encoding="utf-8")
     return path
+
+
+def stress_mesh(cg, inside: np.ndarray) -> meshio.Mesh:
+    """The grid of a ``CoarseGrainedStress`` as quads in the plane z = 0 with point data."""
+    ny, nx = cg.density.shape
+    X, Y = np.meshgrid(cg.x, cg.y)
+    points = np.column_stack([X.ravel(), Y.ravel(), np.zeros(nx * ny)])
+    node = np.arange(nx * ny).reshape(ny, nx)
+    quads = np.stack([node[:-1, :-1], node[:-1, 1:], node[1:, 1:], node[1:, :-1]], axis=-1).reshape(-1, 4)
+    tilt = cg.major_tilt
+    # the major direction's unit vector, lower end towards +x for a positive tilt, scaled by the shear
+    major = np.stack([np.sin(tilt), -np.cos(tilt), np.zeros_like(tilt)], axis=-1) * cg.shear[..., None]
+    s = cg.sigma
+    data = {"density": cg.density, "sxx": s[..., 0, 0], "sxy": s[..., 0, 1], "syx": s[..., 1, 0],
+            "syy": s[..., 1, 1], "pressure": cg.pressure, "shear": cg.shear,
+            "stress_ratio": np.nan_to_num(cg.stress_ratio), "major_tilt_deg": np.degrees(tilt),
+            "inside": inside.astype(float)}
+    point_data = {k: np.ascontiguousarray(v, dtype=float).ravel() for k, v in data.items()}
+    point_data["major"] = major.reshape(-1, 3)
+    return meshio.Mesh(points, [("quad", quads)], point_data=point_data)
 
 
 def write_vtk(run: Run, out) -> list[Path]:
