@@ -397,3 +397,44 @@ def plot_stress(state, path: Path, label: str = "") -> Path:
     axl.legend(fontsize=7)
     axl.tick_params(labelsize=7)
     return _finish(fig, path, dpi=130)
+
+
+def plot_inside_ensemble(means: dict, path: Path, title: str = "") -> Path:
+    """One row per configuration (label -> ``MeanInnerState``): the ensemble's mean
+    sigma_yy / (rho_bulk g h) on the heap-scaled grid with the mean tensor's major directions as
+    bars, and the outward tilt of that direction along rows at a few heights."""
+    from matplotlib.collections import LineCollection
+    n = len(means)
+    fig, axes = plt.subplots(n, 2, figsize=(11.0, 2.9 * n), squeeze=False,
+                             gridspec_kw={"width_ratios": [2.6, 1.0]})
+    vmax = max(float(np.nanmax(m.sigma_norm[..., 1, 1])) for m in means.values())
+    for row, (label, m) in enumerate(means.items()):
+        ax, axl = axes[row]
+        ds, df = m.s[1] - m.s[0], m.f[1] - m.f[0]
+        im = ax.imshow(m.sigma_norm[..., 1, 1], origin="lower", cmap="magma_r", vmin=0.0, vmax=vmax,
+                       extent=(m.s[0] - ds / 2, m.s[-1] + ds / 2, m.f[0] - df / 2, m.f[-1] + df / 2),
+                       aspect="auto", interpolation="nearest")
+        S, F = np.meshgrid(m.s, m.f)
+        keep = np.isfinite(m.major_tilt) & (np.arange(len(m.s))[None, :] % 2 == 0)
+        t = m.major_tilt[keep]
+        # bars drawn in the (s, f) axes: a length of 0.8 of a node in each axis's own units
+        dx, dy = 0.8 * ds * np.sin(t), -0.8 * df * np.cos(t)
+        xs, ys = S[keep], F[keep]
+        ax.add_collection(LineCollection(np.stack([np.column_stack([xs - dx, ys - dy]),
+                                                   np.column_stack([xs + dx, ys + dy])], axis=1),
+                                         colors="tab:cyan", linewidths=1.0))
+        ax.set_title(textwrap.fill(f"{label} ({m.n_runs} heaps): mean {r'sigma_yy'} / (rho g h), "
+                                   f"major directions", 90), fontsize=8)
+        ax.set_xlabel("(x - x_c) / R", fontsize=8)
+        ax.set_ylabel("y / h", fontsize=8)
+        fig.colorbar(im, ax=ax, fraction=0.025, pad=0.01)
+        for j in (m.f.searchsorted(0.2), m.f.searchsorted(0.4), m.f.searchsorted(0.6)):
+            if j < len(m.f):
+                axl.plot(m.s, np.degrees(m.outward_tilt[j]), ".-", ms=3, lw=0.8, label=f"y = {m.f[j]:.1f} h")
+        axl.axhline(0, color="0.6", lw=0.6)
+        axl.set_xlabel("(x - x_c) / R", fontsize=8)
+        axl.set_ylabel("outward tilt [deg]", fontsize=8)
+        axl.legend(fontsize=7)
+        axl.tick_params(labelsize=7)
+        ax.tick_params(labelsize=7)
+    return _finish(fig, path, title, dpi=120)
