@@ -1,5 +1,7 @@
 """The LIGGGHTS round-particle baseline (issue 5): the slab deck builds a heap that balances its
-weight, and the adapter turns the deck's output into a run directory or refuses it in one line."""
+weight, and the adapter turns the deck's output into a run directory or refuses it in one line;
+its sphere-sphere contacts (issue 34) become contacts.csv, each sphere's forces balancing its
+weight."""
 import shutil
 import subprocess
 import sys
@@ -10,7 +12,7 @@ import pytest
 
 from postprocess.balance import MassBalance
 from heapcore.contract import ContractError, read_run
-from liggghts_adapter.read import convert
+from liggghts_adapter.read import convert, read_contacts, read_dump
 from postprocess.repose import AngleOfRepose
 from tests.engines import requires_liggghts
 
@@ -106,3 +108,150 @@ def test_rough_base_carries_the_weight_on_its_spheres(tmp_path):
     assert len(run.particles["id"]) == 150
     assert np.all(run.base_contacts["particle_id"] == -1)
     assert MassBalance().compute(run).ratio == pytest.approx(1.0, abs=0.01)
+    # contacts.csv holds the spheres' contacts only: none with a base sphere, in the raw dump either
+    raw = Path(str(out) + ".liggghts")
+    atoms, pairs = read_dump(raw / "heap.dump"), read_contacts(raw / "contacts.dump")
+    spheres = atoms["id"][atoms["type"] == 1]
+    assert np.all(np.isin(pairs["id1"], spheres) & np.isin(pairs["id2"], spheres))
+    c = run.contacts
+    assert c is not None and len(c["i"]) == len(pairs["id1"]) == run.meta["counts"]["contacts"] > 100
+    assert np.all(c["i"] < c["j"]) and np.all(np.isin(c["j"], run.particles["id"]))
+
+
+# ---------------------------------------------------------------- contacts.csv (issue 34)
+
+def _contact_forces_on_particles(run) -> np.ndarray:
+    """Each particle's sum of contact forces, by contacts.csv's convention: force on j = fn n - ft t,
+    t = n turned by +90 degrees, and its opposite on i."""
+    p, c = run.particles, run.contacts
+    on_j = np.stack([c["fn"] * c["nx"] + c["ft"] * c["ny"], c["fn"] * c["ny"] - c["ft"] * c["nx"]], axis=1)
+    total = np.zeros((len(p["id"]), 2))
+    row = {int(k): n for n, k in enumerate(p["id"])}
+    np.add.at(total, [row[int(k)] for k in c["j"]], on_j)
+    np.add.at(total, [row[int(k)] for k in c["i"]], -on_j)
+    return total
+
+
+@pytest.mark.liggghts
+@requires_liggghts
+def test_slab_heap_contacts_read_back_between_particles(slab_heap):
+    """contacts.csv: read back by read_run, i < j particle ids, unit normals from i's centre to
+    j's, the force point on the line of centres at the radius-weighted position, fn > 0."""
+    run = read_run(slab_heap)
+    p, c = run.particles, run.contacts
+    assert c is not None and run.meta["counts"]["contacts"] == len(c["i"]) > len(p["id"])  # about 1.5 each
+    assert np.all(c["i"] < c["j"]) and np.all(np.isin(c["i"], p["id"])) and np.all(np.isin(c["j"], p["id"]))
+    row = {int(k): n for n, k in enumerate(p["id"])}
+    i, j = [np.array([row[int(k)] for k in c[e]]) for e in ("i", "j")]
+    d = np.stack([p["x"][j] - p["x"][i], p["y"][j] - p["y"][i]], axis=1)
+    dist = np.hypot(d[:, 0], d[:, 1])
+    n = np.stack([c["nx"], c["ny"]], axis=1)
+    assert np.allclose(np.hypot(c["nx"], c["ny"]), 1.0, atol=1e-12)
+    assert np.allclose(n, d / dist[:, None], atol=1e-9)  # from i towards j
+    r = p["radius"]
+    assert np.all(dist < r[i] + r[j])  # touching (the plane's distance is at most the 3D one)
+    to_point = np.stack([c["x"] - p["x"][i], c["y"] - p["y"][i]], axis=1)
+    along = np.sum(to_point * n, axis=1)
+    across = to_point[:, 0] * n[:, 1] - to_point[:, 1] * n[:, 0]
+    assert np.allclose(along, dist * r[i] / (r[i] + r[j]), atol=1e-6)  # the dump's 6 digits: 1e-7 m
+    assert np.max(np.abs(across)) < 1e-6
+    assert np.all(c["fn"] > 0) and np.all(np.abs(c["ft"]) <= run.meta["material"]["mu"] * c["fn"] * (1 + 1e-3))
+    assert "contact point" in run.meta["liggghts"]["contacts"]
+
+
+# sum over the spheres of |contacts + base force - weight|, over the total weight: 0.0140 measured on
+# the 200-sphere fixture heap (2026-12-19). It is the heap's own remaining vibration and the averaging
+# window, not the conversion: the contacts are of the last step, the base forces averaged over
+# 0.05 s. With the last step's base forces instead, the residual is LIGGGHTS' own total force on
+# each sphere (m a, 0.0079 of the weight) to 8e-6 of the weight (the dump's 6 digits).
+BALANCE_TOLERANCE = 0.03
+
+
+@pytest.mark.liggghts
+@requires_liggghts
+def test_slab_heap_contact_forces_balance_each_spheres_weight(slab_heap):
+    run = read_run(slab_heap)
+    p, b = run.particles, run.base_contacts
+    g = run.meta["g"]
+    total = _contact_forces_on_particles(run)
+    total[:, 1] -= p["mass"] * g
+    row = {int(k): n for n, k in enumerate(p["id"])}
+    np.add.at(total, [row[int(k)] for k in b["particle_id"]], np.stack([b["ft"], b["fn"]], axis=1))
+    weight = float(np.sum(p["mass"]) * g)
+    residual = float(np.sum(np.hypot(total[:, 0], total[:, 1]))) / weight
+    assert residual < BALANCE_TOLERANCE, f"sum |residual| / weight = {residual:.4f}"
+    assert np.abs(total.sum(axis=0)).max() / weight < 0.01  # the contacts cancel in the sum: base = weight
+
+
+def _write_raw(raw: Path, contacts: bool = True) -> Path:
+    """A hand-written output of the deck (rough base): spheres 3, 7, 11 and base sphere 9; the pair
+    dump holds (7, 3) with the force on 7, (3, 11) with the force on 3, and (11, 9) with the base."""
+    raw.mkdir()
+    (raw / "run.txt").write_text(
+        "protocol=wedge base=rough nprocs=1 layer_angle=45 layer_time=0.05 N_requested=3 atoms=3 settled=yes "
+        "t_release_end=0.1 t_settle=0.2 t_end=0.25 steps=12500 dt=2e-5 rate=30 drop=0.10 v0=0.2 gap=0.004818 "
+        "dmin=0.00373 dmax=0.00438 rho2d=5000 Y=5e9 nu=0.3 e=0.66 mu=0.6 mu_side=0.0 mu_roll=0.3 seed=10007 "
+        "average=0.05 vmax=0.0001 ke_mean=1e-11 \n")
+    atoms = [  # id type x y z radius mass vx vz f_avg[1] f_avg[2] f_trel
+        "9 3 0.006 0.0024 -0.0029 0.0020 0.06 0 0 0.1 -1.5 -1",
+        "7 1 0.000 0.0026 0.0020 0.0026 0.1 0 0 0 0 -1",
+        "3 1 0.003 0.0024 0.0060 0.0025 0.1 0 0 0 0 -1",
+        "11 1 0.006 0.0023 0.0020 0.0026 0.1 0 0 0 0 -1",
+    ]
+    (raw / "heap.dump").write_text(
+        "ITEM: TIMESTEP\n12500\nITEM: NUMBER OF ATOMS\n4\nITEM: BOX BOUNDS ff ff ff\n-0.5 0.5\n-0.001 0.005818\n"
+        "-0.005 0.15\nITEM: ATOMS id type x y z radius mass vx vz f_avg[1] f_avg[2] f_trel \n"
+        + "\n".join(atoms) + "\n")
+    if contacts:
+        # pos (both centres), id1 id2 periodic, force on id1, contact point; the slab's y anything.
+        # (7, 3): i = 3 (particle 0), j = 7 (particle 1), n = (-0.6, -0.8), t = (0.8, -0.6); fn 2, ft 0.5:
+        #   force on j = 7 = fn n - ft t = (-1.6, -1.3)
+        # (3, 11): i = 3 (particle 0), j = 11 (particle 2), n = (0.6, -0.8), t = (0.8, 0.6); fn 1, ft -0.25:
+        #   force on j = (0.8, -0.65), on id1 = 3 = (-0.8, 0.65)
+        pairs = [
+            "0 0.0026 0.002 0.003 0.0024 0.006 7 3 0 -1.6 0.01 -1.3 0.0015 0.0025 0.004",
+            "0.003 0.0024 0.006 0.006 0.0023 0.002 3 11 0 -0.8 -0.02 0.65 0.0045 0.0023 0.004",
+            "0.006 0.0023 0.002 0.006 0.0024 -0.0029 11 9 0 0.1 0 1.5 0.006 0.0024 -0.0002",
+        ]
+        cols = " ".join(f"c_pairs[{k}]" for k in range(1, 16))
+        (raw / "contacts.dump").write_text(
+            "ITEM: TIMESTEP\n12500\nITEM: NUMBER OF ENTRIES\n3\nITEM: BOX BOUNDS ff ff ff\n-0.5 0.5\n"
+            f"-0.001 0.005818\n-0.005 0.15\nITEM: ENTRIES {cols} \n" + "\n".join(pairs) + "\n")
+    return raw
+
+
+def test_contact_conversion_on_a_hand_written_dump(tmp_path):
+    """The known answer: i < j in particles.csv's ids whichever atom LIGGGHTS names first, n from
+    i to j, fn and ft signed by force on j = fn n - ft t (t = n turned by +90 degrees), the force
+    point LIGGGHTS's contact point in the plane, the pair with the base sphere left out."""
+    run = read_run(convert(_write_raw(tmp_path / "raw"), tmp_path / "run"))
+    p, c = run.particles, run.contacts
+    assert p["x"].tolist() == [0.003, 0.0, 0.006] and p["y"].tolist() == [0.006, 0.002, 0.002]  # ids 3, 7, 11
+    assert run.meta["counts"]["contacts"] == 2 and c["i"].tolist() == [0, 0] and c["j"].tolist() == [1, 2]
+    assert np.allclose(c["nx"], [-0.6, 0.6]) and np.allclose(c["ny"], [-0.8, -0.8])
+    assert np.allclose(c["fn"], [2.0, 1.0]) and np.allclose(c["ft"], [0.5, -0.25])
+    assert np.allclose(c["x"], [0.0015, 0.0045]) and np.allclose(c["y"], [0.004, 0.004])
+    on = _contact_forces_on_particles(run)
+    assert np.allclose(on, [[1.6 - 0.8, 1.3 + 0.65], [-1.6, -1.3], [0.8, -0.65]])
+    assert run.base_contacts["particle_id"].tolist() == [-1] and np.allclose(run.base_contacts["fn"], 1.5)
+
+
+def test_raw_output_without_contacts_converts_as_before(tmp_path):
+    """Output of the deck before it dumped contacts: the same run directory, without contacts.csv."""
+    with_c = read_run(convert(_write_raw(tmp_path / "raw"), tmp_path / "run"))
+    without = read_run(convert(_write_raw(tmp_path / "old", contacts=False), tmp_path / "old-run"))
+    assert without.contacts is None and not (tmp_path / "old-run" / "contacts.csv").exists()
+    assert "contacts" not in without.meta["counts"] and "no contacts.dump" in without.meta["liggghts"]["contacts"]
+    for k in with_c.particles:
+        assert np.array_equal(with_c.particles[k], without.particles[k], equal_nan=True)
+    for k in with_c.base_contacts:
+        assert np.array_equal(with_c.base_contacts[k], without.base_contacts[k])
+
+
+def test_truncated_contacts_dump_is_refused_in_one_line(tmp_path):
+    raw = _write_raw(tmp_path / "raw")
+    lines = (raw / "contacts.dump").read_text().splitlines()
+    (raw / "contacts.dump").write_text("\n".join(lines[:-2]) + "\n")
+    with pytest.raises(ContractError, match="contacts.dump: truncated dump: 3 entries announced, 1 rows found"):
+        convert(raw, tmp_path / "run")
+    assert not (tmp_path / "run").exists()
