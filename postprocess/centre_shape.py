@@ -19,14 +19,7 @@ import numpy as np
 import pandas as pd
 
 from postprocess.compare import plus_minus, standard_error
-
-
-def centre_over_next(x_over_R, p_norm) -> float:
-    """Innermost bin over the next of one folded profile (x/R, p / (g rho h)); nan if it has
-    fewer than two bins."""
-    order = np.argsort(np.asarray(x_over_R, dtype=float))
-    p = np.asarray(p_norm, dtype=float)[order]
-    return float(p[0] / p[1]) if len(p) > 1 else float("nan")
+from postprocess.pressure import centre_over_next  # noqa: F401 (its home was here)
 
 
 def _mean_se(c: np.ndarray) -> tuple[float, float]:

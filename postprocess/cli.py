@@ -178,7 +178,7 @@ def cmd_study(args):
     from postprocess.centre_shape import format_centre_table
     from postprocess.dip_bound import format_dip_bound_table
     from postprocess.heap_shape import format_triangle_table
-    from postprocess.study import Study, has_study, read_study
+    from postprocess.study import Study, format_fold_axes_table, has_study, read_study
     out, img = Path(args.out), Path(args.img or args.out)
     if args.from_data:
         img.mkdir(parents=True, exist_ok=True)
@@ -212,7 +212,9 @@ def cmd_study(args):
         _fill_doc(doc, out.name, format_triangle_table(study.triangle), block="triangle", required=False)
         _fill_doc(doc, out.name, format_centre_table(study.centre), block="centre", required=False)
         _fill_doc(doc, out.name, format_dip_bound_table(study.dip_bound), block="dip", required=False)
-    print(f"\nwrote {out}/runs.csv, profiles.csv, ensemble.csv, table.md, triangle.csv, centre.csv, dip_bound.csv; "
+        _fill_doc(doc, out.name, format_fold_axes_table(study.axes), block="axes", required=False)
+    print(f"\nwrote {out}/runs.csv, profiles.csv, ensemble.csv, table.md, triangle.csv, centre.csv, dip_bound.csv, "
+          f"fold_axes.csv; "
           f"figures in {img}")
 
 
@@ -338,7 +340,8 @@ def cmd_synthetic(args):
     try:
         path = synthetic_heap(args.out, dip=args.dip, angle_deg=args.angle,
                               base_particles=args.base_particles, spec=args.spec, shape=args.shape,
-                              mass_balance=args.mass_balance, seed=args.seed, overwrite=args.overwrite)
+                              mass_balance=args.mass_balance, seed=args.seed, overwrite=args.overwrite,
+                              dip_shape=args.dip_shape, dip_width=args.dip_width, dip_offset=args.dip_offset)
     except ValueError as e:
         if isinstance(e, USER_ERRORS):
             raise
@@ -428,6 +431,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--spec", default="4x5", help="particle spec in mm (default 4x5)")
     p.add_argument("--shape", choices=("polygon", "disc"), default="polygon")
     p.add_argument("--mass-balance", type=float, default=1.0, help="base forces over weight")
+    p.add_argument("--dip-shape", choices=("quartic", "gaussian"), default="quartic",
+                   help="the dip's shape: the quartic fit's own (default) or a gaussian of --dip-width")
+    p.add_argument("--dip-width", type=float, default=0.2, help="the gaussian dip's width in R (default 0.2)")
+    p.add_argument("--dip-offset", type=float, default=0.0,
+                   help="where the dip sits, in R from the heap's centre (default 0; recorded as the source's axis)")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--overwrite", action="store_true", help="replace an existing run directory")
     p.set_defaults(func=cmd_synthetic)

@@ -216,19 +216,27 @@ def plus_minus(v, se, fmt="%.3f") -> str:
 
 def format_table(table: pd.DataFrame) -> str:
     """Markdown table of the comparison."""
+    limit = "dip_excluded_95" in table  # a study's table: each row's detection limit (postprocess.dip_bound)
     head = ("| configuration | runs | angle [deg] | paper angle | dip (bins) | dip (fit) | paper dip "
-            "| mass balance | height [m] | paper height | particles | per bin | S_0.2 | settled |")
+            + ("| dips excluded at 95 % " if limit else "")
+            + "| mass balance | height [m] | paper height | particles | per bin | S_0.2 | settled |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in (SimpleNamespace(**row) for row in table.to_dict("records")):  # "S_0.2" is no identifier
         lines.append("| " + " | ".join([
             r.configuration, str(r.runs), plus_minus(r.angle_deg, r.angle_deg_se, "%.2f"),
             "" if np.isnan(r.paper_angle_deg) else f"{r.paper_angle_deg:g}",
             plus_minus(r.dip_bins, r.dip_bins_se, "%.3f"), plus_minus(r.dip_fit, r.dip_fit_se, "%.3f"), r.paper_dip,
+            *([_excluded(r.dip_excluded_95)] if limit else []),
             plus_minus(r.mass_balance, r.mass_balance_se, "%.4f"), plus_minus(r.height_m, r.height_m_se, "%.3f"),
             "" if np.isnan(r.paper_height_m) else f"{r.paper_height_m:g}",
             f"{r.n_particles:.0f}", f"{r.particles_per_bin:.1f}",
             plus_minus(getattr(r, "S_0.2", np.nan), getattr(r, "S_0.2_se", np.nan), "%.2f"), _settled(r)]) + " |")
     return "\n".join(lines)
+
+
+def _excluded(v) -> str:
+    """'> 4.5 %': the centre dips of the ensemble-mean profile its seeds exclude at 95 %."""
+    return f"> {100 * v:.1f} %" if v is not None and np.isfinite(v) else "(one seed)"
 
 
 def _settled(r) -> str:

@@ -67,6 +67,15 @@ def even_quartic(coef: np.ndarray, s: np.ndarray) -> np.ndarray:
     return sum(c * s ** k for c, k in zip(coef, FIT_POWERS))
 
 
+def centre_over_next(x_over_R, p_norm) -> float:
+    """Innermost bin over the next of one folded profile (x/R, p / (g rho h)); nan if it has
+    fewer than two bins."""
+    order = np.argsort(np.asarray(x_over_R, dtype=float))
+    p = np.asarray(p_norm, dtype=float)[order]
+    return float(p[0] / p[1]) if len(p) > 1 else float("nan")
+
+
+
 def _binning_problem(x: np.ndarray, centre: float, radius: float, min_per_bin: int) -> str:
     """Why base contacts at x (m) cannot be binned ``min_per_bin`` per half for a heap of that
     centre and radius (m): fewer than two bins, or fewer bins inside R than the quartic fit
@@ -105,11 +114,14 @@ class BasePressureProfile:
         self.fewer_if_needed = fewer_if_needed
 
     def compute(self, run: Run, surface: HeapSurface | None = None,
-                repose: AngleOfRepose | None = None) -> "BasePressureProfile":
+                repose: AngleOfRepose | None = None, centre: float | None = None) -> "BasePressureProfile":
+        """``centre``: the x (m) to fold about; default the heap's mass centre x_c
+        (``HeapSurface.centre``). postprocess.fold_axes folds about the source and the apex too."""
         surface = surface or HeapSurface().compute(run)
         repose = repose or AngleOfRepose().compute(run, surface)
         bc = run.base_contacts
-        centre, radius = surface.centre, repose.radius
+        centre = surface.centre if centre is None else float(centre)
+        radius = repose.radius
         self.min_per_bin = self.min_per_bin_asked
         problem = _binning_problem(bc["x"], centre, radius, self.min_per_bin)
         if problem:
@@ -121,7 +133,7 @@ class BasePressureProfile:
                 raise AnalysisError(f"{run.path}: {problem} ({hint})")
             self.min_per_bin = largest
         per_bin = 2 * self.min_per_bin
-        self.centre, self.radius, self.height = surface.centre, repose.radius, surface.height
+        self.centre, self.radius, self.height = centre, repose.radius, surface.height
         self.rho_bulk = surface.bulk_density
         edges, f_left, f_right, n_left, n_right = fold_and_bin(bc["x"], bc["fn"], self.centre, per_bin)
         width = np.diff(edges)

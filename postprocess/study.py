@@ -32,10 +32,12 @@ import pandas as pd
 from postprocess import __version__
 from heapcore.provenance import commit
 from postprocess.strata import S_Q_FRACTIONS
-from postprocess.compare import PARAMETER_COLUMNS, configuration, format_table, label_configurations, parameters, table_of
+from postprocess.compare import (PARAMETER_COLUMNS, configuration, format_table, label_configurations, parameters,
+                                 plus_minus, standard_error, table_of)
 from heapcore.errors import ConfigError
 from postprocess.centre_shape import CentreShape
 from postprocess.dip_bound import COLUMNS as DIP_COLUMNS, DipBound
+from postprocess.fold_axes import AXES
 from postprocess.heap_shape import TriangleCheck
 from postprocess.summary import measure, summary
 
@@ -76,6 +78,7 @@ class Study:
                          "max_speed_m_s": _number(m.run.meta.get("settle", {}).get("max_speed_m_s")),
                          "mean_ke_J": _number(m.run.meta.get("settle", {}).get("mean_ke_J")),
                          "law": law_of(m.run.meta),
+                         **_axis_columns(m),
                          "engine_version": m.run.meta.get("engine_version"),
                          "commit": m.run.meta.get("code", {}).get("commit", "")})
             prof += [{"run": str(m.run.path), "x_over_R": float(x), "p_norm": float(p)}
@@ -89,6 +92,7 @@ class Study:
         if per_run.empty:
             self.per_run = self.profiles = self.ensemble = self.table = self.triangle = pd.DataFrame()
             self.dip_bound = pd.DataFrame(columns=DIP_COLUMNS)
+            self.axes = pd.DataFrame()
             self.centre = CentreShape().compute(pd.DataFrame(columns=RUN_COLUMNS), pd.DataFrame(columns=PROFILE_COLUMNS))
             self.groups = []
             return self
@@ -105,6 +109,10 @@ class Study:
         ensemble = ensemble_profiles(self.profiles, self.s_grid)
         self.ensemble = ensemble.assign(protocol=ensemble["configuration"].map(protocol))
         self.dip_bound = DipBound().compute(self.ensemble).table
+        # each row with the smallest centre dip its seeds exclude at 95 % (postprocess.dip_bound)
+        excluded = self.dip_bound.set_index("configuration")["dip_excluded_95"]
+        self.table = self.table.assign(dip_excluded_95=self.table["configuration"].map(excluded))
+        self.axes = fold_axes_table(self.per_run)
         self.groups = [{"label": label, "runs": g, "measurements": [
             m for m in self.measurements if str(m.run.path) in set(g["run"])]}
             for label, g in self.per_run.groupby("configuration", sort=False)]
@@ -134,7 +142,8 @@ class Study:
 
     def write(self, out, command: str = "") -> Path:
         """runs.csv, profiles.csv, ensemble.csv, table.csv, table.md, triangle.csv, centre.csv,
-        centre_contrast.csv, dip_bound.csv (postprocess.dip_bound), study.json and PROVENANCE.md in out."""
+        centre_contrast.csv, dip_bound.csv (postprocess.dip_bound), fold_axes.csv (the dips folded
+        about each axis, ``fold_axes_table``), study.json and PROVENANCE.md in out."""
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         self.per_run.to_csv(out / "runs.csv", index=False)
@@ -145,6 +154,7 @@ class Study:
         self.centre.table.to_csv(out / "centre.csv", index=False)
         self.centre.contrast.to_csv(out / "centre_contrast.csv", index=False)
         self.dip_bound.to_csv(out / "dip_bound.csv", index=False)
+        self.axes.to_csv(out / "fold_axes.csv", index=False)
         (out / "table.md").write_text((format_table(self.table) if len(self.table) else "(no complete run)") + "\n")
         measurement = {"min_per_bin": self.min_per_bin, "flank_window": list(self.flank_window),
                        "s_grid": [round(float(e), 4) for e in self.s_grid]}
@@ -168,6 +178,51 @@ class Study:
         return out
 
 
+def fold_axes_table(per_run: pd.DataFrame) -> pd.DataFrame:
+    """Per configuration: the mean and standard error over its heaps of each fold axis's
+    offset from x_c (m) and of the three dip measures folded about it (postprocess.fold_axes);
+    NaN where no heap of it has the axis (a row carried from before the axes, a run without a
+    recorded source)."""
+    rows = []
+    for label, g in per_run.groupby("configuration", sort=False):
+        row = {"configuration": label, "runs": len(g)}
+        for axis in AXES:
+            x = pd.to_numeric(g[f"{axis}_x_m"], errors="coerce") - pd.to_numeric(g["centre_x_m"], errors="coerce")
+            row[f"{axis}_offset_m"], row[f"{axis}_offset_m_se"] = x.mean(), standard_error(x.dropna())
+            for measure in ("dip_bins", "dip_fit", "centre_next"):
+                v = pd.to_numeric(g[f"{measure}_{axis}"], errors="coerce").dropna()
+                row[f"{measure}_{axis}"], row[f"{measure}_{axis}_se"] = (v.mean() if len(v) else np.nan,
+                                                                         standard_error(v))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def format_fold_axes_table(table: pd.DataFrame) -> str:
+    """Markdown: per configuration and axis, its offset from x_c and the dips folded about it."""
+    lines = ["| configuration | runs | folded about | offset from x_c [mm] | dip (bins) | dip (fit) | centre over next |",
+             "|---|---|---|---|---|---|---|"]
+    for r in table.to_dict("records"):
+        for axis in AXES:
+            if not np.isfinite(r[f"dip_bins_{axis}"]):
+                continue
+            lines.append(f"| {r['configuration']} | {r['runs']} | {axis} | "
+                         + plus_minus(1e3 * r[f"{axis}_offset_m"], 1e3 * r[f"{axis}_offset_m_se"], "%+.1f") + " | "
+                         + " | ".join(plus_minus(r[f"{m}_{axis}"], r[f"{m}_{axis}_se"], "%.3f")
+                                      for m in ("dip_bins", "dip_fit", "centre_next")) + " |")
+    return "\n".join(lines)
+
+
+def _axis_columns(m) -> dict:
+    """runs.csv's fold-axis columns of one measurement: each axis's x and its three measures."""
+    out = {"centre_x_m": m.surface.centre, "source_x_m": np.nan, "apex_x_m": np.nan}
+    out.update({c: np.nan for c in AXIS_COLUMNS})
+    for axis, row in m.axes.axes.items():
+        out[f"{axis}_x_m"] = row["x_m"]
+        out[f"dip_bins_{axis}"], out[f"dip_fit_{axis}"] = row["dip_ratio_bins"], row["dip_ratio_fit"]
+        out[f"centre_next_{axis}"] = row["centre_over_next"]
+    return out
+
+
 def _number(v) -> float:
     return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else np.nan
 
@@ -183,11 +238,14 @@ def law_of(meta: dict) -> str:
 
 
 STRATA_COLUMNS = tuple((q, f"S_{q:g}") for q in S_Q_FRACTIONS)  # postprocess.strata
+AXIS_COLUMNS = [f"{measure}_{axis}" for axis in AXES for measure in ("dip_bins", "dip_fit", "centre_next")]
 RUN_COLUMNS = ["configuration", "key", "seed", "run", "engine", "protocol", "spec", *PARAMETER_COLUMNS,
                "n_particles",
                "angle_left_deg", "angle_right_deg", "angle_deg", "dip_bins", "dip_fit", "mass_balance",
                "height_m", "radius_m", "particles_per_bin", *(c for _, c in STRATA_COLUMNS), "settled",
                "max_speed_m_s", "mean_ke_J", "law",
+               # the profile folded about each axis (postprocess.fold_axes); empty in rows carried from before
+               "centre_x_m", "source_x_m", "apex_x_m", *AXIS_COLUMNS,
                "engine_version", "commit"]  # commit: of the code that made the run ("" before run.json kept it)
 PROFILE_COLUMNS = ["configuration", "seed", "run", "x_over_R", "p_norm"]
 

@@ -11,6 +11,7 @@ import numpy as np
 
 from postprocess import __version__
 from postprocess.balance import MassBalance
+from postprocess.fold_axes import FoldAxes
 from heapcore.contract import Run
 from postprocess.pressure import BasePressureProfile
 from postprocess.reference import paper_heap
@@ -34,6 +35,7 @@ class Measurement:
     profile: BasePressureProfile
     balance: MassBalance
     strata: Strata
+    axes: FoldAxes | None = None  # the profile folded about x_c, the source and the apex
 
     @property
     def not_a_heap(self) -> str | None:
@@ -55,7 +57,9 @@ def measure(run: Run, min_per_bin: int = 12, flank_window=(0.2, 0.8),
     surface = HeapSurface().compute(run)
     repose = AngleOfRepose(flank_window).compute(run, surface)
     profile = BasePressureProfile(min_per_bin, fewer_if_needed).compute(run, surface, repose)
-    return Measurement(run, surface, repose, profile, MassBalance().compute(run), Strata().compute(run, surface))
+    axes = FoldAxes(min_per_bin, fewer_if_needed).compute(run, surface, repose, profile)
+    return Measurement(run, surface, repose, profile, MassBalance().compute(run), Strata().compute(run, surface),
+                       axes)
 
 
 def summary(m: Measurement) -> dict:
@@ -88,7 +92,19 @@ def summary(m: Measurement) -> dict:
         "fit_coefficients_c0_c2_c4": [float(c) for c in pr.fit_coef],
         "flank_window": list(m.repose.window),
         "strata": strata_summary(m.strata),
+        "source_x_m": m.axes.axes.get("source", {}).get("x_m") if m.axes else None,
+        "apex_x_m": m.axes.axes["apex"]["x_m"] if m.axes else None,
+        "fold_axes": _json_safe(m.axes.axes) if m.axes else None,
     }
+
+
+def _json_safe(v):
+    """NaN as null, for strict JSON readers."""
+    if isinstance(v, dict):
+        return {k: _json_safe(x) for k, x in v.items()}
+    if isinstance(v, float) and not np.isfinite(v):
+        return None
+    return v
 
 
 def strata_summary(st: Strata) -> dict | None:
@@ -148,6 +164,15 @@ def _strata_lines(st: Strata) -> list[str]:
             "  (deciles)    height " + " ".join(f"{v:.2f}" for v in st.stratum_height)]
 
 
+def _axes_lines(m: Measurement) -> list[str]:
+    """The profile folded about each axis (postprocess.fold_axes), one line."""
+    if m.axes is None:
+        return []
+    parts = [f"{name} {a['x_m'] * 1e3:+.1f} mm: {a['dip_ratio_bins']:.3f} / {a['dip_ratio_fit']:.3f} / "
+             f"{a['centre_over_next']:.2f}" for name, a in m.axes.axes.items()]
+    return ["folded about   " + ";  ".join(parts) + "   (bins / fit / centre over next)"]
+
+
 def _paper_line(h: dict) -> str:
     return (f"{h['protocol']} {h['spec']}: {h['angle_deg']:g} deg, {h['height_m']:g} m high, "
             f"{h['n_particles']} particles, dip {h['dip']} (Tables 3-4)")
@@ -170,6 +195,7 @@ def format_summary(m: Measurement) -> str:
         f"repose angle   left {a['left']:.2f}  right {a['right']:.2f}  mean {a['mean']:.2f} deg",
         *([f"the paper's    {_paper_line(paper)}"] if paper else []),
         f"dip p(0)/max   bins {s['dip_ratio_bins']:.3f}   fit {s['dip_ratio_fit']:.3f}   (1.0 = no dip)",
+        *_axes_lines(m),
         f"mass balance   {s['mass_balance']:.6f}  (base {s['base_force_N']:.6g} N / weight {s['weight_N']:.6g} N)",
         *_strata_lines(m.strata),
         "",

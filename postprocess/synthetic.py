@@ -6,9 +6,13 @@ carry normal forces drawn from a prescribed pressure law with a prescribed dip, 
 their sum is a prescribed multiple of the heap's weight. Nothing here is physics: it is a fixture
 whose dip, flank angle and mass balance the post-processing must recover.
 
-Pressure law (on s = |x - x_c| / R, R the half-width of the triangle): the even quartic
-f(s) = c0 + c2 s^2 + c4 s^4 with f(0) = 1 - dip, max f = 1 and f(1) = 0; for dip = 0 it is
-1 - s^4, which has its maximum at the centre.
+Pressure laws (on s = |x - x_dip| / R, R the half-width of the triangle, x_dip = x_c + offset R):
+- ``quartic`` (the default): the even quartic f(s) = c0 + c2 s^2 + c4 s^4 with f(0) = 1 - dip,
+  max f = 1 and f(1) = 0; for dip = 0 it is 1 - s^4, which has its maximum at the centre;
+- ``gaussian``: a narrow dip of another shape than the fit's, f(s) = (1 - s^4) (1 - A exp(-s^2 /
+  (2 w^2))) with w the dip's width in R, and A chosen so that 1 - f(0) / max f = dip.
+An ``offset`` moves the dip (and the whole law) off the triangle's centre; run.json's
+release.source_x_m then says where it is, as a wedge's source axis would (postprocess.fold_axes).
 """
 from __future__ import annotations
 
@@ -38,15 +42,49 @@ def dip_law(s: np.ndarray, dip: float) -> np.ndarray:
     return np.clip(c0 + c2 * s ** 2 + c4 * s ** 4, 0.0, None)
 
 
+DIP_SHAPES = ("quartic", "gaussian")
+
+
+def gaussian_dip_law(s: np.ndarray, dip: float, width: float) -> np.ndarray:
+    """(1 - s^4) (1 - A exp(-s^2 / (2 width^2))) on s >= 0, clipped at 0, with A such that its
+    centre is ``dip`` below its maximum (found by bisection on a fine grid of s)."""
+    if not 0.0 < width <= 1.0:
+        raise ValueError(f"dip width must lie in (0, 1] of R, got {width}")
+    grid = np.linspace(0.0, 1.0, 4001)
+
+    def law(x, amp):
+        return np.clip((1.0 - x ** 4) * (1.0 - amp * np.exp(-x ** 2 / (2.0 * width ** 2))), 0.0, None)
+
+    def depth(amp):
+        f = law(grid, amp)
+        return 1.0 - f[0] / f.max()
+    lo, hi = 0.0, 1.0
+    if not depth(hi) >= dip:
+        raise ValueError(f"a gaussian dip of width {width} cannot be {dip} deep")
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if depth(mid) < dip else (lo, mid)
+    return law(np.asarray(s, dtype=float), 0.5 * (lo + hi))
+
+
 def synthetic_heap(out, dip: float = 0.25, angle_deg: float = 30.0, base_particles: int = 300,
                    spec: str = "4x5", shape: str = "polygon", mass_balance: float = 1.0,
-                   seed: int = 1, rho2d: float = 5000.0, g: float = 9.81, overwrite: bool = False):
+                   seed: int = 1, rho2d: float = 5000.0, g: float = 9.81, overwrite: bool = False,
+                   dip_shape: str = "quartic", dip_width: float = 0.2, dip_offset: float = 0.0):
     """Write a synthetic run directory to ``out`` and return its path.
 
-    base_particles: lattice sites along the base (the flanks' feet cut off a few of them).
+    base_particles: lattice sites along the base (the flanks' feet cut off a few of them);
+    dip_shape: ``DIP_SHAPES``; dip_width: the gaussian dip's width in R; dip_offset: where the
+    dip sits, in R from the triangle's centre.
     """
     t_start = time.perf_counter()
     dip_law_coefficients(dip)  # checks the dip before any work
+    if dip_shape not in DIP_SHAPES:
+        raise ValueError(f"dip shape must be one of {', '.join(DIP_SHAPES)}, got {dip_shape!r}")
+    if not abs(dip_offset) < 0.5:
+        raise ValueError(f"dip offset must lie within +-0.5 R, got {dip_offset}")
+    if dip_shape == "gaussian":
+        gaussian_dip_law(np.zeros(1), dip, dip_width)  # checks width and depth before any work
     if base_particles < 4:
         raise ValueError(f"base_particles must be >= 4, got {base_particles}")
     if not mass_balance > 0:
@@ -92,7 +130,10 @@ def synthetic_heap(out, dip: float = 0.25, angle_deg: float = 30.0, base_particl
     base_ids = ids[on_base]
     lowest = np.argmin(wy[idx][on_base], axis=1)
     base_x = wx[idx][on_base][np.arange(on_base.sum()), lowest]
-    fn = dip_law(np.abs(base_x) / radius, dip)
+    s_dip = np.abs(base_x - dip_offset * radius) / radius
+    fn = dip_law(s_dip, dip) if dip_shape == "quartic" else gaussian_dip_law(s_dip, dip, dip_width)
+    if not np.all(np.isfinite(fn)) or not fn.sum() > 0:
+        raise ValueError("the pressure law leaves no force on the base")
     fn *= mass_balance * g * mass.sum() / fn.sum()
 
     if shape == "polygon":
@@ -120,7 +161,7 @@ def synthetic_heap(out, dip: float = 0.25, angle_deg: float = 30.0, base_particl
         "material": {"rho2d": rho2d, "Y": 1e7, "mu": 0.6, "gamma_n": 0.5},
         "g": g,
         "dt": None,
-        "release": {"kind": "synthetic lattice, no dynamics"},
+        "release": {"kind": "synthetic lattice, no dynamics", "source_x_m": dip_offset * radius},
         "settle": {"reached": True, "note": "synthetic: static by construction"},
         "averaging_window": None,
         "counts": {},
@@ -128,7 +169,10 @@ def synthetic_heap(out, dip: float = 0.25, angle_deg: float = 30.0, base_particl
         "status": "complete",
         "status_reason": "",
         "synthetic": {"dip": dip, "angle_deg": angle_deg, "mass_balance": mass_balance,
-                      "law": "even quartic, f(0) = 1 - dip, max 1, f(1) = 0",
+                      "dip_shape": dip_shape, "dip_width_R": dip_width if dip_shape == "gaussian" else None,
+                      "dip_offset_R": dip_offset,
+                      "law": ("even quartic, f(0) = 1 - dip, max 1, f(1) = 0" if dip_shape == "quartic" else
+                              "(1 - s^4)(1 - A exp(-s^2 / (2 w^2))), 1 - f(0)/max f = dip"),
                       "half_width_m": radius, "height_m": height, "lattice_spacing_m": s},
     }
     return write_run(out, meta, particles, base, shapes=shapes, overwrite=overwrite)

@@ -255,3 +255,14 @@ def test_truncated_contacts_dump_is_refused_in_one_line(tmp_path):
     with pytest.raises(ContractError, match="contacts.dump: truncated dump: 3 entries announced, 1 rows found"):
         convert(raw, tmp_path / "run")
     assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.liggghts
+@requires_liggghts
+def test_slab_heaps_stress_field_carries_its_weight(slab_heap, tmp_path):
+    """`heapdip-post stress` on a LIGGGHTS run (issue 34): its files, and the base line of the
+    field from the converted contacts carries the weight (measured 1.017)."""
+    from tests.test_stress import stress_of
+    meta = stress_of(slab_heap, tmp_path / "stress")
+    assert meta["fabric"] and abs(meta["checks"]["base_line_over_weight"] - 1.0) < 0.05
+

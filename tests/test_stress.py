@@ -149,6 +149,26 @@ def test_fabric_by_region_of_a_heap(heap):
         ContactFabric(regions={"bad": (0.5, 0.1, 0.0, 1.0)})
 
 
+STRESS_FILES = ("stress.csv", "stress_lines.csv", "fabric.csv", "stress.json", "stress.png", "vtk/stress.vtu")
+
+
+def stress_of(run_dir, out) -> dict:
+    """`heapdip-post stress RUN --out OUT` on any engine's run directory: its files exist, the
+    VTK file reads back with the CSV's nodes; returns stress.json."""
+    import json
+
+    import meshio
+
+    from postprocess.cli import main
+    assert main(["stress", str(run_dir), "--out", str(out)]) == 0
+    for name in STRESS_FILES:
+        assert (out / name).is_file(), name
+    table = np.genfromtxt(out / "stress.csv", delimiter=",", names=True)
+    mesh = meshio.read(out / "vtk" / "stress.vtu")
+    assert len(mesh.points) == len(table) and np.allclose(mesh.point_data["syy"], table["syy"])
+    return json.loads((out / "stress.json").read_text())
+
+
 def test_stress_command_writes_csv_vtk_and_figure_that_read_back(tmp_path, capsys):
     import shutil
 

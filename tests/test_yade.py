@@ -16,9 +16,10 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon, box
 
-from postprocess.balance import MassBalance
 from heapcore.contract import read_run, read_snapshots
+from postprocess.balance import MassBalance
 from tests.engines import YADE, requires_yade
+from tests.test_stress import stress_of
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = [pytest.mark.yade, requires_yade]
@@ -124,6 +125,9 @@ def _small_heap(out, *flags, n=20, timeout, weight_in_snapshot=True):
 def test_small_heap_balances_its_weight(tmp_path):
     run = _small_heap(tmp_path / "yade-20", timeout=300)
     assert run.meta["yade"]["contact"] == "polygon2d" and run.meta["config"]["force_point"] == "chord"
+    # its stress field, as any engine's (issue 34): the base line carries the weight
+    meta = stress_of(run.path, tmp_path / "stress")
+    assert meta["fabric"] and abs(meta["checks"]["base_line_over_weight"] - 1.0) < 0.05
 
 
 @pytest.mark.slow
