@@ -210,7 +210,10 @@ def standard_error(values) -> float:
 
 
 def plus_minus(v, se, fmt="%.3f") -> str:
-    """'v ± se' in fmt, or v alone when se is not finite (one run)."""
+    """'v ± se' in fmt, or v alone when se is not finite (one run); "" when v is not finite
+    (a measure the runs do not have)."""
+    if not np.isfinite(v):
+        return ""
     return (fmt % v) if not np.isfinite(se) else f"{fmt % v} ± {fmt % se}"
 
 
