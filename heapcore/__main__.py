@@ -1,21 +1,20 @@
 """``python -m heapcore sweep SWEEP.toml``: an ensemble of heaps of any engine (heapcore.ensemble)."""
-import argparse
 import sys
 
 from heapcore.ensemble import add_sweep_arguments, sweep_command
 from heapcore.errors import ConfigError
+from heapcore.flags import Parser
 from heapcore.provenance import add_version_flag
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="heapcore", description="heapdip's engine-neutral core")
+    ap = Parser(prog="heapcore", description="heapdip's engine-neutral core")
     add_version_flag(ap, "heapcore")
     sub = ap.add_subparsers(dest="command", required=True)
     add_sweep_arguments(sub.add_parser("sweep", help="run a grid of configurations and seeds of refsolver, "
                                                      "YADE and LIGGGHTS heaps (resumable)"))
-    args = ap.parse_args(argv)
     try:
-        return sweep_command(args)
+        return sweep_command(ap.parse_args(argv))
     except ConfigError as e:
         print(f"heapcore: error: {e}", file=sys.stderr)
         return 2

@@ -30,6 +30,11 @@ MAX_PARTICLES = 100_000  # 25 times the paper's largest heap: weeks of one core 
 MIN_AXIS = 0.1e-3  # m: a full ellipse axis; below it dt falls under MIN_DT at the paper's Y
 MAX_AXIS_OF_DROP = 0.25  # the largest full axis, as a fraction of the drop height (a particle must fall)
 MIN_DT = 1e-7  # s: 100 times below the paper's smallest step; a heap would take > 1e8 steps
+MAX_DROP_HEIGHT = 10.0  # m: 25 times the paper's 0.4 m (a fall of 1.4 s); higher only waits
+# The first step's own scale: a particle reaching the base at the fall's speed moves at most this
+# fraction of its smallest full axis in one step (the paper's heaps: 0.007), so that a soft Y, a
+# heavy rho2d or a high drop cannot put it through the base or another particle in a step
+MAX_STEP_OF_AXIS = 0.5
 
 
 # The two readings of the contact law (docs/model.md "Two readings of the contact law"), each as
@@ -140,10 +145,21 @@ def dt_rule(cfg: "RunConfig", m_min: float) -> dict:
             "explicit_dt": cfg.dt is not None, "forced": cfg.force_dt}
 
 
+MAX_TOML_BYTES = 1 << 20  # a config or sweep file is a few kB; /dev/zero would be read forever
+
+
 def read_toml(path) -> dict:
-    """The tables of a TOML file; a one-line ConfigError when it cannot be read or decoded."""
+    """The tables of a TOML file; a one-line ConfigError when it cannot be read or decoded, is
+    no regular file (a device, a directory, a pipe) or is larger than MAX_TOML_BYTES."""
+    p = Path(path)
+    if p.exists() and not p.is_file():
+        raise ConfigError(f"{path}: cannot read TOML: not a regular file")
     try:
-        return tomllib.loads(Path(path).read_text(encoding="utf-8"))
+        with open(p, "rb") as fh:
+            data = fh.read(MAX_TOML_BYTES + 1)
+        if len(data) > MAX_TOML_BYTES:
+            raise ConfigError(f"{path}: cannot read TOML: larger than {MAX_TOML_BYTES} bytes (not a config file)")
+        return tomllib.loads(data.decode("utf-8"))
     except UnicodeDecodeError:
         raise ConfigError(f"{path}: cannot read TOML: not UTF-8 text") from None
     except (OSError, tomllib.TOMLDecodeError) as e:
@@ -247,6 +263,22 @@ class YadeHeapConfig(RunConfig):
     out: str = "runs/yade-heap"
 
 
+# the parameters that one protocol uses and the other does not look at (heapcore.protocols)
+PROTOCOL_ONLY = {"wedge": ("release_rate", "source_gap", "ballistic"),
+                 "layered": ("layer_angle_deg", "layer_gap", "layer_settle_time")}
+
+
+def unused_settings(cfg: RunConfig) -> str | None:
+    """One line naming the parameters set apart from their defaults that cfg's protocol does not
+    use (a --release-rate of a layered heap, say), or None: a command warns with it."""
+    default = type(cfg)()
+    unused = [f"{name} = {getattr(cfg, name)!r}" for protocol, names in PROTOCOL_ONLY.items()
+              if protocol != cfg.protocol for name in names if getattr(cfg, name) != getattr(default, name)]
+    if not unused:
+        return None
+    return f"the {cfg.protocol} protocol does not use {', '.join(unused)}: no effect on this heap"
+
+
 def base_friction(cfg: RunConfig) -> float:
     """The base's friction coefficient: mu_base if given, else the particles' mu."""
     return cfg.mu if cfg.mu_base is None else cfg.mu_base
@@ -289,6 +321,8 @@ def validate(cfg: RunConfig, m_min: float | None = None):
     need(largest <= MAX_AXIS_OF_DROP * cfg.drop_height,
          f"particles {cfg.particles!r}: an axis of {largest * 1e3:g} mm exceeds {MAX_AXIS_OF_DROP:g} of the "
          f"drop height {cfg.drop_height:g} m")
+    need(cfg.drop_height <= MAX_DROP_HEIGHT,
+         f"drop_height = {cfg.drop_height:g} m exceeds the bound of {MAX_DROP_HEIGHT:g} m")
     need(0 <= cfg.mu <= 10, f"mu = {cfg.mu!r} must lie in [0, 10]")
     need(cfg.mu_base is None or 0 <= cfg.mu_base <= 10, f"mu_base = {cfg.mu_base!r} must lie in [0, 10]")
     need(cfg.snapshot_every == 0 or MIN_SNAPSHOT_EVERY <= cfg.snapshot_every,
@@ -334,3 +368,8 @@ def validate(cfg: RunConfig, m_min: float | None = None):
         dt = time_step(cfg, m_min)
         need(dt >= MIN_DT, f"the time step {dt:.3g} s (from the particles, Y and the dt rule) is below the "
              f"bound of {MIN_DT:g} s")
+        speed = math.sqrt(cfg.release_speed ** 2 + 2.0 * cfg.g * cfg.drop_height)  # at the base
+        need(speed * dt <= MAX_STEP_OF_AXIS * smallest,
+             f"the first step does not resolve the fall: at {speed:.3g} m/s (from drop_height, g and release_speed) "
+             f"a particle moves {speed * dt:.3g} m in one step of dt = {dt:.3g} s (from the particles, rho2d, Y "
+             f"and the dt rule), more than {MAX_STEP_OF_AXIS:g} of its smallest axis, {smallest * 1e3:g} mm")

@@ -184,11 +184,40 @@ def shapes_table(shapes: dict) -> Table:
             "x": np.array(xs), "y": np.array(ys)}
 
 
-def refuse_unwritable(path, overwrite: bool = False) -> Path:
-    """The path a run directory may be written to; a ContractError when it is a file, or holds
-    files (unless ``overwrite``, and then only a run directory is replaced). A writer calls this
-    before its work, so that a refusal costs nothing."""
+# What heapdip itself writes into a run directory: the contract's files, a checkpoint, and what
+# heapdip-post adds (docs/data_contract.md). Overwriting a run replaces these and keeps the rest.
+OWN_ENTRIES = frozenset({"run.json", *TABLES, "snapshots", "checkpoint.npz", "profile.csv", "summary.json",
+                         "profile.png", "heap.png", "force_chains.png", "stress.png", "stress.csv",
+                         "stress_lines.csv", "fabric.csv", "stress.json", "vtk"})
+
+
+def foreign_entries(path) -> list[str]:
+    """The names in the run directory ``path`` that heapdip did not write (the user's notes, an
+    analysis folder): overwriting the run keeps them."""
     path = Path(path)
+    return sorted(q.name for q in path.iterdir() if q.name not in OWN_ENTRIES) if path.is_dir() else []
+
+
+def real_directory(path) -> Path:
+    """The directory a run is written to: ``path`` with its symlinks followed (a link's target is
+    written, the link stays). A ContractError for a symlink loop, and for the working directory
+    or one above it (``.``), which cannot be replaced while it is in use."""
+    try:
+        real = Path(path).resolve()
+    except (RuntimeError, OSError):  # Python 3.11 says "Symlink loop" as a RuntimeError
+        raise ContractError(f"{path}: a symbolic link that loops; name a real directory") from None
+    cwd = Path.cwd()
+    if real == cwd or real in cwd.parents:
+        raise ContractError(f"{path}: is the working directory (or holds it), which cannot be replaced; "
+                            f"name a run directory inside it")
+    return real
+
+
+def refuse_unwritable(path, overwrite: bool = False) -> Path:
+    """The path a run directory may be written to (symlinks followed: ``real_directory``); a
+    ContractError when it is a file, or holds files (unless ``overwrite``, and then only a run
+    directory is replaced). A writer calls this before its work, so that a refusal costs nothing."""
+    path = real_directory(path)
     if path.exists() and not path.is_dir():
         raise ContractError(f"{path}: is a file, not a directory; a run directory is written there")
     existing = sorted(q.name for q in path.iterdir()) if path.exists() else []
@@ -209,7 +238,8 @@ def write_run(path, meta: dict, particles: Table, base_contacts: Table, shapes: 
     The files are built in a temporary sibling directory and swapped into place in one atomic
     exchange (renameat2 RENAME_EXCHANGE; where the system lacks it, two renames), so a reader, or
     a process killed at any instant, sees the old directory or the new one, never a mixture.
-    An existing non-empty directory is refused unless ``overwrite``. ``extra_files`` maps a file
+    An existing non-empty directory is refused unless ``overwrite``; what heapdip did not write
+    in it (``foreign_entries``) is moved into the new one, never deleted. ``extra_files`` maps a file
     name to a function that writes it into a given path (a checkpoint, for instance);
     ``keep_files`` are taken over from the existing directory when there. ``contract_version``,
     ``units`` and ``counts`` are filled in here.
@@ -221,6 +251,7 @@ def write_run(path, meta: dict, particles: Table, base_contacts: Table, shapes: 
     meta.setdefault("units", dict(SI_UNITS))
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    moved, exchanged = [], False
     try:
         umask = os.umask(0)
         os.umask(umask)
@@ -250,12 +281,19 @@ def write_run(path, meta: dict, particles: Table, base_contacts: Table, shapes: 
             os.fsync(fh.fileno())
         _fsync_dir(tmp)
         if path.exists():
+            for name in foreign_entries(path):  # the user's own files go with the run (a rename each)
+                os.rename(path / name, tmp / name)
+                moved.append(name)
             _exchange(tmp, path)  # tmp now holds the old directory
+            exchanged = True
             shutil.rmtree(tmp)
         else:
             os.rename(tmp, path)
         _fsync_dir(path.parent)
     except BaseException:
+        if not exchanged:  # the user's files back where they were, before tmp goes
+            for name in moved:
+                os.rename(tmp / name, path / name)
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return path
@@ -264,12 +302,18 @@ def write_run(path, meta: dict, particles: Table, base_contacts: Table, shapes: 
 def clear_cut_short_writes(path) -> list[Path]:
     """Remove the temporary sibling directories that write_run left beside ``path`` when a kill
     cut a write short (``.<name>.<8 characters>``, or that plus ``.old``); return them. Only
-    those of this run: a sibling run's (``.<name>.5.xxxxxxxx`` of run ``<name>.5``) do not match."""
-    path = Path(path)
+    those of this run: a sibling run's (``.<name>.5.xxxxxxxx`` of run ``<name>.5``) do not match.
+    The user's files a cut-short write was carrying (``foreign_entries``) go back into the run
+    directory; a folder still holding some (a name taken there meanwhile) is left in place."""
+    path = real_directory(path)
     stale = re.compile(re.escape(f".{path.name}.") + r"[a-z0-9_]{8}(\.old)?")
     found = [p for p in path.parent.iterdir() if p.is_dir() and stale.fullmatch(p.name)]
     for p in found:
-        shutil.rmtree(p, ignore_errors=True)
+        for name in foreign_entries(p):
+            if not (path / name).exists():
+                os.rename(p / name, path / name)
+        if not foreign_entries(p):
+            shutil.rmtree(p, ignore_errors=True)
     return found
 
 

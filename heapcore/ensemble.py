@@ -63,6 +63,7 @@ from pathlib import Path
 
 from heapcore import __version__, same_heaps
 from heapcore.config import ConfigError, RunConfig, YadeHeapConfig, read_toml, resolve_law, validate
+from heapcore.flags import number, whole
 from heapcore.progress import hms
 from heapcore.run_lock import is_held
 
@@ -272,13 +273,22 @@ def expand(path, only: list[str] | None = None) -> list[Job]:
     if unknown:
         raise ConfigError(f"{path}: unknown table(s) {', '.join(unknown)} (sweep, base, grid, config)")
     sweep = data.get("sweep", {})
+    unknown = sorted(set(sweep) - {"out", "seeds", "measured"}) if isinstance(sweep, dict) else ["(not a table)"]
+    if unknown:
+        raise ConfigError(f"{path}: [sweep] unknown key(s) {', '.join(unknown)} (out, seeds, measured)")
     out, seeds = sweep.get("out"), sweep.get("seeds")
     if not isinstance(out, str) or not out:
         raise ConfigError(f"{path}: [sweep] needs out = \"a directory\"")
+    if Path(out).exists() and not Path(out).is_dir():
+        raise ConfigError(f"{path}: [sweep] out = {out!r} is a file, not a directory")
 
     def check_seeds(seeds, where):
-        if not (isinstance(seeds, list) and seeds and all(isinstance(s, int) and s >= 0 for s in seeds)):
+        if not (isinstance(seeds, list) and seeds and all(isinstance(s, int) and not isinstance(s, bool)
+                                                          and s >= 0 for s in seeds)):
             raise ConfigError(f"{path}: {where} needs seeds = [non-negative integers]")
+        twice = sorted({s for s in seeds if seeds.count(s) > 1})
+        if twice:
+            raise ConfigError(f"{path}: {where} lists seed {twice[0]} twice (it would count one heap as two)")
         return seeds
     configs = data.get("config", [])
     if not configs:
@@ -298,6 +308,9 @@ def expand(path, only: list[str] | None = None) -> list[Job]:
         if engine not in ENGINES:
             raise ConfigError(f"{path}: config {name!r}: engine {engine!r} is not one of {', '.join(ENGINES)}")
         own_seeds = check_seeds(config.pop("seeds"), f"config {name!r}") if "seeds" in config else None
+        if name in names_seen:
+            raise ConfigError(f"{path}: two [[config]] tables named {name!r} (they would share one run "
+                              f"directory per seed); give each its own name")
         names_seen.append(name)
         if only and name not in only:
             continue
@@ -486,8 +499,8 @@ class _DaskPool(_Pool):
             raise ConfigError("--scheduler needs dask.distributed (pip install distributed)") from None
         try:
             self.client = Client(address, timeout="10s")
-        except (OSError, TimeoutError) as e:
-            raise ConfigError(f"cannot reach the Dask scheduler at {address}: {e}") from None
+        except (OSError, TimeoutError, ValueError, TypeError) as e:  # ValueError: not an address at all
+            raise ConfigError(f"cannot reach the Dask scheduler at {address!r}: {e}") from None
         super().__init__(max(sum(self.client.nthreads().values()), 1))
 
     def start(self, job: Job, threads: int):
@@ -537,9 +550,9 @@ def execute(command: list[str], out: str) -> int:
 def add_sweep_arguments(p):
     """The sweep command's arguments, on an argparse (sub)parser."""
     p.add_argument("file", help="the sweep's TOML file (heapcore/ensemble.py)")
-    p.add_argument("--workers", type=int, default=None, help="heaps at a time on this machine (default: cores)")
-    p.add_argument("--threads", type=int, default=1, help="numba threads per heap (default 1)")
-    p.add_argument("--hours", type=float, default=None, help="stop (checkpointed) after this wall time")
+    p.add_argument("--workers", type=whole, default=None, help="heaps at a time on this machine (default: cores)")
+    p.add_argument("--threads", type=whole, default=1, help="numba threads per heap (default 1)")
+    p.add_argument("--hours", type=number, default=None, help="stop (checkpointed) after this wall time")
     p.add_argument("--scheduler", default=None, help="address of a Dask distributed scheduler")
     p.add_argument("--only", action="append", metavar="NAME", default=None,
                    help="only the [[config]] of this name (repeatable)")

@@ -1,12 +1,43 @@
 """The run configuration as command-line flags, one per field of ``RunConfig`` (or of an
 engine's subclass of it): refsolver's ``run`` and YADE's ``heap.py`` take the same flags.
+
+Every heapdip command parses with ``Parser``: numbers strictly (``whole``, ``number``: ASCII
+digits, no spaces or underscores), and a command line it cannot take is one ConfigError line,
+not argparse's usage dump (``--help`` shows the usage).
 """
 from __future__ import annotations
 
 import argparse
+import re
 from dataclasses import fields
 
 from heapcore.config import RunConfig
+from heapcore.errors import ConfigError
+
+_WHOLE = re.compile(r"[+-]?[0-9]+", re.ASCII)
+_NUMBER = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?|[+-]?(inf|infinity|nan)", re.ASCII | re.I)
+
+
+class Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors raise ConfigError (one line, exit 2 in every command's
+    main), so that a mistyped flag does not print the whole usage."""
+
+    def error(self, message):
+        raise ConfigError(message)
+
+
+def whole(text: str) -> int:
+    """An integer as typed: ASCII digits with an optional sign (not 1e2, 1_0 or full-width digits)."""
+    if not _WHOLE.fullmatch(text):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number (ASCII digits)")
+    return int(text)
+
+
+def number(text: str) -> float:
+    """A real number as typed: decimal or exponent notation in ASCII (inf and nan reach the checks)."""
+    if not _NUMBER.fullmatch(text):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number (ASCII digits, no spaces)")
+    return float(text)
 
 HELP = {
     "protocol": "wedge or layered", "particles": "full ellipse axes in mm: 4x5, 4x4-5.5, 2-5.5x2-5.5",
@@ -69,7 +100,7 @@ def add_config_flags(p: argparse.ArgumentParser, config_class=RunConfig, help_te
         flag = "--" + f.name.replace("_", "-")
         type_name = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", str(f.type))
         type_name = type_name.split("|")[0].strip()  # "float | None" -> "float"
-        kind = {"int": int, "float": float, "str": str}.get(type_name, float)
+        kind = {"int": whole, "float": number, "str": str}.get(type_name, number)
         if type_name == "bool":
             p.add_argument(flag, nargs="?", const=True, type=_bool, default=None, help=help_text.get(f.name))
         else:

@@ -18,8 +18,9 @@ import numpy as np
 N_CORNERS = 7
 MIN_INTERIOR_ANGLE = math.pi / 2  # the fast overlap routine needs angles >= 90 deg (paper A.2)
 
-_RANGE = r"(\d+(?:\.\d+)?)(?:-(\d+(?:\.\d+)?))?"
-_SPEC = re.compile(rf"^\s*{_RANGE}\s*x\s*{_RANGE}\s*$")
+# ASCII digits and nothing between them: '4 x 5' and full-width digits are refused, not read
+_RANGE = r"([0-9]+(?:\.[0-9]+)?)(?:-([0-9]+(?:\.[0-9]+)?))?"
+_SPEC = re.compile(rf"{_RANGE}x{_RANGE}", re.ASCII)
 
 
 @dataclass(frozen=True)
@@ -33,7 +34,7 @@ class ParticleSpec:
     @classmethod
     def parse(cls, text: str) -> "ParticleSpec":
         """Parse ``4x5``, ``4x4-5.5`` or ``2-5.5x2-5.5`` (millimetres)."""
-        m = _SPEC.match(text)
+        m = _SPEC.fullmatch(text) if isinstance(text, str) else None
         if not m:
             raise ValueError(f"particle spec {text!r} is not of the form AxB, A-A'xB or A-A'xB-B' (mm)")
         a0, a1, b0, b1 = m.groups()

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from heapcore.contract import ContractError, is_run_directory, write_run
+from heapcore.contract import ContractError, foreign_entries, is_run_directory, real_directory, write_run
 from heapcore.config import (ConfigError, RunConfig, base_friction, dt_rule, law_label, law_switches,
                              tangential_stiffness)
 from heapcore.protocols import HEAP_CLEARANCE, STREAM_MARGIN
@@ -31,6 +31,10 @@ def refuse_existing(cfg: RunConfig, resume_command: str = "python -m refsolver r
         what = f"the name {too_long[:20]}... is longer than {NAME_MAX} bytes" if too_long else \
             f"the path is longer than {PATH_MAX} bytes"
         raise ConfigError(f"out: {what}; choose a shorter --out")
+    try:
+        real = real_directory(out)  # a symlink's target is written; a loop or `.` refused here
+    except ContractError as e:
+        raise ConfigError(str(e)) from None
     if out.exists() and not out.is_dir():
         raise ConfigError(f"{out} is a file, not a directory; --out names the run directory to write")
     existing = out.exists() and any(out.iterdir())
@@ -47,7 +51,17 @@ def refuse_existing(cfg: RunConfig, resume_command: str = "python -m refsolver r
     parent = next((q for q in (out, *out.parents) if q.exists()), Path("."))
     if not os.access(parent, os.W_OK | os.X_OK):
         raise ConfigError(f"{out}: cannot write in {parent}")
-    return out
+    return real
+
+
+def kept_note(out: Path, prog: str) -> str | None:
+    """The line that says which of the user's files an --overwrite of the run ``out`` keeps
+    (``heapcore.contract.foreign_entries``); None when there are none."""
+    kept = foreign_entries(out)
+    if not kept:
+        return None
+    shown = ", ".join(kept[:5]) + (f" and {len(kept) - 5} more" if len(kept) > 5 else "")
+    return f"{prog}: note: {out}: --overwrite replaces only what heapdip wrote there; kept: {shown}"
 
 
 def contact_law_record(cfg: RunConfig) -> dict:

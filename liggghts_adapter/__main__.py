@@ -1,34 +1,36 @@
 """``python -m liggghts_adapter run N OUT NP [-var NAME VALUE ...]`` | ``convert RAW OUT [--overwrite]``."""
-import argparse
 import sys
 
 from heapcore.errors import ConfigError, ContractError, EngineError
+from heapcore.flags import Parser, whole
 from heapcore.provenance import add_version_flag
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="liggghts_adapter", description="heapdip's LIGGGHTS adapter")
+    ap = Parser(prog="liggghts_adapter", description="heapdip's LIGGGHTS adapter")
     add_version_flag(ap, "liggghts_adapter")
     sub = ap.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="build one heap with liggghts_inputs/heap.in and write its run directory")
-    r.add_argument("n", type=int, help="spheres")
+    r.add_argument("n", type=whole, help="spheres")
     r.add_argument("out", help="the run directory to write (the deck's output: OUT.liggghts/)")
-    r.add_argument("np", type=int, help="MPI ranks")
+    r.add_argument("np", type=whole, help="MPI ranks")
     r.add_argument("-var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
                    help="a variable of the deck (repeatable)")
     c = sub.add_parser("convert", help="turn the output of liggghts_inputs/heap.in into a run directory")
     c.add_argument("raw", help="the deck's output directory (heap.dump, run.txt, log.lammps)")
     c.add_argument("out", help="the run directory to write")
     c.add_argument("--overwrite", action="store_true")
-    args = ap.parse_args(argv)
-    prog = "liggghts-heap" if args.command == "run" else "liggghts_adapter"  # run is make liggghts-heap's
+    words = sys.argv[1:] if argv is None else list(argv)
+    prog = "liggghts-heap" if words[:1] == ["run"] else "liggghts_adapter"  # run is make liggghts-heap's
     try:
+        args = ap.parse_args(argv)
         if args.command == "convert":
             from liggghts_adapter.read import convert
             print(f"wrote {convert(args.raw, args.out, overwrite=args.overwrite)}")
             return 0
         from liggghts_adapter.heap import LiggghtsHeap
         heap = LiggghtsHeap(args.n, args.out, args.np, dict(args.var))
+        heap.refuse_unwritable()  # before LIGGGHTS runs for minutes
         heap.execute()
         print(f"wrote {heap.read()}")
         return 0

@@ -9,7 +9,8 @@ import sys
 import time
 from pathlib import Path
 
-from heapcore.errors import ConfigError, EngineError
+from heapcore.contract import refuse_unwritable
+from heapcore.errors import ConfigError, ContractError, EngineError
 from heapcore.progress import hms
 from liggghts_adapter.read import convert
 
@@ -28,6 +29,14 @@ class LiggghtsHeap:
         self.n, self.out, self.ranks = n, Path(out), ranks
         self.variables = dict(variables or {})
         self.raw = self.out.parent / f"{self.out.name}.liggghts"
+
+    def refuse_unwritable(self, overwrite: bool = False):
+        """A ConfigError, before LIGGGHTS runs, when the run directory could not be written
+        (a file, someone's files, a symlink loop): heapcore.contract.refuse_unwritable."""
+        try:
+            refuse_unwritable(self.out, overwrite)
+        except ContractError as e:
+            raise ConfigError(str(e)) from None
 
     def command(self) -> list[str]:
         """The LIGGGHTS command line: the binary (under mpirun for more than one rank), the deck,

@@ -25,15 +25,16 @@ from heapcore.provenance import add_version_flag
 from postprocess import __version__
 from heapcore.contract import Run, read_meta, read_run
 from heapcore.errors import USER_ERRORS, AnalysisError, ConfigError
+from heapcore.flags import Parser, number, whole
 
 PROG = "heapdip-post"
 
 
 def _measure_args(p: argparse.ArgumentParser):
-    p.add_argument("--min-per-bin", type=int, default=None, metavar="N",
+    p.add_argument("--min-per-bin", type=whole, default=None, metavar="N",
                    help="base particles per bin and half (default 12, docs/model.md, or fewer for a "
                         "heap too small for 12: the largest that gives the fit three bins)")
-    p.add_argument("--flank-window", type=float, nargs=2, default=(0.2, 0.8), metavar=("LO", "HI"),
+    p.add_argument("--flank-window", type=number, nargs=2, default=(0.2, 0.8), metavar=("LO", "HI"),
                    help="heights, as fractions of h, between which the flanks are fitted (default 0.2 0.8)")
 
 
@@ -337,6 +338,8 @@ def cmd_check(args):
 
 def cmd_synthetic(args):
     from postprocess.synthetic import synthetic_heap
+    from heapcore.record import kept_note
+    note = args.overwrite and Path(args.out).is_dir() and kept_note(Path(args.out), PROG)
     try:
         path = synthetic_heap(args.out, dip=args.dip, angle_deg=args.angle,
                               base_particles=args.base_particles, spec=args.spec, shape=args.shape,
@@ -346,6 +349,8 @@ def cmd_synthetic(args):
         if isinstance(e, USER_ERRORS):
             raise
         raise ConfigError(str(e)) from None
+    if note:
+        print(note, file=sys.stderr)
     print(f"wrote synthetic run {path}")
 
 
@@ -358,7 +363,7 @@ def cmd_liggghts(args):
 
 
 def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog=PROG, description="heapdip post-processing of run directories")
+    ap = Parser(prog=PROG, description="heapdip post-processing of run directories")
     add_version_flag(ap, PROG, postprocess=__version__)
     sub = ap.add_subparsers(dest="command", required=True)
     p = sub.add_parser("profile", help="pressure profile, dip, angle of repose, mass balance of one run")
@@ -381,8 +386,8 @@ def parser() -> argparse.ArgumentParser:
                                    "docs/measurements.md, 'Inside the heap'), with the contact fabric of the "
                                    "centre and the flanks. Example: heapdip-post stress runs/demo/wedge")
     p.add_argument("runs", nargs="+", metavar="RUN", help="run directories")
-    p.add_argument("--cutoff", type=float, help="the kernel's cutoff in m (default 3 mean particle diameters)")
-    p.add_argument("--spacing", type=float, help="the grid's spacing in m (default cutoff / 3)")
+    p.add_argument("--cutoff", type=number, help="the kernel's cutoff in m (default 3 mean particle diameters)")
+    p.add_argument("--spacing", type=number, help="the grid's spacing in m (default cutoff / 3)")
     p.add_argument("--out", help="folder for the files (default: each run directory; with several runs, "
                                  "one subfolder each)")
     p.add_argument("--ensemble", metavar="OUT", help="also average the runs of each configuration on the "
@@ -425,26 +430,26 @@ def parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_check)
     p = sub.add_parser("synthetic", help="write a synthetic run with known answers")
     p.add_argument("out")
-    p.add_argument("--dip", type=float, default=0.25, help="prescribed dip, 1 - p(0)/max (default 0.25)")
-    p.add_argument("--angle", type=float, default=30.0, help="flank angle, degrees (default 30)")
-    p.add_argument("--base-particles", type=int, default=300, help="lattice sites along the base")
+    p.add_argument("--dip", type=number, default=0.25, help="prescribed dip, 1 - p(0)/max (default 0.25)")
+    p.add_argument("--angle", type=number, default=30.0, help="flank angle, degrees (default 30)")
+    p.add_argument("--base-particles", type=whole, default=300, help="lattice sites along the base")
     p.add_argument("--spec", default="4x5", help="particle spec in mm (default 4x5)")
     p.add_argument("--shape", choices=("polygon", "disc"), default="polygon")
-    p.add_argument("--mass-balance", type=float, default=1.0, help="base forces over weight")
+    p.add_argument("--mass-balance", type=number, default=1.0, help="base forces over weight")
     p.add_argument("--dip-shape", choices=("quartic", "gaussian"), default="quartic",
                    help="the dip's shape: the quartic fit's own (default) or a gaussian of --dip-width")
-    p.add_argument("--dip-width", type=float, default=0.2, help="the gaussian dip's width in R (default 0.2)")
-    p.add_argument("--dip-offset", type=float, default=0.0,
+    p.add_argument("--dip-width", type=number, default=0.2, help="the gaussian dip's width in R (default 0.2)")
+    p.add_argument("--dip-offset", type=number, default=0.0,
                    help="where the dip sits, in R from the heap's centre (default 0; recorded as the source's axis)")
-    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--seed", type=whole, default=1)
     p.add_argument("--overwrite", action="store_true", help="replace an existing run directory")
     p.set_defaults(func=cmd_synthetic)
     return ap
 
 
 def main(argv=None) -> int:
-    args = parser().parse_args(argv)
     try:
+        args = parser().parse_args(argv)
         status = args.func(args)
     except USER_ERRORS as e:  # 2: a value or a path the command cannot take; 1: data it cannot read or measure
         print(f"{PROG}: error: {e}", file=sys.stderr)

@@ -14,13 +14,13 @@ import sys
 
 from heapcore.provenance import add_version_flag
 from heapcore import __version__
-from heapcore.config import ConfigError
+from heapcore.config import ConfigError, unused_settings, validate
 from heapcore.ensemble import add_sweep_arguments, sweep_command
-from heapcore.flags import add_config_flags, config_from_args
+from heapcore.flags import Parser, add_config_flags, config_from_args, number, whole
 
 PROG = "refsolver"
 def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog=PROG, description="heapdip's reference polygon solver")
+    ap = Parser(prog=PROG, description="heapdip's reference polygon solver")
     add_version_flag(ap, PROG, refsolver=__version__)
     sub = ap.add_subparsers(dest="command", required=True)
     p = sub.add_parser("run", help="build one heap and write its run directory")
@@ -28,7 +28,7 @@ def parser() -> argparse.ArgumentParser:
     _add_run_flags(p)
     r = sub.add_parser("resume", help="go on with an interrupted run from its last checkpoint")
     r.add_argument("dir", help="the run directory")
-    r.add_argument("--threads", type=int, default=None, help="numba threads (default: the run's own)")
+    r.add_argument("--threads", type=whole, default=None, help="numba threads (default: the run's own)")
     _add_run_flags(r)
     w = sub.add_parser("sweep", help="run a grid of configurations and seeds of any engine (resumable; "
                        "the same as python -m heapcore sweep)")
@@ -37,7 +37,7 @@ def parser() -> argparse.ArgumentParser:
 
 
 def _add_run_flags(p):
-    p.add_argument("--checkpoint-every", type=float, default=300.0, metavar="SECONDS",
+    p.add_argument("--checkpoint-every", type=number, default=300.0, metavar="SECONDS",
                    help="wall time between checkpoints (default 300; also at Ctrl-C and SIGTERM)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
 
@@ -48,7 +48,11 @@ EXIT = {"complete": 0, "failed": 1, "interrupted": 130}
 def main(argv=None) -> int:
     """Exit status: 0 complete, 1 failed (run.json says why), 2 bad input (nothing written),
     130 interrupted (resume it)."""
-    args = parser().parse_args(argv)
+    try:
+        args = parser().parse_args(argv)
+    except ConfigError as e:  # a command line it cannot take: one line, not the usage
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return 2
     if args.command == "sweep":
         try:
             return sweep_command(args)
@@ -63,7 +67,11 @@ def main(argv=None) -> int:
         if args.command == "resume":
             path = resume(args.dir, stream, args.checkpoint_every, args.threads)
         else:
-            path = run(config_from_args(args), stream, args.checkpoint_every)
+            cfg = config_from_args(args)
+            validate(cfg)
+            if unused_settings(cfg):
+                print(f"{PROG}: warning: {unused_settings(cfg)}", file=sys.stderr)
+            path = run(cfg, stream, args.checkpoint_every)
     except ConfigError as e:
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return 2

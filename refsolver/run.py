@@ -23,7 +23,7 @@ from heapcore.config import ConfigError, RunConfig, resolve_law, validate, time_
 from polycontact.forces import STAT_MULTI_CROSS, STAT_NESTED
 from polycontact.numba_setup import busy_machine_note, set_threads
 from heapcore.particles import Particles, generate
-from heapcore.record import heap_metadata, refuse_existing
+from heapcore.record import heap_metadata, kept_note, refuse_existing
 from heapcore.run_lock import hold, lock_file
 from heapcore.resumable import build_resumable, interrupted_config
 from refsolver.simulation import Material, Simulation
@@ -66,6 +66,8 @@ def run(cfg: RunConfig, progress_stream=sys.stderr, checkpoint_every: float = CH
     out = refuse_existing(cfg)
     with hold(out):  # held until the heap is built: no other process writes here meanwhile
         refuse_existing(cfg)  # again, now that no other process can start here
+        if cfg.overwrite and kept_note(out, "refsolver"):
+            print(kept_note(out, "refsolver"), file=sys.stderr)
         return _build(setup, out, None, t_wall, progress_stream, checkpoint_every, first=True)
 
 

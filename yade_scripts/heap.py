@@ -29,16 +29,15 @@ import sys
 # YADE runs scripts with __file__ set to its own binary: find the repository from argv[0].
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
 
-import argparse  # noqa: E402
 import json  # noqa: E402
 import time  # noqa: E402
 from dataclasses import fields  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from heapcore.flags import HELP, add_config_flags, config_from_args  # noqa: E402
+from heapcore.flags import HELP, Parser, add_config_flags, config_from_args, number  # noqa: E402
 from heapcore.provenance import add_version_flag  # noqa: E402
 from heapcore.config import (LAW_READINGS, ConfigError, YadeHeapConfig, kernel_switches, law_label,  # noqa: E402
-                             law_switches, resolve_law, time_step, validate)
+                             law_switches, resolve_law, time_step, unused_settings, validate)
 from yade_scripts.yade_engine import CONTACTS  # noqa: E402
 
 
@@ -54,19 +53,20 @@ YADE_HELP = dict(HELP, thickness="prism thickness t, m", threads="ignored: yade 
 
 
 RESUME = "yade -n -x yade_scripts/heap.py --resume"
+CHECKPOINT_EVERY = 300.0  # s of wall time between checkpoints, by default
 
 
 def parse_config(argv):
     """(config, options): the config from flags, a TOML file or a yade-batch table; options
     quiet, resume (a run directory or None) and checkpoint_every (s)."""
-    ap = argparse.ArgumentParser(prog="heap.py", description=__doc__.splitlines()[1])
+    ap = Parser(prog="heap.py", description=__doc__.splitlines()[1])
     add_version_flag(ap, "heap.py")
     add_config_flags(ap, YadeHeapConfig, YADE_HELP)
     ap.add_argument("--quiet", action="store_true", help="no progress line")
     ap.add_argument("--resume", metavar="DIR", default=None,
                     help="go on with the interrupted polygon2d run in DIR from its checkpoint, with its own "
                          "config (the other parameters are ignored)")
-    ap.add_argument("--checkpoint-every", type=float, default=300.0, metavar="SECONDS",
+    ap.add_argument("--checkpoint-every", type=number, default=CHECKPOINT_EVERY, metavar="SECONDS",
                     help="wall time between checkpoints (default 300; also at Ctrl-C and SIGTERM; polygon2d only)")
     args = ap.parse_args(argv)
     if not args.checkpoint_every > 0:
@@ -81,6 +81,12 @@ def parse_config(argv):
         setattr(cfg, f.name, getattr(table, f.name))
     if cfg.force_point == "" and cfg.contact == "cgal":
         cfg.force_point = "centroid"
+    validate(cfg)
+    unused = [unused_settings(cfg)] if unused_settings(cfg) else []
+    if cfg.contact == "cgal" and args.checkpoint_every != CHECKPOINT_EVERY:
+        unused.append(f"--contact cgal has no checkpoints: --checkpoint-every {args.checkpoint_every:g} has no effect")
+    if unused:
+        print(f"heap.py: warning: {'; '.join(unused)}", file=sys.stderr)
     return cfg, args
 
 
@@ -146,7 +152,7 @@ def repeatable(contact: str) -> dict:
 def main(argv, yade_globals):
     t_wall = time.perf_counter()
     from heapcore.particles import generate
-    from heapcore.record import heap_metadata, refuse_existing
+    from heapcore.record import heap_metadata, kept_note, refuse_existing
     from heapcore.resumable import NAME, build_resumable
     from heapcore.run_lock import hold
     from yade_scripts.yade_engine import YadeHeap
@@ -175,6 +181,8 @@ def main(argv, yade_globals):
             t_wall -= wall_before
         else:
             refuse_existing(cfg, RESUME)  # again, now that no other process can start here
+            if cfg.overwrite and kept_note(out, "heap.py"):
+                print(kept_note(out, "heap.py"), file=sys.stderr)
         repeat = repeatable(cfg.contact)
         if not repeat["repeatable"] and not opts.quiet:
             print("heap.py: note: this run will not repeat bit for bit (YADE's CGAL geometry depends on memory "
