@@ -71,6 +71,7 @@ class Run:
     base_contacts: Table
     shapes: dict = field(default_factory=dict)
     contacts: Table | None = None
+    snapshots: list | None = None  # read_snapshots' list, where read with read_run(snapshots=True)
 
     @property
     def status(self) -> str:
@@ -383,7 +384,10 @@ def read_meta(path) -> dict:
         _fail(f, "top level is not a JSON object")
     version = meta.get("contract_version")
     if version not in KNOWN_VERSIONS:
-        _fail(f, f"unknown contract_version {version!r} (this heapdip reads {', '.join(KNOWN_VERSIONS)})")
+        written = f"{version!r}, not a string" if version is not None and not isinstance(version, str) \
+            else repr(version)
+        _fail(f, f"unknown contract_version {written} (this heapdip reads "
+                 f"{', '.join(map(repr, KNOWN_VERSIONS))})")
     missing = [k for k in RUN_JSON_KEYS if k not in meta]
     if missing:
         _fail(f, f"missing key(s) {', '.join(missing)}")
@@ -405,6 +409,9 @@ def read_meta(path) -> dict:
             _fail(f, f"{key} = {value!r} is not a positive number")
     if not isinstance(meta["counts"], dict):
         _fail(f, "counts is not an object")
+    for key, value in meta["counts"].items():
+        if not (isinstance(value, int) and not isinstance(value, bool) and value >= 0):
+            _fail(f, f"counts.{key} = {value!r} is not a whole number of rows")
     return meta
 
 
@@ -431,6 +438,9 @@ def _read_table(path: Path, name: str, expected_rows, tables=TABLES) -> Table:
     except csv.Error as e:  # a field past the csv module's limit, a NUL byte
         _fail(f, f"is not a CSV table ({e})")
     header = rows[0]
+    twice = next((c for k, c in enumerate(header) if c in header[:k]), None)
+    if twice is not None:
+        _fail(f, f"line 1: column {twice!r} appears twice in the header")
     absent = [c for c in columns if c not in header]
     if absent:
         _fail(f, f"missing column(s) {', '.join(absent)}")
@@ -479,8 +489,9 @@ def _is_int(v: str) -> bool:
         return False
 
 
-def read_run(path) -> Run:
-    """Read a run directory and check it against the contract; raise ContractError if not."""
+def read_run(path, snapshots: bool = False) -> Run:
+    """Read a run directory and check it against the contract; raise ContractError if not. With
+    ``snapshots``, its snapshots too (``Run.snapshots``; ``check_run``)."""
     path = Path(path)
     meta = read_meta(path)
     counts = meta["counts"]
@@ -503,8 +514,35 @@ def read_run(path) -> Run:
     contacts = None
     if (path / "contacts.csv").exists():
         contacts = _read_table(path, "contacts.csv", counts.get("contacts"))
-    return Run(path=path, meta=meta, particles=particles, base_contacts=base, shapes=shapes,
-               contacts=contacts)
+        _check_contacts(path / "contacts.csv", contacts, known)
+    run = Run(path=path, meta=meta, particles=particles, base_contacts=base, shapes=shapes,
+              contacts=contacts)
+    if snapshots:
+        run.snapshots = read_snapshots(path, known)
+    return run
+
+
+def check_run(path) -> Run:
+    """Everything a command may read of a run directory, checked: ``read_run`` with its snapshots
+    (``heapdip-post check``)."""
+    return read_run(path, snapshots=True)
+
+
+def _check_contacts(f: Path, c: Table, known: set):
+    """contacts.csv against particles.csv and the contract's ranges: i < j, both particles, fn >= 0,
+    a unit normal."""
+    for k, (i, j) in enumerate(zip(c["i"].tolist(), c["j"].tolist())):
+        if i not in known or j not in known:
+            _fail(f, f"line {k + 2}, column {'i' if i not in known else 'j'}: particle "
+                     f"{i if i not in known else j} is not in particles.csv")
+        if not i < j:
+            _fail(f, f"line {k + 2}: i = {i} is not below j = {j}")
+    bad = np.flatnonzero(c["fn"] < 0)
+    if bad.size:
+        _fail(f, f"line {bad[0] + 2}, column fn: {float(c['fn'][bad[0]])!r} is negative (a contact cannot pull)")
+    bad = np.flatnonzero(np.abs(np.hypot(c["nx"], c["ny"]) - 1.0) > 1e-6)
+    if bad.size:
+        _fail(f, f"line {bad[0] + 2}, columns nx, ny: not a unit normal")
 
 
 def _check_particles(f: Path, p: Table, shape: str):
@@ -540,6 +578,9 @@ def polygon_area(v: np.ndarray) -> float:
 
 
 def _check_shapes(f: Path, shapes: dict, p: Table):
+    extra = sorted(set(shapes) - set(p["id"].tolist()))
+    if extra:
+        _fail(f, f"vertices of particle {extra[0]}, which is not in particles.csv")
     for pid, area in zip(p["id"], p["area"]):
         v = shapes.get(int(pid))
         if v is None:
@@ -594,11 +635,13 @@ def write_snapshots(folder, snapshots) -> int:
     return len(index["snapshot"])
 
 
-def read_snapshots(path) -> list[tuple[float, Table]]:
+def read_snapshots(path, known_ids=None) -> list[tuple[float, Table]]:
     """The snapshots of a run directory (``write_snapshots``), as (time s, table of id, x, y,
     theta, vx, vy, omega, n_contacts, and base_fn, base_x where written) in time order; an empty
     list when it has none. Raises ContractError on a folder that breaks the layout (a missing or
-    truncated file, a snapshot whose rows do not match its count, times out of order)."""
+    truncated file, a snapshot whose rows do not match its count, times out of order; with
+    ``known_ids``, the set of particles.csv's ids, a particle that is not among them or is twice in
+    one snapshot)."""
     path = Path(path)
     if not (path / SNAPSHOT_DIR).is_dir():
         return []
@@ -616,6 +659,14 @@ def read_snapshots(path) -> list[tuple[float, Table]]:
         sl = slice(start, start + int(n))
         if not np.all(pos["snapshot"][sl] == k):
             _fail(path / "snapshots/positions.csv", f"rows of snapshot {k} do not match its count in index.csv")
+        if known_ids is not None:
+            ids = pos["id"][sl].tolist()
+            stranger = next((i for i in ids if i not in known_ids), None)
+            if stranger is not None:
+                _fail(path / "snapshots/positions.csv", f"line {start + ids.index(stranger) + 2}, column id: "
+                      f"particle {stranger} of snapshot {k} is not in particles.csv")
+            if len(set(ids)) != len(ids):
+                _fail(path / "snapshots/positions.csv", f"snapshot {k} holds a particle twice")
         out.append((float(t), {c: pos[c][sl] for c in columns}))
         start += int(n)
     return out

@@ -23,7 +23,7 @@ from pathlib import Path
 
 from heapcore.provenance import add_version_flag
 from postprocess import __version__
-from heapcore.contract import Run, read_meta, read_run
+from heapcore.contract import Run, check_run, read_meta, read_run
 from heapcore.errors import USER_ERRORS, AnalysisError, ConfigError
 from heapcore.flags import Parser, number, whole
 
@@ -41,6 +41,21 @@ def _measure_args(p: argparse.ArgumentParser):
 def _min_per_bin(args) -> int:
     """The --min-per-bin asked, or the paper's 12 when none was given."""
     return 12 if args.min_per_bin is None else args.min_per_bin
+
+
+def _check_measure_args(args):
+    """--min-per-bin and --flank-window, refused in one line (exit 2) before any run is read."""
+    if getattr(args, "min_per_bin", None) is not None and args.min_per_bin < 1:
+        raise ConfigError(f"--min-per-bin {args.min_per_bin}: must be a positive number of particles")
+    window = getattr(args, "flank_window", None)
+    if window is not None and not 0 <= window[0] < window[1] <= 1:
+        raise ConfigError(f"--flank-window {window[0]:g} {window[1]:g}: must be LO < HI within [0, 1] (fractions of h)")
+
+
+def _refuse_out_file(out):
+    """--out that names a file, refused in one line before any work."""
+    if out and Path(out).exists() and not Path(out).is_dir():
+        raise ConfigError(f"{out} is a file, not a directory; --out names a folder")
 
 
 def _measure(path, args):
@@ -186,6 +201,8 @@ def cmd_study(args):
         ensemble = read_study(out)["ensemble"]
         print(f"redrew {plot_ensemble(ensemble, img / 'profiles.png')}")
         return
+    if args.doc:  # its markers before any work, not after 13 files are written
+        _fill_doc(Path(args.doc), out.name, None)
     runs = [_read_if_complete(p) for p in _run_dirs(args.runs)]
     earlier = read_study(out) if has_study(out) and not args.fresh else None
     study = Study(_min_per_bin(args), args.flank_window).compute(runs, earlier)
@@ -224,6 +241,8 @@ def cmd_contrast(args):
     from postprocess.engine_contrast import EngineContrast, format_contrast_table
     from postprocess.plot import plot_engine_contrast
     from postprocess.study import has_study, read_study
+    if args.doc:  # its markers before any work
+        _fill_doc(Path(args.doc), Path(args.out).name, None, block="contrast")
     missing = [d for d in args.studies if not has_study(d)]
     if missing:
         raise ConfigError(f"{missing[0]}: no study here (runs.csv; written by heapdip-post study --out)")
@@ -300,13 +319,18 @@ def _left_out_text(study) -> str:
 
 def _fill_doc(doc: Path, name: str, text: str, block: str = "study", required: bool = True):
     """Put text between the markers <!-- BLOCK:NAME:start --> and <!-- BLOCK:NAME:end --> of doc
-    (a doc without them is an error, unless not ``required``)."""
+    (a doc without them is an error, unless not ``required``). text None: only check that they are there."""
     start, end = f"<!-- {block}:{name}:start -->", f"<!-- {block}:{name}:end -->"
-    body = doc.read_text()
+    try:
+        body = doc.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise ConfigError(f"{doc}: cannot read it as text ({type(e).__name__})") from None
     if not required and start not in body:
         return
     if start not in body or end not in body:
         raise ConfigError(f"{doc}: no markers {start} ... {end} to fill")
+    if text is None:
+        return
     head, rest = body.split(start, 1)
     _, tail = rest.split(end, 1)
     doc.write_text(head + start + "\n" + text + "\n" + end + tail)
@@ -330,10 +354,13 @@ def _run_dirs(paths):
 
 
 def cmd_check(args):
+    """The contract's whole reader (check_run: every table, their ids across files, the
+    snapshots): what it passes, every command can read."""
     for path in args.runs:
-        run = read_run(path)
+        run = check_run(path)
+        snaps = f", {len(run.snapshots)} snapshots" if run.snapshots else ""
         print(f"{path}: ok (contract {run.meta['contract_version']}, {run.meta['engine']}, "
-              f"{len(run.particles['id'])} particles, status {run.status})")
+              f"{len(run.particles['id'])} particles{snaps}, status {run.status})")
 
 
 def cmd_synthetic(args):
@@ -450,6 +477,10 @@ def parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     try:
         args = parser().parse_args(argv)
+        _check_measure_args(args)
+        for name in ("out", "img", "ensemble"):
+            if args.command not in ("synthetic", "vtk", "liggghts"):  # their own: a run directory, a folder
+                _refuse_out_file(getattr(args, name, None))
         status = args.func(args)
     except USER_ERRORS as e:  # 2: a value or a path the command cannot take; 1: data it cannot read or measure
         print(f"{PROG}: error: {e}", file=sys.stderr)
@@ -460,4 +491,7 @@ def main(argv=None) -> int:
     except BrokenPipeError:  # `heapdip-post profile RUN | head`: the reader has what it wanted
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except OSError as e:  # a write that failed (a full disk, a read-only directory, a folder in a file's place)
+        print(f"{PROG}: error: {e.filename + ': ' if e.filename else ''}{e.strerror or e}", file=sys.stderr)
+        return 1
     return status or 0

@@ -73,7 +73,7 @@ class GrowthHistory:
         self.profile = BasePressureProfile(min_per_bin, fewer_if_needed=True)
 
     def compute(self, run: Run) -> "GrowthHistory":
-        snaps = read_snapshots(run.path)
+        snaps = read_snapshots(run.path, set(run.particles["id"].tolist()))
         self.available = bool(snaps)
         released = np.asarray(run.particles.get("t_release", []), float)
         self.release_end_s = (float(np.nanmax(released)) if len(released) and np.isfinite(released).any()

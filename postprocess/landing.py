@@ -57,7 +57,7 @@ class Landing:
         self.fractions, self.n_strata = tuple(fractions), int(n_strata)
 
     def compute(self, run: Run, surface: HeapSurface | None = None) -> "Landing":
-        snaps = read_snapshots(run.path)
+        snaps = read_snapshots(run.path, set(run.particles["id"].tolist()))
         if len(snaps) < 2:
             raise AnalysisError(f"{run.path}: no snapshots to follow the particles in (run with --snapshot-every)")
         self.interval = float(np.max(np.diff([t for t, _ in snaps])))

@@ -137,6 +137,9 @@ class BasePressureProfile:
         self.rho_bulk = surface.bulk_density
         edges, f_left, f_right, n_left, n_right = fold_and_bin(bc["x"], bc["fn"], self.centre, per_bin)
         width = np.diff(edges)
+        if not np.all(width > 0):  # base contacts at one x: a bin of no width has no pressure
+            raise AnalysisError(f"{run.path}: base contacts at coinciding x make a bin of zero width "
+                                f"(bin {int(np.argmin(width)) + 1}); the base pressure cannot be binned")
         self.edges, self.n_left, self.n_right = edges, n_left, n_right
         self.r = 0.5 * (edges[:-1] + edges[1:])
         self.s = self.r / self.radius

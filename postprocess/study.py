@@ -289,11 +289,67 @@ def read_study(path) -> dict:
     it) and its ``path``, for redrawing its figures and for
     carrying its rows into the next study without the runs."""
     path = Path(path)
-    study = {name: pd.read_csv(path / f"{name}.csv") for name in ("runs", "profiles", "ensemble", "table")}
+    study = {name: read_study_table(path / f"{name}.csv") for name in ("runs", "profiles", "ensemble", "table")}
     study["path"] = path
     meta = path / "study.json"
     study["measurement"] = json.loads(meta.read_text())["measurement"] if meta.is_file() else None
     return study
+
+
+# what a study's tables must hold, and which of their columns, where there, must be finite numbers
+STUDY_COLUMNS = {
+    "runs.csv": (("configuration", "run", "engine", "protocol"),
+                 ("seed", "n_particles", "angle_deg", "dip_bins", "dip_fit", "mass_balance")),
+    "profiles.csv": (("run", "x_over_R", "p_norm"), ("seed", "x_over_R", "p_norm")),
+    "ensemble.csv": (("configuration", "x_over_R", "p_norm_mean"), ("x_over_R", "p_norm_mean")),
+    "table.csv": (("configuration",), ("runs",)),
+}
+
+
+def read_study_table(f: Path) -> pd.DataFrame:
+    """One table of a written study, checked as the contract checks a run's (one ContractError line
+    naming the file, the line and the column): present, UTF-8, not cut mid-row, its header without a
+    duplicated or missing column, every row as wide as the header, the columns that must be numbers
+    finite, and (runs.csv) no run listed twice."""
+    import csv
+    import io
+    from heapcore.errors import ContractError
+    columns, finite = STUDY_COLUMNS[f.name]
+    try:
+        raw = f.read_bytes()
+    except OSError as e:
+        raise ContractError(f"{f}: cannot read ({e.strerror})") from None
+    if not raw.strip():
+        raise ContractError(f"{f}: empty (truncated?)")
+    if not raw.endswith(b"\n"):
+        raise ContractError(f"{f}: last line is incomplete (file truncated)")
+    try:
+        rows = list(csv.reader(io.StringIO(raw.decode("utf-8"), newline="")))
+    except (UnicodeDecodeError, csv.Error) as e:
+        raise ContractError(f"{f}: is not a UTF-8 CSV table ({type(e).__name__})") from None
+    header = rows[0]
+    twice = next((c for k, c in enumerate(header) if c in header[:k]), None)
+    if twice is not None:
+        raise ContractError(f"{f}: line 1: column {twice!r} appears twice in the header")
+    absent = [c for c in columns if c not in header]
+    if absent:
+        raise ContractError(f"{f}: missing column(s) {', '.join(absent)} (not a study table?)")
+    short = next((k for k, row in enumerate(rows[1:], start=2) if len(row) != len(header)), None)
+    if short is not None:
+        raise ContractError(f"{f}: line {short} has {len(rows[short - 1])} fields, expected {len(header)} "
+                            f"(truncated or malformed)")
+    table = pd.read_csv(io.StringIO(raw.decode("utf-8")))
+    for c in (c for c in finite if c in table):
+        values = pd.to_numeric(table[c], errors="coerce").to_numpy(dtype=float)
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            raise ContractError(f"{f}: line {bad[0] + 2}, column {c}: {table[c].iloc[bad[0]]} is not a finite number")
+    if f.name == "runs.csv":
+        again = table["run"].duplicated()
+        if again.any():
+            k = int(np.flatnonzero(again.to_numpy())[0])
+            raise ContractError(f"{f}: line {k + 2}: run {table['run'].iloc[k]} is listed twice")
+    return table
 
 
 def has_study(path) -> bool:

@@ -12,7 +12,7 @@ import numpy as np
 from postprocess import __version__
 from postprocess.balance import MassBalance
 from postprocess.fold_axes import FoldAxes
-from heapcore.contract import Run
+from heapcore.contract import ContractError, Run
 from postprocess.pressure import BasePressureProfile
 from postprocess.reference import paper_heap
 from postprocess.repose import AngleOfRepose
@@ -150,6 +150,9 @@ def write_results(m: Measurement) -> tuple[Path, Path]:
     for row in zip(*t.values()):
         lines.append(",".join(str(int(v)) if isinstance(v, np.integer) else repr(float(v)) for v in row))
     prof, summ = m.run.path / "profile.csv", m.run.path / "summary.json"
+    for f in (prof, summ):  # both refused before either is written
+        if f.exists() and not f.is_file():
+            raise ContractError(f"{f}: is not a file; profile writes its results there (move it away)")
     _atomic_write(prof, "\n".join(lines) + "\n")
     _atomic_write(summ, json.dumps(summary(m), indent=2) + "\n")
     return prof, summ

@@ -118,13 +118,13 @@ def stress_mesh(cg, inside: np.ndarray) -> meshio.Mesh:
 def write_vtk(run: Run, out) -> list[Path]:
     """Write the run's VTK files into ``out`` (created); return their paths."""
     out = Path(out)
+    snaps = read_snapshots(run.path, set(run.particles["id"].tolist()))  # refused before any file is written
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for name, mesh in (("particles.vtu", particles_mesh(run)), ("contacts.vtu", contacts_mesh(run)),
                        ("base.vtu", base_mesh(run))):
         meshio.write(out / name, mesh)
         written.append(out / name)
-    snaps = read_snapshots(run.path)
     if snaps:
         (out / "growth").mkdir(exist_ok=True)
         entries = []

@@ -90,7 +90,32 @@ CASES = {
     "unknown base particle": (lambda p: _replace_field(p, "base_contacts.csv", "particle_id", "999999"),
                               "particle_id 999999 is not in particles.csv"),
     "pulling base": (lambda p: _replace_field(p, "base_contacts.csv", "fn", "-1.0"), "negative normal force"),
+    # issue 35: what the reader let through
+    "duplicated column": (lambda p: _replace(p, "particles.csv", "id,x,y,theta", "id,x,y,x"),
+                          "line 1: column 'x' appears twice in the header"),
+    "version as a number": (lambda p: _edit_json(p, contract_version=1.0), "contract_version 1.0, not a string"),
+    "a count as text": (lambda p: _edit_json(p, counts={"particles": "60"}),
+                        "counts.particles = '60' is not a whole number of rows"),
+    "vertices of no particle": (lambda p: _append(p, "shapes.csv", "999999,0,0.0,0.0\n"),
+                                "vertices of particle 999999, which is not in particles.csv"),
+    "contact to a missing particle": (lambda p: _contacts(p, "0,999999,0.0,0.0,1.0,0.0,1.0,0.0"),
+                                      "line 2, column j: particle 999999 is not in particles.csv"),
+    "contact i > j": (lambda p: _contacts(p, "2,1,0.0,0.0,1.0,0.0,1.0,0.0"), "line 2: i = 2 is not below j = 1"),
+    "pulling contact": (lambda p: _contacts(p, "1,2,0.0,0.0,1.0,0.0,-1.0,0.0"), "column fn: -1.0 is negative"),
+    "contact normal not unit": (lambda p: _contacts(p, "1,2,0.0,0.0,2.0,0.0,1.0,0.0"), "not a unit normal"),
 }
+
+
+def _append(path, name, text):
+    with open(path / name, "a") as fh:
+        fh.write(text)
+    meta = json.loads((path / "run.json").read_text())
+    meta["counts"].pop("shape_vertices", None)
+    (path / "run.json").write_text(json.dumps(meta))
+
+
+def _contacts(path, row):
+    (path / "contacts.csv").write_text("i,j,x,y,nx,ny,fn,ft\n" + row + "\n")
 
 
 def _replace_field(path, name, column, value):
@@ -145,3 +170,49 @@ def test_base_element_id_is_accepted(small_heap, tmp_path):
     _replace_field(p, "base_contacts.csv", "particle_id", "-2")
     with pytest.raises(ContractError, match="particle_id -2 is not in particles.csv"):
         read_run(p)
+
+
+def _snapshots(path, damage=None):
+    """Two snapshots of the run's first ten particles written into it, then damaged."""
+    from heapcore.contract import write_snapshots
+    run = read_run(path)
+    table = {c: run.particles[c][:10] for c in ("id", "x", "y", "theta")}
+    table.update({c: np.zeros(10) for c in ("vx", "vy", "omega")}, n_contacts=np.zeros(10, dtype=int))
+    write_snapshots(path / "snapshots", [(0.1, table), (0.2, table)])
+    if damage:
+        damage(path / "snapshots")
+
+
+def _positions_field(folder, column, value):
+    _replace_field(folder.parent, "snapshots/positions.csv", column, value)
+
+
+SNAPSHOT_CASES = {  # issue 35: the six broken snapshot folders `check` called ok
+    "no index": (lambda s: (s / "index.csv").unlink(), "snapshots/index.csv: missing"),
+    "positions cut mid-line": (lambda s: _truncate(s, "positions.csv", lambda n: n - 3), "last line is incomplete"),
+    "a row fewer": (lambda s: _drop_rows(s, "positions.csv", 1), "holds 19 rows but run.json counts 20"),
+    "a particle not in the run": (lambda s: _positions_field(s, "id", "999999"),
+                                  "particle 999999 of snapshot 1 is not in particles.csv"),
+    "a particle twice": (lambda s: _positions_field(s, "id", "1"), "snapshot 1 holds a particle twice"),
+    "times out of order": (lambda s: _replace(s, "index.csv", "0.2", "0.05"), "snapshot times do not increase"),
+    "numbered from 2": (lambda s: _replace(s, "index.csv", "\n1,", "\n3,"), "not numbered 1, 2, ..."),
+}
+
+
+@pytest.mark.parametrize("case", sorted(SNAPSHOT_CASES))
+def test_check_reads_the_snapshots_too(small_heap, case):
+    """check_run (heapdip-post check) reads what vtk and the growth figures read: a broken
+    snapshot folder is one line naming it, though read_run alone does not look at it."""
+    from heapcore.contract import check_run
+    damage, message = SNAPSHOT_CASES[case]
+    _snapshots(small_heap, damage)
+    read_run(small_heap)  # the tables themselves are fine
+    with pytest.raises(ContractError) as err:
+        check_run(small_heap)
+    assert message in str(err.value) and "\n" not in str(err.value), str(err.value)
+
+
+def test_check_passes_good_snapshots(small_heap):
+    from heapcore.contract import check_run
+    _snapshots(small_heap)
+    assert [t for t, _ in check_run(small_heap).snapshots] == [0.1, 0.2]
