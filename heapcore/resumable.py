@@ -32,10 +32,12 @@ class Checkpointer:
     """The ``safe_point`` of ``build_heap``: calls ``write(phase)`` every ``every_s`` seconds of
     wall time, and at once when a signal asks to stop. A write that fails (a full disk) leaves
     the previous checkpoint in place: one line on ``stream`` (default stderr) says so, and the
-    run goes on."""
+    run goes on; with ``stop_on_failure`` (YADE, whose scene cannot be saved again after a
+    failed save) the run stops there instead, with an OSError saying so."""
 
-    def __init__(self, write, every_s: float, stream=None):
+    def __init__(self, write, every_s: float, stream=None, stop_on_failure: bool = False):
         self.write, self.every_s, self.stream = write, every_s, stream
+        self.stop_on_failure = stop_on_failure
         self.last = time.perf_counter()
         self.written = self.failed = 0
 
@@ -47,14 +49,19 @@ class Checkpointer:
                 self.written += 1
             except OSError as e:
                 self.failed += 1
+                if self.stop_on_failure:
+                    raise OSError(e.errno, f"checkpoint not written ({e.strerror or e}); the run stops here, "
+                                           f"its directory keeps the previous checkpoint to resume from") from None
                 print(f"\nheapdip: warning: checkpoint not written ({e}); the previous one is kept",
                       file=self.stream or sys.stderr)
             self.last = time.perf_counter()
 
 
 def interrupted_config(path: Path, engine: str, config_class):
-    """The config (a ``config_class``, writing to path) of the interrupted run of ``engine`` in
-    the run directory path; one-line ConfigErrors when it is not one."""
+    """The config (a ``config_class``) of the interrupted run of ``engine`` in the run directory
+    path, as the run recorded it (its own ``out`` and ``overwrite`` too, so that the resumed
+    run.json's config is the uninterrupted one's; the caller writes to path); one-line
+    ConfigErrors when it is not one."""
     try:
         meta = json.loads((path / "run.json").read_text())
     except (OSError, ValueError) as e:
@@ -69,13 +76,12 @@ def interrupted_config(path: Path, engine: str, config_class):
     if unknown or "config" not in meta:
         raise ConfigError(f"{path / 'run.json'}: config from an unknown version of heapdip "
                           f"(unknown key(s) {', '.join(unknown) or 'config missing'})")
-    cfg = config_class(**meta["config"])
-    cfg.out, cfg.overwrite = str(path), True
-    return cfg
+    return config_class(**meta["config"])
 
 
 def build_resumable(engine, cfg, out: Path, phase, t_wall: float, progress_stream, checkpoint_every: float,
-                    metadata, save, resume_hint: str, first: bool = False, note: str | None = None) -> Path:
+                    metadata, save, resume_hint: str, first: bool = False, note: str | None = None,
+                    stop_on_failed_checkpoint: bool = False) -> Path:
     """Run the protocol on ``engine`` from ``phase`` (None: from the start) and write the run
     directory ``out``: at the start (``first``), at each checkpoint and at the end.
 
@@ -83,7 +89,8 @@ def build_resumable(engine, cfg, out: Path, phase, t_wall: float, progress_strea
     engine's checkpoint (None: the engine has none, and the run directory is written at the end
     only); resume_hint: the command that goes on from a checkpoint; t_wall: perf_counter() at
     the run's start (a resumed run's moved back by the wall time spent before); note: one line
-    printed before the progress line. Returns the run directory's path."""
+    printed before the progress line; stop_on_failed_checkpoint: ``Checkpointer``'s
+    stop_on_failure. Returns the run directory's path."""
     events, layers, rate, after = plan_release(engine, cfg)
     snapshots = SnapshotRecorder(cfg.snapshot_every)
     if phase is not None:  # resumed: the snapshots taken before the checkpoint
@@ -104,7 +111,8 @@ def build_resumable(engine, cfg, out: Path, phase, t_wall: float, progress_strea
                                 f"{engine.time:.4f} s, {engine.n_active}/{cfg.n} particles released; "
                                 f"{resume_hint}"}, phase_now, overwrite=overwrite)
 
-    checkpointer = Checkpointer(write_so_far, checkpoint_every) if save is not None else None
+    checkpointer = Checkpointer(write_so_far, checkpoint_every, stop_on_failure=stop_on_failed_checkpoint) \
+        if save is not None else None
 
     def safe_point(phase_now: dict, stop: bool):
         snapshots(engine)

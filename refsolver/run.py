@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numba
@@ -44,14 +44,15 @@ class _Setup:
     sim: Simulation
 
 
-def _setup(cfg: RunConfig) -> _Setup:
-    """Particles, time step and engine of a validated config (the same for a resumed run)."""
+def _setup(cfg: RunConfig, threads: int | None = None) -> _Setup:
+    """Particles, time step and engine of a validated config (the same for a resumed run, which
+    may run on other ``threads`` than cfg's, the run's own)."""
     parts = generate(cfg.particles, cfg.n, cfg.seed)
     m_min = float(parts.mass(cfg.rho2d).min())
     validate(cfg, m_min)
     resolve_law(cfg)  # run.json records every switch of the law
     dt = time_step(cfg, m_min)
-    set_threads(cfg.threads or None)
+    set_threads((cfg.threads if threads is None else threads) or None)
     sim = Simulation(parts, Material.from_config(cfg), dt, skin=cfg.skin * parts.mean_diameter, integrator=cfg.integrator)
     sim.guard = BlowUpGuard(cfg.domain_half_width, 2.0 * cfg.drop_height + 1.0, cfg.max_overlap,
                             cfg.max_energy_gain)
@@ -85,17 +86,16 @@ def resume(path, progress_stream=sys.stderr, checkpoint_every: float = CHECKPOIN
 
 
 def _resumable_config(path: Path, threads: int | None) -> RunConfig:
-    """The checked config of the interrupted run in path, with ``threads`` if given."""
+    """The checked config of the interrupted run in path (``threads``, if given, checked with it:
+    the session's, not the run's, which run.json keeps)."""
     cfg = interrupted_config(path, "refsolver", RunConfig)
-    if threads is not None:
-        cfg.threads = threads
-    validate(cfg)
+    validate(cfg if threads is None else replace(cfg, threads=threads))
     return cfg
 
 
 def _resume(path: Path, t_wall: float, progress_stream, checkpoint_every: float, threads) -> Path:
     cfg = _resumable_config(path, threads)  # again, now that no other process can change it
-    setup = _setup(cfg)
+    setup = _setup(cfg, threads)
     phase, wall_before = checkpoint.load(path / checkpoint.NAME, setup.sim, cfg.protocol)
     clear_cut_short_writes(path)
     return _build(setup, path, phase, t_wall - wall_before, progress_stream, checkpoint_every)

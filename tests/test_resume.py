@@ -43,6 +43,22 @@ def _same_files(a, b, names=FILES):
     return [name for name in names if not filecmp.cmp(a / name, b / name, shallow=False)]
 
 
+# what docs/refsolver.md ("Files of a resumed run") says a resumed run.json may differ in
+RESUME_MAY_DIFFER = ("wall_time_s", "performance")
+
+
+def _record_differs(resumed, uninterrupted):
+    """The run.json keys in which a resumed run differs from the uninterrupted one, but for
+    RESUME_MAY_DIFFER and config.out (the tests write the two to different paths)."""
+    a, b = _meta(resumed), _meta(uninterrupted)
+    for meta in (a, b):
+        for key in RESUME_MAY_DIFFER:
+            meta.pop(key)
+        meta["config"].pop("out")
+    return sorted(k for k in a.keys() | b.keys() if a.get(k) != b.get(k)) + \
+        sorted(f"config.{k}" for k in a["config"] if a["config"][k] != b["config"].get(k))
+
+
 def _contents(run_dir):
     """Every file under a run directory (its snapshots/ included): relative path -> bytes."""
     return {str(p.relative_to(run_dir)): p.read_bytes() for p in sorted(run_dir.rglob("*")) if p.is_file()}
@@ -108,6 +124,7 @@ def test_runs_killed_at_random_moments_resume_to_the_same_files(reference, tmp_p
         assert _meta(out)["status"] == "complete"
         assert not (out / "checkpoint.npz").exists()
         assert _same_files(reference, out, WEDGE_FILES) == [], f"kill {k} at step {killed_at[-1]}"
+        assert _record_differs(out, reference) == [], f"kill {k} at step {killed_at[-1]}"
     print("killed at steps", killed_at, "of", steps)
     assert sum(0 < s < steps for s in killed_at) >= kills - 1, killed_at  # most kills land mid-run
 
@@ -137,7 +154,7 @@ def test_sigterm_checkpoints_at_a_safe_point_and_resume_finishes_it(tmp_path, in
     assert r.returncode == 2 and "holds an unfinished run" in r.stderr
     r = _refsolver("resume", out, "--quiet")
     assert r.returncode == 0, r.stderr[-2000:]
-    assert _same_files(ref, out) == []
+    assert _same_files(ref, out) == [] and _record_differs(out, ref) == []
 
 
 @pytest.mark.two_threads
@@ -149,6 +166,7 @@ def test_a_run_resumed_on_two_threads_writes_the_same_files(tmp_path):
     r = _refsolver("resume", out, "--quiet", "--threads", 2)
     assert r.returncode == 0, r.stderr[-2000:]
     assert _meta(out)["performance"]["threads"] == 2 and _same_files(ref, out) == []
+    assert _record_differs(out, ref) == []  # config.threads stays the run's own
 
 
 def _error(r):

@@ -164,7 +164,7 @@ def main(argv, yade_globals):
     m_min = float(parts.mass(cfg.rho2d).min())
     check(cfg, m_min, O.numThreads)  # every value checked (the time step needs the masses) before --out
     dt = time_step(cfg, m_min)
-    out = Path(cfg.out) if opts.resume else refuse_existing(cfg, RESUME)
+    out = Path(opts.resume) if opts.resume else refuse_existing(cfg, RESUME)
     with hold(out):  # held until the heap is built: no other process writes here meanwhile
         heap = YadeHeap(parts, cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, dt, cfg.thickness,
                         cfg.skin * parts.mean_diameter, yade_globals, mu_base=cfg.mu_base,
@@ -202,7 +202,7 @@ def main(argv, yade_globals):
         path = build_resumable(heap, cfg, out, phase, t_wall, None if opts.quiet else sys.stderr,
                                opts.checkpoint_every, metadata, save,
                                resume_hint=f"`{RESUME} {out}` goes on from its checkpoint",
-                               first=not opts.resume)
+                               first=not opts.resume, stop_on_failed_checkpoint=True)
     result = json.loads((path / "run.json").read_text())
     reason = result.get("status_reason") or ""
     print(f"wrote {path} ({result['status']}{': ' + reason if reason else ''})")
@@ -215,5 +215,8 @@ if __name__ == "__main__":
     except ConfigError as e:
         print(f"heap.py: error: {e}", file=sys.stderr)
         code = 2
+    except OSError as e:  # a write that failed (a full disk, a read-only directory): the run directory as it was
+        print(f"heap.py: error: {e.filename + ': ' if e.filename else ''}{e.strerror or e}", file=sys.stderr)
+        code = 1
     sys.stdout.flush()
     os._exit(code)  # yade's -x would exit 0 whatever happened; the exit status must tell
