@@ -7,7 +7,9 @@ runs all of them, YADE's included, as subprocesses from a shell and writes what 
 nothing written, nothing deleted.
 
 A case's command is a list of words; ``{tmp}`` stands for its working directory, in which
-``prepare`` (a function of that directory) first puts whatever the case needs.
+``prepare`` (a function of that directory) first puts whatever the case needs. A case that must
+succeed (issue 35: an --overwrite that keeps the user's files, a --out through a symlink) may
+write, and ``kept`` (a function of the directory) then says what of the user's it lost, or None.
 """
 from __future__ import annotations
 
@@ -18,8 +20,11 @@ from typing import Callable
 
 from postprocess.synthetic import synthetic_heap
 
+ROOT = Path(__file__).resolve().parents[1]
 REFSOLVER = ["python", "-m", "refsolver"]
 POST = ["python", "-m", "postprocess"]
+HEAPCORE = ["python", "-m", "heapcore"]
+LIGGGHTS_ADAPTER = ["python", "-m", "liggghts_adapter"]
 YADE = ["yade", "-n", "-x", "yade_scripts/heap.py"]
 LIGGGHTS_HEAP = ["bash", "tools/liggghts_heap.sh"]
 
@@ -32,6 +37,7 @@ class Case:
     status: int  # the exit status it must get
     message: str  # a part of the one line it must print
     prepare: Callable[[Path], None] = lambda tmp: None
+    kept: Callable[[Path], str | None] | None = None  # a case that writes: what it lost, or None
 
     @property
     def engine(self) -> str:
@@ -106,6 +112,83 @@ def sweep_file(text: str):
     return write("s.toml", f'[sweep]\nout = "runs"\nseeds = [1]\n{text}')
 
 
+def users_run(tmp: Path):
+    """A run directory runB that also holds the user's notes and an analysis folder (issue 35)."""
+    synthetic_heap(tmp / "runB", base_particles=30, seed=5)
+    (tmp / "runB" / "my_notes.txt").write_text("my notes\n")
+    (tmp / "runB" / "analysis").mkdir()
+    (tmp / "runB" / "analysis" / "fit.py").write_text("print('fit')\n")
+
+
+def notes_kept(tmp: Path) -> str | None:
+    ok = (tmp / "runB" / "my_notes.txt").read_text() == "my notes\n" and \
+        (tmp / "runB" / "analysis" / "fit.py").read_text() == "print('fit')\n"
+    return None if ok and (tmp / "runB" / "run.json").is_file() else "the user's notes or the run lost"
+
+
+def link(name: str, target: str, prepare_target=None):
+    """A symlink {tmp}/name to {tmp}/target (made by prepare_target, else an empty directory)."""
+    def prepare(tmp: Path):
+        if prepare_target:
+            prepare_target(tmp)
+        elif not (tmp / target).exists():
+            (tmp / target).mkdir()
+        (tmp / name).symlink_to(target)
+    return prepare
+
+
+def link_kept(tmp: Path) -> str | None:
+    if not (tmp / "L").is_symlink():
+        return "the link L became a directory"
+    if not (tmp / "L" / "run.json").is_file():
+        return "no run written through the link"
+    stray = [p.name for p in tmp.iterdir() if p.name.startswith(".L.") and not p.name.endswith(".lock")]
+    return f"left {stray}" if stray else None
+
+
+def study(damage=None):
+    """A copy of the committed YADE study (6 heaps) at {tmp}/st, then damaged (runs.csv)."""
+    def prepare(tmp: Path):
+        (tmp / "st").mkdir()
+        for name in ("runs", "profiles", "ensemble", "table"):
+            data = (ROOT / "docs/data/yade-paper" / f"{name}.csv").read_bytes()
+            (tmp / "st" / f"{name}.csv").write_bytes(damage(name, data) if damage else data)
+    return prepare
+
+
+def runs_csv(change):
+    """A damage of a study's runs.csv alone: change(bytes) -> bytes."""
+    return lambda name, data: change(data) if name == "runs" else data
+
+
+def snapshot_of(ids):
+    """A run whose snapshots/ hold the given particle ids (one snapshot)."""
+    def damage(path: Path):
+        from heapcore.contract import write_snapshots
+        import numpy as np
+        n = len(ids)
+        table = {"id": np.array(ids), **{c: np.zeros(n) for c in ("x", "y", "theta", "vx", "vy", "omega")},
+                 "n_contacts": np.zeros(n, dtype=int)}
+        write_snapshots(path / "snapshots", [(0.1, table)])
+    return damage
+
+
+def base_at_one_x(path: Path):
+    lines = (path / "base_contacts.csv").read_text().splitlines()
+    rows = [line.split(",") for line in lines[1:]]
+    (path / "base_contacts.csv").write_text("\n".join([lines[0], *(",".join([r[0], "0.001", *r[2:]]) for r in rows)]) + "\n")
+
+
+def _nan_angle(data: bytes) -> bytes:
+    import csv
+    import io
+    rows = list(csv.reader(io.StringIO(data.decode())))
+    rows[1][rows[0].index("angle_deg")] = "nan"
+    out = io.StringIO()
+    csv.writer(out, lineterminator="\n").writerows(rows)
+    return out.getvalue().encode()
+
+
 def both(*prepares):
     def prepare(tmp: Path):
         for p in prepares:
@@ -160,6 +243,21 @@ TOML = [  # (file text, what the message must say)
 
 RUN = [*REFSOLVER, "run", "--quiet", "--out", "{tmp}/r"]  # a run to {tmp}/r, flags after it
 A_SWEEP = '[[config]]\nname = "a"\nn = 5\n'
+STRICT = [  # issue 35: numbers and specs parsed strictly, one line instead of argparse's usage
+    (["--n", "1e2"], "argument --n: '1e2' is not a whole number"),
+    (["--seed", "1e3"], "argument --seed: '1e3' is not a whole number"),
+    (["--threads", "1.5"], "argument --threads: '1.5' is not a whole number"),
+    (["--overwrite", "maybe"], "argument --overwrite: 'maybe' is not a boolean"),
+    (["--n", "1_0"], "argument --n: '1_0' is not a whole number"),
+    (["--mu", "０.５"], "argument --mu: '０.５' is not a number"),
+    (["--particles", "4 x 5"], "particle spec '4 x 5' is not of the form"),
+    (["--particles", "４x５"], "particle spec '４x５' is not of the form"),
+    (["--Y", "1e-300"], "the first step does not resolve the fall"),
+    (["--rho2d", "1e300"], "the first step does not resolve the fall"),
+    (["--drop-height", "1e6"], "drop_height = 1e+06 m exceeds the bound of 10 m"),
+    (["--release-speed", "1e5"], "the first step does not resolve the fall"),
+    (["--nonsense", "1"], "unrecognized arguments: --nonsense 1"),
+]
 
 CASES = [
     # ---------------------------------------------------------------- values out of range
@@ -296,6 +394,98 @@ CASES = [
          "N = 30x must be a whole number"),
     Case("value", "a YADE heap on a contact engine that does not exist",
          [*YADE, "--contact", "gjk", "--n", "5", "--out", "{tmp}/r"], 2, "contact 'gjk' is not one of"),
+    # ---------------------------------------------------------------- issue 35: parsed strictly, scales bounded
+    *(Case("strict", " ".join(flags), [*RUN, *flags], 2, message) for flags, message in STRICT),
+    Case("strict", "a config file that never ends", [*RUN, "--config", "/dev/zero"], 2,
+         "/dev/zero: cannot read TOML: not a regular file"),
+    Case("strict", "a YADE heap with --n 1e2", [*YADE, "--n", "1e2", "--out", "{tmp}/r"], 2,
+         "argument --n: '1e2' is not a whole number"),
+    Case("strict", "a YADE heap with a stiffness of 1e-300", [*YADE, "--Y", "1e-300", "--n", "5", "--out", "{tmp}/r"],
+         2, "the first step does not resolve the fall"),
+    Case("strict", "profile --min-per-bin 0", [*POST, "profile", "{tmp}/run", "--min-per-bin", "0"], 2,
+         "--min-per-bin 0: must be a positive number of particles", run()),
+    Case("strict", "profile --flank-window 0.8 0.2", [*POST, "profile", "{tmp}/run", "--flank-window", "0.8", "0.2"],
+         2, "--flank-window 0.8 0.2: must be LO < HI", run()),
+    Case("strict", "profile --min-per-bin x", [*POST, "profile", "{tmp}/run", "--min-per-bin", "x"], 2,
+         "argument --min-per-bin: 'x' is not a whole number", run()),
+    Case("strict", "a study --doc without its markers", [*POST, "study", "{tmp}/run", "--out", "{tmp}/st", "--doc",
+                                                          "{tmp}/notes.txt"], 2, "no markers", both(run(), notes)),
+    Case("strict", "compare --out a file", [*POST, "compare", "{tmp}/run", "--out", "{tmp}/notes.txt"], 2,
+         "notes.txt is a file, not a directory", both(run(), notes)),
+    Case("strict", "plot --out a file", [*POST, "plot", "{tmp}/run", "--out", "{tmp}/notes.txt"], 2,
+         "notes.txt is a file, not a directory", both(run(), notes)),
+    Case("strict", "the LIGGGHTS adapter with OUT a file", [*LIGGGHTS_ADAPTER, "run", "30", "{tmp}/notes.txt", "1"],
+         2, "is a file, not a directory", notes),
+    Case("strict", "a flag the layered protocol does not use",
+         [*RUN, "--protocol", "layered", "--n", "3", "--release-rate", "50"], 0,
+         "warning: the layered protocol does not use release_rate = 50.0", kept=lambda tmp: None),
+    # ---------------------------------------------------------------- issue 35: sweeps
+    Case("sweep", "two [[config]] of one name", [*HEAPCORE, "sweep", "{tmp}/s.toml"], 2,
+         "two [[config]] tables named 'a'", sweep_file('[[config]]\nname = "a"\nmu = 0.3\n[[config]]\nname = "a"\nmu = 0.9\n')),
+    Case("sweep", "one seed twice", [*HEAPCORE, "sweep", "{tmp}/s.toml"], 2, "[sweep] lists seed 1 twice",
+         write("s.toml", '[sweep]\nout = "runs"\nseeds = [1, 1]\n' + A_SWEEP)),
+    Case("sweep", "an unknown [sweep] key", [*HEAPCORE, "sweep", "{tmp}/s.toml"], 2,
+         "[sweep] unknown key(s) workers", write("s.toml", '[sweep]\nout = "runs"\nseeds = [1]\nworkers = 2\n' + A_SWEEP)),
+    Case("sweep", "a sweep whose out is a file", [*HEAPCORE, "sweep", "{tmp}/s.toml"], 2, "is a file, not a directory",
+         lambda tmp: (notes(tmp), write("s.toml", f'[sweep]\nout = "{tmp}/notes.txt"\nseeds = [1]\n' + A_SWEEP)(tmp))),
+    Case("sweep", "a scheduler that is no address", [*HEAPCORE, "sweep", "{tmp}/s.toml", "--scheduler", "not a url"],
+         2, "scheduler", sweep_file(A_SWEEP)),
+    # ---------------------------------------------------------------- issue 35: nothing of the user's lost
+    Case("user's files", "--overwrite of a run that holds the user's notes (synthetic)",
+         [*POST, "synthetic", "{tmp}/runB", "--base-particles", "30", "--overwrite"], 0,
+         "--overwrite replaces only what heapdip wrote there; kept: analysis, my_notes.txt", users_run, notes_kept),
+    Case("user's files", "--overwrite of a run that holds the user's notes (refsolver)",
+         [*REFSOLVER, "run", "--quiet", "--n", "3", "--overwrite", "--out", "{tmp}/runB"], 0,
+         "kept: analysis, my_notes.txt", users_run, notes_kept),
+    Case("user's files", "--out a symlink to an empty directory",
+         [*REFSOLVER, "run", "--quiet", "--n", "3", "--out", "{tmp}/L"], 0, "", link("L", "empty"), link_kept),
+    Case("user's files", "--overwrite --out a symlink to a run",
+         [*POST, "synthetic", "{tmp}/L", "--base-particles", "30", "--overwrite"], 0, "",
+         link("L", "run", run()), link_kept),
+    Case("user's files", "--out a symlink loop", [*REFSOLVER, "run", "--n", "5", "--out", "{tmp}/LOOP"], 2,
+         "LOOP: a symbolic link that loops", link("LOOP", "LOOP", lambda tmp: None)),
+    Case("user's files", "a synthetic run into a symlink loop", [*POST, "synthetic", "{tmp}/LOOP"], 1,
+         "LOOP: a symbolic link that loops", link("LOOP", "LOOP", lambda tmp: None)),
+    Case("user's files", "--out . (the working directory)", [*REFSOLVER, "run", "--n", "5", "--out", "."], 2,
+         ".: is the working directory (or holds it), which cannot be replaced"),
+    Case("user's files", "a YADE heap --out a symlink loop", [*YADE, "--n", "5", "--out", "{tmp}/LOOP"], 2,
+         "LOOP: a symbolic link that loops", link("LOOP", "LOOP", lambda tmp: None)),
+    # ---------------------------------------------------------------- issue 35: what the reader let through
+    Case("broken run", "a duplicated column in particles.csv", [*POST, "profile", "{tmp}/run"], 1,
+         "particles.csv: line 1: column 'x' appears twice in the header",
+         run(lambda p: (p / "particles.csv").write_text((p / "particles.csv").read_text().replace("id,x,y,theta", "id,x,y,x", 1)))),
+    Case("broken run", "a duplicated column, checked", [*POST, "check", "{tmp}/run"], 1, "appears twice in the header",
+         run(lambda p: (p / "particles.csv").write_text((p / "particles.csv").read_text().replace("id,x,y,theta", "id,x,y,x", 1)))),
+    Case("broken run", "contacts to a particle that is not there", [*POST, "check", "{tmp}/run"], 1,
+         "contacts.csv: line 2, column j: particle 999 is not in particles.csv",
+         run(lambda p: (p / "contacts.csv").write_text("i,j,x,y,nx,ny,fn,ft\n0,999,0,0,1,0,1,0\n"))),
+    Case("broken run", "snapshot ids that particles.csv does not have", [*POST, "vtk", "{tmp}/run"], 1,
+         "particle 999 of snapshot 1 is not in particles.csv", run(snapshot_of([0, 999]))),
+    Case("broken run", "snapshot ids that particles.csv does not have, checked", [*POST, "check", "{tmp}/run"], 1,
+         "particle 999 of snapshot 1 is not in particles.csv", run(snapshot_of([0, 999]))),
+    Case("broken run", "a snapshot folder without its index", [*POST, "check", "{tmp}/run"], 1,
+         "snapshots/index.csv: missing", run(lambda p: (snapshot_of([0, 1])(p), (p / "snapshots/index.csv").unlink()))),
+    Case("broken run", "all base contacts at one x", [*POST, "profile", "{tmp}/run"], 1,
+         "base contacts at coinciding x make a bin of zero width", run(base_at_one_x)),
+    Case("broken run", "summary.json that is a directory", [*POST, "profile", "{tmp}/run"], 1,
+         "summary.json: is not a file", run(lambda p: (p / "summary.json").mkdir())),
+    Case("broken run", "a contract version written as a number", [*POST, "check", "{tmp}/run"], 1,
+         "unknown contract_version 1.0, not a string (this heapdip reads '1.0')", run(edit_json(contract_version=1.0))),
+    Case("broken run", "a row count written as text", [*POST, "check", "{tmp}/run"], 1,
+         "counts.particles = '60' is not a whole number of rows", run(edit_json(counts={"particles": "60"}))),
+    Case("broken study", "a study's runs.csv that is empty", [*POST, "contrast", "{tmp}/st", "--out", "{tmp}/e"], 1,
+         "st/runs.csv: empty", study(runs_csv(lambda d: b""))),
+    Case("broken study", "a study's runs.csv that is binary", [*POST, "contrast", "{tmp}/st", "--out", "{tmp}/e"], 1,
+         "st/runs.csv: is not a UTF-8 CSV table", study(runs_csv(lambda d: b"\xff\xfe\x00\x01\n"))),
+    Case("broken study", "a study's runs.csv without an engine column",
+         [*POST, "contrast", "{tmp}/st", "--out", "{tmp}/e"], 1, "st/runs.csv: missing column(s) engine",
+         study(runs_csv(lambda d: d.replace(b",engine,", b",engin,", 1)))),
+    Case("broken study", "a study's runs.csv cut mid-row", [*POST, "contrast", "{tmp}/st", "--out", "{tmp}/e"], 1,
+         "st/runs.csv: last line is incomplete", study(runs_csv(lambda d: d[:len(d) // 2]))),
+    Case("broken study", "a study's runs.csv with a NaN angle", [*POST, "contrast", "{tmp}/st", "--out", "{tmp}/e"], 1,
+         "column angle_deg: nan is not a finite number", study(runs_csv(lambda d: _nan_angle(d)))),
+    Case("broken study", "a study's runs.csv with a row twice", [*POST, "contrast", "{tmp}/st", "--out", "{tmp}/e"], 1,
+         "is listed twice", study(runs_csv(lambda d: d + d.splitlines(keepends=True)[1]))),
     Case("value", "a YADE heap of particles 200 mm wide",
          [*YADE, "--particles", "200x200", "--n", "5", "--out", "{tmp}/r"], 2, "exceeds 0.25 of the drop height"),
 ]

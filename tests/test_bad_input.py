@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from heapcore.__main__ import main as heapcore_main
+from liggghts_adapter.__main__ import main as liggghts_main
 from postprocess import cli as post_cli
 from refsolver.cli import main
 from tests.bad_inputs import CASES, FLAGS, TOML
@@ -104,11 +106,15 @@ def test_every_case_of_the_table(capsys, tmp_path, case):
     before = tree(tmp_path)
     words = case.words(tmp_path)
     if case.engine == "python":  # in this process: `python -m refsolver|postprocess ARGS`
-        entry = {"refsolver": main, "postprocess": post_cli.main}[words[2]]
+        entry = {"refsolver": main, "postprocess": post_cli.main, "heapcore": heapcore_main,
+                 "liggghts_adapter": liggghts_main}[words[2]]
         status = entry(words[3:])
         err = capsys.readouterr().err.strip()
     else:
         r = subprocess.run(words, cwd=ROOT, capture_output=True, text=True, timeout=30)
         status, err = r.returncode, r.stderr.strip()
     assert status == case.status and case.message in err and err.count("\n") == 0, (status, err)
-    assert tree(tmp_path) == before
+    if case.kept is None:  # refused: nothing written, nothing deleted
+        assert tree(tmp_path) == before
+    else:  # written, and nothing of the user's lost
+        assert case.kept(tmp_path) is None, case.kept(tmp_path)

@@ -27,7 +27,9 @@ Every case below was run from a shell by `tools/bad_input_table.py` (the cases a
 `tests/bad_inputs.py`; `tests/test_bad_input.py` runs all but YADE's in `make test`). Exit status 2
 means a value, a flag or a path the command cannot take; 1 means data it cannot read or measure
 (a broken run directory) or a write it refuses. "kept" says that the command left its working
-directory as it found it, file by file: nothing written, nothing deleted. Paths are shortened to
+directory as it found it, file by file: nothing written, nothing deleted; "written; the user's
+files kept", for a command that must succeed, that it wrote its run and lost nothing of the
+user's (their notes beside a run that --overwrite replaces, a symlink given as --out). Paths are shortened to
 `{tmp}`, the case's directory.
 
 The bounds on sizes (`heapcore/config.py`): at most 100 000 particles (25 times the paper's
@@ -55,7 +57,16 @@ def run_case(case, tmp: Path) -> tuple[str, str, bool]:
     if words[0] == "yade":  # YADE's own start-up lines come before the script's
         lines = [ln for ln in lines if "error" in ln.lower() or "Traceback" in ln] or lines[-1:]
     line = " / ".join(lines) if len(lines) <= 2 else f"{len(lines)} lines: {lines[-1]}"
-    return str(r.returncode), line.replace(str(tmp), "{tmp}"), tree(tmp) == before
+    kept = tree(tmp) == before if case.kept is None else case.kept(tmp) is None
+    return str(r.returncode), line.replace(str(tmp), "{tmp}"), kept
+
+
+def _directory(case, kept: bool) -> str:
+    """The table's last column: the directory as it was, or, for a case that writes, the user's
+    files in it as they were."""
+    if not kept:
+        return "**changed**"
+    return "kept" if case.kept is None else "written; the user's files kept"
 
 
 def main(argv=None) -> int:
@@ -72,7 +83,7 @@ def main(argv=None) -> int:
               file=sys.stderr)
         command = " ".join(w if w.startswith("{tmp}") or " " not in w else repr(w) for w in case.command)
         rows.append(f"| {i} | {case.klass} | {case.what} | `{_cell(command)}` | {status} | "
-                    f"{_cell(line)} | {'kept' if kept else '**changed**'} |")
+                    f"{_cell(line)} | {_directory(case, kept)} |")
     table = ["| # | class | input | command | exit | what it printed | directory |",
              "|---|---|---|---|---|---|---|", *rows]
     took = time.perf_counter() - t0
