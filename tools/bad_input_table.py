@@ -37,8 +37,10 @@ largest heap); full ellipse axes from 0.1 mm up to a quarter of the drop height;
 least 1e-7 s, given or derived; at most as many numba threads as the machine has cores.
 
 Outside the table: the run lock taken through a symlink (`test_the_lock_is_the_same_through_a_symlink`),
-kill-and-resume at any instant (`tests/test_resume.py`), and the contract's malformed-file cases
-(`tests/test_contract.py`, 21 more).
+kill-and-resume at any instant, run.json compared too (`tests/test_resume.py`), the contract's
+malformed-file cases (`tests/test_contract.py`, 29 more, and 7 broken snapshot folders), and the
+user's files through a full disk, a read-only directory and a kill mid-write, and YADE's stop at
+the first checkpoint that cannot be written (`tests/test_user_files.py`).
 
 """
 
