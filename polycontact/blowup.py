@@ -39,6 +39,7 @@ class BlowUpGuard:
     height: float = 10.0  # m above the base
     max_overlap: float = 0.5  # fraction of the smaller particle's area
     max_energy_gain: float = 0.1  # fraction of the energy brought in
+    box: tuple | None = None  # (xmin, xmax, ymin, ymax), m: a scene's domain instead of the heap's
 
     def check(self, sim):
         s = sim.state
@@ -52,12 +53,17 @@ class BlowUpGuard:
             raise EngineError(f"blow-up {where}: particle {int(np.argmax(bad))} has a non-finite "
                               f"position or velocity (dt = {sim.dt:.3g} s)")
         x, y, r = pos[:, 0], pos[:, 1], s.radius[:n]
-        out = (np.abs(x) > self.half_width) | (y < -r) | (y > self.height)
+        if self.box is None:
+            out = (np.abs(x) > self.half_width) | (y < -r) | (y > self.height)
+            domain = f"|x| <= {self.half_width:g}, -r <= y <= {self.height:g}"
+        else:
+            x0, x1, y0, y1 = self.box
+            out = (x < x0) | (x > x1) | (y < y0) | (y > y1)
+            domain = f"{x0:g} <= x <= {x1:g}, {y0:g} <= y <= {y1:g}"
         if out.any():
             k = int(np.argmax(out))
             raise EngineError(f"blow-up {where}: particle {k} left the domain at x = {x[k]:.4g} m, "
-                              f"y = {y[k]:.4g} m (|x| <= {self.half_width:g}, "
-                              f"-r <= y <= {self.height:g})")
+                              f"y = {y[k]:.4g} m ({domain})")
         energy = sim.mechanical_energy()
         if energy.sum() > (1.0 + self.max_energy_gain) * s.energy_in:
             k = int(np.argmax(energy))

@@ -84,6 +84,19 @@ def base_kinematics(rx, ry, vx, w, m, I):
     return l1, vt, m_t
 
 
+def wall_kinematics(rx, ry, vx, vy, w, ux, uy, nx, ny, m, I):
+    """A body on a wall of infinite mass and any orientation, fixed or moving (polycontact.walls):
+    lever arm r = S - x_c (m), the body's velocity (m/s) and spin (rad/s), the wall's velocity at
+    S (ux, uy) (m/s), the unit normal (nx, ny) from the wall into the body, mass (kg) and moment
+    of inertia (kg m^2). The wall is body i, the body j of ``pair_kinematics`` (v_t: the body's
+    velocity relative to the wall's at S, along t = n turned by +90 degrees). Returns (l1 (m),
+    v_t (m/s), m_t (kg)); m_red is the body's mass."""
+    l1 = math.sqrt(rx * rx + ry * ry)
+    vt = ((vx - w * ry) - ux) * (-ny) + ((vy + w * rx) - uy) * nx
+    m_t = 1.0 / (1.0 / m + l1 * l1 / I)
+    return l1, vt, m_t
+
+
 def force_on_j(fn, ft, nx, ny):
     """The contact force on body j (N), F_n n - F_t t with t = (-ny, nx). (The base's on a body,
     n = (0, 1), is (F_t, F_n): the engines write it so, without the products by 0 and 1.)"""

@@ -26,6 +26,9 @@ PAIR_COLUMNS = 11  # pair_out: A, F_t,el, F_n, F_t, Sx, Sy, nx, ny, the force on
 FORCE_POINT_CHORD = 0  # S = middle of the chord (the paper)
 FORCE_POINT_CENTROID = 1  # S = centroid of the overlap polygon (the later book code)
 
+NO_BASE = -1.0  # LawParameters.floor_thickness of a scene without the built-in base: its walls
+                # are polycontact.walls' (a YADE scene of yade_scripts/plugin.py)
+
 
 # The kernels' arguments, as records (named tuples, which numba compiles as structs): the
 # parameters of the law, the particles, the candidate pairs with their history, the base
@@ -47,7 +50,7 @@ LawParameters = namedtuple("LawParameters", [
     "length_factor",   # l = length_factor l1 l2 / (l1 + l2)
     "approach_cap",    # the largest normal damping force on approach, in units of F_el; 0: none
     "floor_thickness", # m: 0, the base is the half-plane y <= 0 (l2 infinite); > 0, a slab of this
-                       # thickness under y = 0, whose centroid (0, -thickness / 2) gives l2
+                       # thickness under y = 0, whose centroid (0, -thickness / 2) gives l2; NO_BASE: none
 ])
 # (Debian's numba 0.56 cannot pass a record of more than 15 fields into a parallel loop: keep it so)
 Bodies = namedtuple("Bodies", [
@@ -236,7 +239,7 @@ def evaluate(pos, vel, n, bodies, pairs, base, law, out, stats):
         fx_i, fy_i, tq_i = 0.0, 0.0, 0.0
         for k in range(6):
             base_out[i, k] = 0.0
-        if aabb[i, 2] < 0.0:
+        if aabb[i, 2] < 0.0 and law.floor_thickness >= 0.0:
             fx_i, fy_i, tq_i = _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base, law, base_out)
         for q in range(second_of[i], second_of[i + 1]):
             p = of_second[q]

@@ -277,6 +277,15 @@ class ContactModel:
         history committed as a leapfrog step commits it, the step counted. Gravity is the outside
         integrator's. Returns (n_active, 3): the contacts' Fx, Fy (N) and torque (N m) on each
         particle."""
+        self._contact_step(pos, vel)
+        s = self.state
+        n = s.n_active
+        acc = self._out.acc[:n]
+        return np.stack([acc[:, 0] * s.mass[:n], acc[:, 1] * s.mass[:n], acc[:, 2] * s.inertia[:n]], axis=1)
+
+    def _contact_step(self, pos: np.ndarray, vel: np.ndarray):
+        """contact_forces' step: the state taken, the forces into ``_out``, the history
+        committed, the step counted."""
         s = self.state
         n = s.n_active
         s.motion[0, :n] = pos
@@ -294,8 +303,6 @@ class ContactModel:
         if s.averaging:
             s.avg_samples += 1
         s.time = s.step * self.dt
-        acc = self._out.acc[:n]
-        return np.stack([acc[:, 0] * s.mass[:n], acc[:, 1] * s.mass[:n], acc[:, 2] * s.inertia[:n]], axis=1)
 
     def start_averaging(self):
         s = self.state
