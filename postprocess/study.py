@@ -205,8 +205,9 @@ def format_fold_axes_table(table: pd.DataFrame) -> str:
         for axis in AXES:
             if not np.isfinite(r[f"dip_bins_{axis}"]):
                 continue
+            offset, se = 1e3 * r[f"{axis}_offset_m"], 1e3 * r[f"{axis}_offset_m_se"]
             lines.append(f"| {r['configuration']} | {r['runs']} | {axis} | "
-                         + plus_minus(1e3 * r[f"{axis}_offset_m"], 1e3 * r[f"{axis}_offset_m_se"], "%+.1f") + " | "
+                         + (f"{offset:+.1f}" + (f" ± {se:.1f}" if np.isfinite(se) else "")) + " | "
                          + " | ".join(plus_minus(r[f"{m}_{axis}"], r[f"{m}_{axis}_se"], "%.3f")
                                       for m in ("dip_bins", "dip_fit", "centre_next")) + " |")
     return "\n".join(lines)
