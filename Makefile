@@ -5,7 +5,8 @@ OUT     ?= runs/demo
 N       ?= 30
 NP      ?= 1
 WORKERS ?= 2
-# the paper study (docs/results.md): CONFIG=wedge-4x5 (a [[config]] of sweeps/paper.toml) runs one
+# the paper study (docs/investigations/paper-study.md): CONFIG=wedge-4x5 (a [[config]] of
+# sweeps/paper.toml) runs one
 ONLY     = $(if $(CONFIG),--only $(CONFIG))
 # yade-heap and liggghts-heap write to OUT when it is given, else to runs/yade-N, runs/lig-N
 YADE_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/yade-$(N))
@@ -24,7 +25,7 @@ help:
 	@echo "make bench [BENCH_ARGS='--n 200 1000']   the three engines' cost per particle-step -> docs/performance.md"
 	@echo "make paper-refsolver [CONFIG=wedge-4x5] [WORKERS=2]   the paper's heaps x 5 seeds, 2-h resumable chunks"
 	@echo "make paper-liggghts | paper-yade | paper-study   the sphere baseline, the YADE cross-check, the tables"
-	@echo "make paper      all of the paper study, resumable (hours to days on 2 cores; docs/results.md)"
+	@echo "make paper      all of the paper study, resumable (hours to days on 2 cores; docs/investigations/paper-study.md)"
 
 setup:
 	@bash tools/setup.sh
@@ -63,9 +64,9 @@ paper-yade: setup
 
 paper-study: setup
 	@mkdir -p runs/paper runs/paper-small  # a new machine has none: the committed heaps are carried
-	$(PY) -m postprocess study runs/paper --out docs/data/paper --img docs/img/paper --doc docs/results.md
+	$(PY) -m postprocess study runs/paper --out docs/data/paper --img docs/img/paper --doc docs/investigations/paper-study.md
 	$(PY) -m postprocess study runs/paper-small --min-per-bin 3 --out docs/data/paper-small \
-	    --img docs/img/paper-small --doc docs/results.md
+	    --img docs/img/paper-small --doc docs/investigations/paper-study.md
 
 paper: paper-liggghts paper-refsolver paper-yade paper-study
 

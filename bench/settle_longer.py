@@ -6,8 +6,9 @@ Purpose  Many committed heaps carry settled = False: their largest speed or mean
          This builds a few such heaps twice, with settle_max_time 5 s and 10 s: the two runs are
          the same heap step for step up to the end of the first one's settling (refsolver is
          deterministic), so any difference between their measures is what 5 s more of settling
-         does. Default: 300-particle 4 x 5 wedges at the corner of docs/results.md (gamma_n 4,
-         mu 1, 50/s from 0.20 m, leapfrog), the heap a new user found unsettled.
+         does. Default: 300-particle 4 x 5 wedges at the corner of
+         docs/investigations/growth-and-dip.md (gamma_n 4, mu 1, 50/s from 0.20 m, leapfrog), the
+         heap a new user found unsettled.
 Run      .venv/bin/python bench/settle_longer.py [--n 300] [--seeds 1 2 3] [--out runs/settle-longer]
 Prints   a Markdown table: per heap, the end state and the measures after 5 s and after 10 s.
 """

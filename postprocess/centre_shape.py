@@ -1,4 +1,5 @@
-"""The shape of the base pressure at the centre, by protocol (docs/results.md, "Discussion").
+"""The shape of the base pressure at the centre, by protocol (docs/investigations/paper-study.md,
+"Discussion").
 
 p(0)/max (``pressure``) says whether a heap's profile has a minimum at the centre. It is 1 for a
 profile that peaks there and for one that is flat there, so it cannot tell a pointed top from a

@@ -1,6 +1,6 @@
 """The same heaps in two engines: each measure's mean over seeds per engine, and every engine's
-difference from the reference engine in standard errors (docs/results.md, "YADE at the paper's
-scale").
+difference from the reference engine in standard errors (docs/investigations/yade-paper-scale.md,
+"The same heaps in both engines").
 
 A heap kind is a protocol and a particle spec at one particle count; heaps of one kind built by
 different engines at the same parameters are the same experiment, so their measures should agree

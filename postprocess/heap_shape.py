@@ -1,4 +1,5 @@
-"""Do a heap's height, angle and particle count fit one triangle? (docs/results.md, "Discussion")
+"""Do a heap's height, angle and particle count fit one triangle?
+(docs/investigations/paper-study.md, "Discussion")
 
 A heap of height h whose flanks stand at theta would, as a triangle, have the cross section
 h^2 / tan(theta) (m^2). Its particles cover A_p, the sum of their areas. The ratio

@@ -310,7 +310,7 @@ def test_rocking_damping_stops_a_rolling_heptagon_that_the_papers_law_lets_roll(
     """The paper's damping acts on dA/dt, which a rocking about the contact leaves at zero, so a
     heptagon at 0.3 m/s runs about 2.8 cm (docs/refsolver.md, "Rocking damping"); the dashpot
     spread along the chord, x10, stops it about where a rigid heptagon whose corners strike
-    plastically would stop, 1.1 cm on (docs/results.md)."""
+    plastically would stop, 1.1 cm on (docs/investigations/growth-and-dip.md)."""
     paper, damped = _rolling_heptagon(0.0), _rolling_heptagon(10.0)
     assert paper > 0.02
     assert 0.0 < damped < 0.6 * paper and damped < 0.015

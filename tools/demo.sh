@@ -14,8 +14,8 @@ yade -n -x yade_scripts/env_check.py 2>/dev/null | grep HEAPDIP-ENV || echo "yad
 
 echo "== refsolver: a wedge heap of 250 polydisperse heptagons 2-5.5 x 2-5.5 mm (about a minute)"
 # the paper's heap with the strongest dip (its Sec. 4.3), at the corner of the model that
-# docs/results.md found nearest the paper's strata (leapfrog, gamma_n 4, mu 1, 50 particles per
-# second from 20 cm). Seeds 1-3 stand at 31.9, 28.1 and 26.2 degrees (paper 28; docs/refsolver.md,
+# docs/investigations/growth-and-dip.md found nearest the paper's strata (leapfrog, gamma_n 4, mu 1,
+# 50 particles per second from 20 cm). Seeds 1-3 stand at 31.9, 28.1 and 26.2 degrees (paper 28; docs/refsolver.md,
 # "The demo's heap"); at the paper's own gamma_n 0.5 and mu 0.6 a heap this small spreads flat
 W="$OUT/wedge-250"
 if [ -f "$W/run.json" ]; then
