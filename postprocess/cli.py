@@ -82,20 +82,19 @@ def cmd_plot(args):
         out = Path(args.out) if args.out else run.path
         out.mkdir(parents=True, exist_ok=True)
         stem = "" if not args.out else f"{run.path.name}-"
-        chains = plot_force_chains(run, out / f"{stem}force_chains.png")
+        # a figure with nothing to show is not written: no force chains without contacts.csv
+        chains = [c for c in [plot_force_chains(run, out / f"{stem}force_chains.png")] if c is not None]
         try:
             m = _measure(path, args)
         except AnalysisError:  # still draw the particles: the picture shows what went wrong
-            print(f"wrote {plot_heap(run, out / f'{stem}heap.png')} and {chains}")
+            print("wrote " + ", ".join(map(str, [plot_heap(run, out / f'{stem}heap.png'), *chains])))
             raise
-        a = plot_profile(m, out / f"{stem}profile.png")
-        b = plot_heap(run, out / f"{stem}heap.png", m)
-        inner = ""
+        figures = [plot_profile(m, out / f"{stem}profile.png"), plot_heap(run, out / f"{stem}heap.png", m), *chains]
         if run.contacts is not None:  # the stress field needs the particle contacts
             from postprocess.inside import measure_inside
             from postprocess.plot import plot_stress
-            inner = f", {plot_stress(measure_inside(run), out / f'{stem}stress.png')}"
-        print(f"wrote {a}, {b}, {chains}{inner}")
+            figures.append(plot_stress(measure_inside(run), out / f"{stem}stress.png"))
+        print("wrote " + ", ".join(map(str, figures)))
 
 
 def cmd_vtk(args):

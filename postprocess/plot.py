@@ -21,6 +21,24 @@ def _label(m: Measurement) -> str:
     return f"{meta['engine']} {meta['protocol']} {meta['particles'].get('spec', meta['particles']['shape'])}"
 
 
+def fit_reach(pr, points: int = 200) -> np.ndarray:
+    """Where a profile's quartic may be drawn: s from 0 to the centre of the outermost bin it
+    was fitted to, and no farther than the fit stays above zero (a fit drawn beyond its data, or
+    below the base, would show what no bin says)."""
+    inside = pr.s[pr.s <= pr.fit_extent]
+    s = np.linspace(0.0, float(inside.max()) if inside.size else 0.0, points)
+    below = np.flatnonzero(pr.fit(s) < 0.0)
+    return s[:below[0]] if below.size else s
+
+
+def flank_segment(repose, side: str, height: float) -> tuple[np.ndarray, np.ndarray]:
+    """The flank fit of one side drawn only between the heights it was fitted on (the flank
+    window, fractions of h): (x (2,), y (2,)) in m."""
+    slope, intercept = repose.fits[side]
+    y = np.array(repose.window) * height
+    return (y - intercept) / slope, y
+
+
 def plot_profile(m: Measurement, path: Path) -> Path:
     """p / (g rho h) against x / R, both halves and the folded fit."""
     pr = m.profile
@@ -28,7 +46,7 @@ def plot_profile(m: Measurement, path: Path) -> Path:
     ax.plot(-pr.s, pr.p_left / pr.norm, "o", ms=4, color="tab:blue", label="left half")
     ax.plot(pr.s, pr.p_right / pr.norm, "s", ms=4, color="tab:orange", label="right half")
     ax.plot(pr.s, pr.p_norm, "k.", ms=6, label="folded mean")
-    s = np.linspace(0.0, min(1.0, pr.s.max()), 200)
+    s = fit_reach(pr)
     ax.plot(np.r_[-s[::-1], s], np.r_[pr.fit(s[::-1]), pr.fit(s)], "k-", lw=1.2,
             label=f"4th-order fit (dip {pr.dip_ratio_fit:.2f})")
     ax.axhline(0, color="0.7", lw=0.5)
@@ -78,11 +96,14 @@ def plot_heap(run, path: Path, m: Measurement | None = None, bands: int = 10, la
     outlines = run.world_outlines()
     fig, ax, points_per_m = _heap_axes(outlines)
     ax.add_collection(PolyCollection(outlines, facecolors=shade[band], edgecolors="k", linewidths=0.1))
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+    strata = matplotlib.cm.ScalarMappable(norm=BoundaryNorm(edges, len(edges) - 1), cmap=ListedColormap(shade))
+    fig.colorbar(strata, ax=ax, fraction=0.02, pad=0.01).set_label("release time [s] (strata)", fontsize=8)
     if m is not None:
-        xs = np.r_[m.repose.foot_left, m.surface.centre, m.repose.foot_right]
-        ax.plot(xs[:2], np.polyval(m.repose.fits["left"], xs[:2]), "r--", lw=0.8)
-        ax.plot(xs[1:], np.polyval(m.repose.fits["right"], xs[1:]), "r--", lw=0.8,
-                label=f"flank fits: {m.repose.left_deg:.1f} / {m.repose.right_deg:.1f} deg")
+        lo, hi = m.repose.window
+        for side, label in (("left", None), ("right", f"flank fits over {lo:g}-{hi:g} h: "
+                                                      f"{m.repose.left_deg:.1f} / {m.repose.right_deg:.1f} deg")):
+            ax.plot(*flank_segment(m.repose, side, m.surface.height), "r-", lw=1.2, label=label)
         ax.legend(fontsize=8, loc="upper right")
     _base_and_axes(ax)
     meta = run.meta
@@ -100,14 +121,16 @@ def plot_heap(run, path: Path, m: Measurement | None = None, bands: int = 10, la
     return path
 
 
-def plot_force_chains(run, path: Path, label: str = "") -> Path:
+def plot_force_chains(run, path: Path, label: str = "") -> Path | None:
     """The contact network as in granular papers: a line from centre to centre for every
     particle contact (and to the force point for every base contact), its width proportional to
-    the normal force fn, over the particles in light grey. Needs contacts.csv (the engines that
-    write it: refsolver and YADE); without it the base contacts alone are drawn, and the title
-    says so."""
+    the normal force fn, over the particles in light grey. Needs contacts.csv (every engine
+    writes it; a synthetic heap has none): without it there are no chains to show, and no
+    figure is written (None)."""
     from matplotlib.collections import LineCollection
     p, c = run.particles, run.contacts
+    if c is None:
+        return None
     segs, fn, _, _ = run.contact_network()
     outlines = run.world_outlines()
     fig, ax, points_per_m = _heap_axes(outlines)
@@ -122,7 +145,7 @@ def plot_force_chains(run, path: Path, label: str = "") -> Path:
     _base_and_axes(ax)
     meta = run.meta
     label = label or f"{meta['engine']} {meta['protocol']} {meta['particles'].get('spec', '')}"
-    what = (f"{len(c['i'])} contacts" if c is not None else "no contacts.csv: base contacts only")
+    what = f"{len(c['i'])} contacts"
     ax.set_title(f"{label}: force chains, {what}; line width proportional to fn "
                  f"(mean {mean:.3g} N)", fontsize=9)
     fig.tight_layout()
@@ -144,10 +167,13 @@ def plot_compare(groups: list[dict], path: Path) -> Path:
         color = f"C{k % 10}"
         for m in g["measurements"]:
             a0.plot(m.profile.s, m.profile.p_norm, ".", color=color, alpha=0.7, ms=5)
-        coef = np.mean([m.profile.fit_coef for m in g["measurements"]], axis=0)
-        reach = s[s <= min(m.profile.fit_extent for m in g["measurements"])]  # only over the fitted bins
-        a0.plot(reach, coef[0] + coef[1] * reach ** 2 + coef[2] * reach ** 4, "-", color=color,
-                label=f"{g['label']} ({len(g['measurements'])} runs)")
+        if len(g["measurements"]) < 2:  # one heap is no mean: its bins alone, and the legend says so
+            a0.plot([], [], ".", color=color, label=f"{g['label']} (1 run: no mean drawn)")
+        else:
+            coef = np.mean([m.profile.fit_coef for m in g["measurements"]], axis=0)
+            reach = s[s <= min(fit_reach(m.profile).max() for m in g["measurements"])]  # only over the fitted bins
+            a0.plot(reach, coef[0] + coef[1] * reach ** 2 + coef[2] * reach ** 4, "-", color=color,
+                    label=f"{g['label']} ({len(g['measurements'])} runs)")
         a1.errorbar(k, g["angle"], yerr=np.nan_to_num(g["angle_se"]), fmt="o", color=color, capsize=3)
         if g["paper"]:
             a1.plot(k, g["paper"]["angle_deg"], "k*", ms=9)
