@@ -155,6 +155,9 @@ def cmd_stress(args):
         img.mkdir(parents=True, exist_ok=True)
         files.append(plot_inside_ensemble(means, img / "inside.png"))
         print((Path(args.ensemble) / "inside.md").read_text())
+        if args.doc:
+            _fill_doc(Path(args.doc), Path(args.ensemble).name, (Path(args.ensemble) / "inside.md").read_text().strip(),
+                      block="inside")
         print("wrote " + ", ".join(map(str, files)))
 
 
@@ -420,6 +423,8 @@ def parser() -> argparse.ArgumentParser:
                                                     "heap-scaled grid: inside_mean.csv, inside_fabric.csv, "
                                                     "inside.md and inside.png in OUT")
     p.add_argument("--img", help="folder for inside.png (default: the --ensemble folder)")
+    p.add_argument("--doc", help="a Markdown file whose inside:NAME markers (NAME = the --ensemble folder's "
+                                 "name) get the ensemble's table")
     p.set_defaults(func=cmd_stress)
     p = sub.add_parser("compare", help="one table and plot across runs and engines")
     p.add_argument("runs", nargs="+")
