@@ -129,9 +129,18 @@ def contacts(dump: dict, pairs: dict, path="contacts.dump") -> dict:
     nx, ny = dx / d, dy / d
     fn = fx * nx + fy * ny
     ft = -(fx * -ny + fy * nx)  # force on j = fn n - ft t, t = (-ny, nx)
-    order = np.lexsort((j, i))
+    # a pair whose dashpot pulls as it separates (fn < 0, Hertz with damping in a heap not yet
+    # at rest) is no pressing contact: contacts.csv holds none (the contract's fn >= 0); how many
+    # were left out, and the largest pull, are returned under PULLING for run.json
+    pressing = fn >= 0.0
+    order = np.lexsort((j[pressing], i[pressing]))
     table = {"i": i, "j": j, "x": cx, "y": cy, "nx": nx, "ny": ny, "fn": fn, "ft": ft}
-    return {k: v[order] for k, v in table.items()}
+    out = {k: v[pressing][order] for k, v in table.items()}
+    out[PULLING] = (int((~pressing).sum()), float(-fn[~pressing].min()) if (~pressing).any() else 0.0)
+    return out
+
+
+PULLING = "pulling_left_out"  # contacts()'s entry: (pairs left out for fn < 0, the largest pull in N)
 
 
 def read_summary(path) -> dict:
@@ -193,6 +202,7 @@ def convert(raw, out, overwrite: bool = False) -> Path:
     pairs = None
     if (raw / "contacts.dump").exists():  # the output of the deck before it dumped contacts: no contacts.csv
         pairs = contacts(dump, read_contacts(raw / "contacts.dump"), raw / "contacts.dump")
+        pulling = pairs.pop(PULLING)
     requested = int(s["N_requested"])
     status, reason = "complete", ""
     if n != requested:
@@ -230,7 +240,8 @@ def convert(raw, out, overwrite: bool = False) -> Path:
                      "contacts": ("the sphere-sphere contacts at the end (compute pair/gran/local, not averaged): "
                                   "force point LIGGGHTS's contact point, n from i's centre to j's in the x-z plane, "
                                   "force on j = fn n - ft t (t = n turned by +90 degrees); contacts with base "
-                                  "spheres left out") if pairs is not None else
+                                  f"spheres left out, and {pulling[0]} pairs whose dashpot pulled (fn < 0, at most "
+                                  f"{pulling[1]:.3g} N)") if pairs is not None else
                                  "none (the raw output has no contacts.dump)",
                      "t_release": "k / rate for the k-th sphere (wedge: one per insertion) or the time of the "
                                   "sphere's layer (layered)", "raw_output": str(raw)},

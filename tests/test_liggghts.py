@@ -236,6 +236,17 @@ def test_contact_conversion_on_a_hand_written_dump(tmp_path):
     assert run.base_contacts["particle_id"].tolist() == [-1] and np.allclose(run.base_contacts["fn"], 1.5)
 
 
+def test_a_pulling_pair_is_left_out_and_counted(tmp_path):
+    """A pair whose dashpot pulls (fn < 0: the (3, 11) pair's force reversed) is no contact of the
+    contract's (fn >= 0): left out of contacts.csv, counted with its pull in run.json."""
+    raw = _write_raw(tmp_path / "raw")
+    text = (raw / "contacts.dump").read_text().replace("3 11 0 -0.8 -0.02 0.65", "3 11 0 0.8 -0.02 -0.65")
+    (raw / "contacts.dump").write_text(text)
+    run = read_run(convert(raw, tmp_path / "run"))
+    assert run.contacts["j"].tolist() == [1] and run.meta["counts"]["contacts"] == 1
+    assert "1 pairs whose dashpot pulled (fn < 0, at most 1 N)" in run.meta["liggghts"]["contacts"]
+
+
 def test_raw_output_without_contacts_converts_as_before(tmp_path):
     """Output of the deck before it dumped contacts: the same run directory, without contacts.csv."""
     with_c = read_run(convert(_write_raw(tmp_path / "raw"), tmp_path / "run"))
