@@ -14,8 +14,10 @@ meshio), for any engine: what a DEM user looks at first.
   sxx, sxy, syx, syy, pressure, shear (N/m, compression positive), stress_ratio,
   major_tilt_deg, inside (1 inside the heap) and the major principal direction as a vector
   scaled by the shear (``major``).
-- For a run with snapshots (``--snapshot-every``): ``growth/particles_NNNN.vtu`` (with velocity
-  vx, vy in m/s and omega in rad/s) and ``growth.pvd``, the time series ParaView plays.
+- For a run with snapshots (``--snapshot-every``): ``growth/particles_NNNN.vtu`` (the arrays of
+  particles.vtu, the final heap's strata included, with velocity vx, vy in m/s, omega in rad/s
+  and n_contacts) and ``growth.pvd``, the time series ParaView plays; a snapshot with no
+  particle in play yet is left out.
 """
 from __future__ import annotations
 
@@ -79,9 +81,16 @@ def base_mesh(run: Run, margin: float = 0.05) -> meshio.Mesh:
 
 
 def snapshot_mesh(run: Run, table: dict) -> meshio.Mesh:
-    """A snapshot's particles (those released by then) with their velocities."""
-    data = {"id": table["id"], "vx": table["vx"], "vy": table["vy"], "omega": table["omega"],
-            "n_contacts": table["n_contacts"]}
+    """A snapshot's particles (those released by then) with every array the final frame has
+    (id, mass, area, t_release, stratum: the final heap's strata, so a particle keeps its colour
+    through the series) and their velocities and contact counts."""
+    p = run.particles
+    row = {int(i): k for k, i in enumerate(p["id"])}
+    rows = np.array([row[int(i)] for i in table["id"]], dtype=np.int64)
+    final_strata = strata(p["t_release"])
+    data = {"id": table["id"], "mass": p["mass"][rows], "area": p["area"][rows],
+            "t_release": p["t_release"][rows], "stratum": final_strata[rows],
+            "vx": table["vx"], "vy": table["vy"], "omega": table["omega"], "n_contacts": table["n_contacts"]}
     return _polygons(run.world_outlines(DISC_SIDES, poses=table), data)
 
 
@@ -129,6 +138,8 @@ def write_vtk(run: Run, out) -> list[Path]:
         (out / "growth").mkdir(exist_ok=True)
         entries = []
         for k, (t, table) in enumerate(snaps, start=1):
+            if len(table["id"]) == 0:  # before the first particle is in play: a frame nothing could read
+                continue
             name = f"growth/particles_{k:04d}.vtu"
             meshio.write(out / name, snapshot_mesh(run, table))
             entries.append((t, name))

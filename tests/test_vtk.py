@@ -46,12 +46,44 @@ def test_vtk_files_hold_the_particles_contacts_and_forces(layered_heap, tmp_path
 
 def test_a_run_with_snapshots_gets_a_time_series(layered_heap, tmp_path):
     cli.main(["vtk", str(layered_heap.path), "--out", str(tmp_path / "vtk")])
-    snaps = read_snapshots(layered_heap.path)
+    snaps = [(t, s) for t, s in read_snapshots(layered_heap.path) if len(s["id"])]  # empty ones left out
     sets = ET.parse(tmp_path / "vtk" / "growth.pvd").getroot().findall("./Collection/DataSet")
     assert len(sets) == len(snaps) >= 2
     assert [float(d.get("timestep")) for d in sets] == [t for t, _ in snaps]
     last = meshio.read(tmp_path / "vtk" / sets[-1].get("file"))
     assert np.allclose(np.concatenate(last.cell_data["vx"]), snaps[-1][1]["vx"])
+    # every frame reads back with the final frame's arrays; a particle keeps its stratum
+    final = meshio.read(tmp_path / "vtk" / "particles.vtu")
+    stratum = dict(zip(np.concatenate(final.cell_data["id"]).tolist(), np.concatenate(final.cell_data["stratum"])))
+    for d in sets:
+        frame = meshio.read(tmp_path / "vtk" / d.get("file"))
+        assert set(final.cell_data) <= set(frame.cell_data)
+        ids = np.concatenate(frame.cell_data["id"]).tolist()
+        assert np.concatenate(frame.cell_data["stratum"]).tolist() == [stratum[i] for i in ids]
+
+
+def test_a_wedge_whose_first_snapshot_is_empty_reads_back(tmp_path):
+    """The wedge's first snapshot (t = 0) holds no particle yet: it is left out of the series,
+    and every frame written reads back (meshio once failed on an empty one)."""
+    out = tmp_path / "wedge"
+    assert refsolver(["run", "--protocol", "wedge", "--n", "12", "--seed", "1", "--settle-max-time", "0.05",
+                      "--average-time", "0.01", "--snapshot-every", "0.1", "--integrator", "leapfrog",
+                      "--threads", "1", "--quiet", "--out", str(out)]) == 0
+    assert len(read_snapshots(out)[0][1]["id"]) == 0
+    assert cli.main(["vtk", str(out), "--out", str(tmp_path / "vtk")]) == 0
+    sets = ET.parse(tmp_path / "vtk" / "growth.pvd").getroot().findall("./Collection/DataSet")
+    assert sets and all(len(meshio.read(tmp_path / "vtk" / d.get("file")).points) > 0 for d in sets)
+
+
+def test_the_paraview_page_names_the_demos_own_paths():
+    """docs/paraview.md's runs/demo/... paths are ones tools/demo.sh writes."""
+    import re
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    named = set(re.findall(r"runs/demo/([\w.-]+)", (root / "docs" / "paraview.md").read_text()))
+    demo = (root / "tools" / "demo.sh").read_text()
+    written = set(re.findall(r'\$OUT/([\w.-]+)', demo)) | {m for m in re.findall(r'W="\$OUT/([\w.-]+)"', demo)}
+    assert named and named <= written, named - written
 
 
 def test_force_chains_are_drawn_from_the_contacts(layered_heap, tmp_path):
