@@ -15,13 +15,25 @@ def load(path):
     return read_run(path)
 
 
-def measure(run, min_per_bin: int | None = None, flank_window=(0.2, 0.8)):
-    """Every measure of a run (a Run or a path) with the command line's defaults: ``min_per_bin``
-    None bins 12 base particles per bin and half, or fewer when a small heap has too few, as
-    ``heapdip-post profile`` does; a number is kept as given. Returns a
+def measure(run, min_per_bin: int | None = None, flank_window=None):
+    """Every measure of a run (a Run or a path), measured as ``heapdip-post profile`` measured it:
+    what is not given is taken from the run's ``summary.json`` when the run has one (the bins and
+    the flank window it was profiled with), so the API and the command line give one answer;
+    otherwise the command line's defaults (12 base particles per bin and half, or fewer when a
+    small heap has too few; flanks over 0.2-0.8 h). A number given is kept as given. Returns a
     :class:`postprocess.summary.Measurement` (``.profile``, ``.repose``, ``.balance``,
     ``.strata``, ``.surface``, ``.not_a_heap``)."""
+    import json
     from postprocess.summary import measure as _measure
     run = load(run) if not hasattr(run, "particles") else run
+    profiled = {}
+    try:
+        profiled = json.loads((run.path / "summary.json").read_text())
+    except (OSError, ValueError):
+        pass
+    if min_per_bin is None and "min_per_bin" in profiled:
+        min_per_bin = int(profiled["min_per_bin"])
+    if flank_window is None:
+        flank_window = tuple(profiled.get("flank_window", (0.2, 0.8)))
     return _measure(run, 12 if min_per_bin is None else min_per_bin, tuple(flank_window),
                     fewer_if_needed=min_per_bin is None)
