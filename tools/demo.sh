@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# heapdip demo: checks both engines, builds a small wedge heap with the reference solver (its
-# profile, strata, force chains and ParaView files), the
+# heapdip demo: checks both engines, builds three small wedge heaps with the reference solver
+# (their angles and dips beside the paper's; the first one's profile, strata, force chains, stress
+# field and ParaView files), the
 # same small layered heap in refsolver and in YADE (compared), and a synthetic, known-answer heap.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,21 +13,41 @@ yade -n -x yade_scripts/env_check.py 2>/dev/null | grep HEAPDIP-ENV || echo "yad
 (command -v liggghts >/dev/null && liggghts -in liggghts_inputs/env_check.in -log none | grep HEAPDIP-ENV) \
     || echo "liggghts: check failed"
 
-echo "== refsolver: a wedge heap of 250 polydisperse heptagons 2-5.5 x 2-5.5 mm (about a minute)"
+echo "== refsolver: wedge heaps of 250 polydisperse heptagons 2-5.5 x 2-5.5 mm, seeds 1-3 (about a minute each)"
 # the paper's heap with the strongest dip (its Sec. 4.3), at the corner of the model that
 # docs/investigations/growth-and-dip.md found nearest the paper's strata (leapfrog, gamma_n 4, mu 1,
-# 50 particles per second from 20 cm). Seeds 1-3 stand at 31.9, 28.1 and 26.2 degrees (paper 28; docs/refsolver.md,
-# "The demo's heap"); at the paper's own gamma_n 0.5 and mu 0.6 a heap this small spreads flat
-W="$OUT/wedge-250"
-if [ -f "$W/run.json" ]; then
-    echo "keeping the existing $W (make clean to rebuild)"
-else
-    $PY -m refsolver run --protocol wedge --particles 2-5.5x2-5.5 --n 250 --seed 3 --integrator leapfrog \
-        --gamma-n 4 --mu 1 --release-rate 50 --drop-height 0.2 --settle-max-time 2 --out "$W"
-fi
-$PY -m postprocess profile "$W" --min-per-bin 3
+# 50 particles per second from 20 cm); at the paper's own gamma_n 0.5 and mu 0.6 a heap this small
+# spreads flat. Three seeds, all reported: one heap's dip scatters too much to say anything alone.
+for SEED in 1 2 3; do
+    R="$OUT/wedge-250/seed-$SEED"
+    if [ -f "$R/run.json" ]; then
+        echo "keeping the existing $R (make clean to rebuild)"
+    else
+        $PY -m refsolver run --protocol wedge --particles 2-5.5x2-5.5 --n 250 --seed $SEED --integrator leapfrog \
+            --gamma-n 4 --mu 1 --release-rate 50 --drop-height 0.2 --settle-max-time 2 --quiet --out "$R"
+    fi
+    $PY -m postprocess profile "$R" --min-per-bin 3 > /dev/null
+done
+W="$OUT/wedge-250/seed-1"  # the one drawn and exported
+$PY -m postprocess profile "$W" --min-per-bin 3 | head -9
 $PY -m postprocess plot "$W" --min-per-bin 3
 $PY -m postprocess vtk "$W"
+$PY - "$OUT/wedge-250" <<'PYEOF'
+"""The three seeds beside what the paper expects (its Table 3 and Sec. 4.3)."""
+import json, sys
+from pathlib import Path
+import numpy as np
+rows = [json.loads(p.read_text()) for p in sorted(Path(sys.argv[1]).glob("seed-*/summary.json"))]
+angle = np.array([r["angle_of_repose_deg"]["mean"] for r in rows])
+bins = np.array([r["dip_ratio_bins"] for r in rows])
+fit = np.array([r["dip_ratio_fit"] for r in rows])
+print(f"the paper (2000 heptagons 2-5.5 x 2-5.5 mm, poured): 28 degrees and its strongest dip, p(0)/max < 1")
+print(f"this model ({len(rows)} seeds of 250, each: " + ", ".join(f"{a:.1f}" for a in angle) + " degrees):")
+print(f"  angle {angle.mean():.1f} +- {angle.std(ddof=1):.1f} degrees (mean +- sd over seeds)")
+print(f"  p(0)/max from the bins {bins.mean():.3f} +- {bins.std(ddof=1):.3f}, from the quartic fit "
+      f"{fit.mean():.3f} +- {fit.std(ddof=1):.3f} (1 = no dip)")
+print("  the paper's scale, 20 heaps and their 95 % bounds: docs/results.md")
+PYEOF
 
 echo "== the same 20 heptagons in both engines: a layered heap (YADE: under a minute)"
 if [ -f "$OUT/layered-20-refsolver/run.json" ]; then
@@ -71,7 +92,7 @@ $PY -m postprocess profile "$OUT/synthetic" | head -6
 $PY -m postprocess plot "$OUT/synthetic"
 echo
 echo "pictures:"
-for f in "$W"/heap.png "$W"/force_chains.png "$W"/profile.png "$OUT"/layered-20-*/heap.png \
+for f in "$W"/heap.png "$W"/force_chains.png "$W"/profile.png "$W"/stress.png "$OUT"/layered-20-*/heap.png \
          "$OUT"/layered-20-compare/compare.png "$OUT"/lig-300/heap.png "$OUT"/wedge-compare/compare.png \
          "$OUT"/synthetic/*.png; do
     if [ -e "$f" ]; then echo "  $f"; fi
