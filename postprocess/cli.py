@@ -71,7 +71,7 @@ def cmd_profile(args):
     from postprocess.summary import format_summary, write_results
     m = _measure(args.run, args)
     prof, summ = write_results(m)
-    print(format_summary(m))
+    print(format_summary(m, verbose=args.verbose))
     print(f"\nwrote {prof} and {summ}")
 
 
@@ -397,6 +397,9 @@ def parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
     p = sub.add_parser("profile", help="pressure profile, dip, angle of repose, mass balance of one run")
     p.add_argument("run")
+    p.add_argument("--verbose", action="store_true",
+                   help="also the strata by tenth of the release order and the profile folded about the "
+                        "source's axis and the apex")
     _measure_args(p)
     p.set_defaults(func=cmd_profile)
     p = sub.add_parser("plot", help="profile.png, heap.png, force_chains.png and, where the run has "

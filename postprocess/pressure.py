@@ -55,6 +55,19 @@ def fold_and_bin(x: np.ndarray, fn: np.ndarray, centre: float, per_bin: int):
     return edges, np.add.reduceat(f, starts) - f_right, f_right, (ends - starts) - n_right, n_right
 
 
+def _bin_standard_errors(x: np.ndarray, fn: np.ndarray, centre: float, per_bin: int,
+                         width: np.ndarray) -> np.ndarray:
+    """The standard error of each bin's pressure (N/m) from the scatter of the base forces in
+    it: p = n mean(F_n) / (2 w), so se(p) = sqrt(n) sd(F_n) / (2 w) (ddof 1; 0 for a bin of one)."""
+    f = fn[np.argsort(np.abs(x - centre), kind="stable")]
+    n_bins = len(f) // per_bin
+    starts = np.arange(n_bins) * per_bin
+    n = np.diff(np.r_[starts, len(f)]).astype(float)
+    total, squares = np.add.reduceat(f, starts), np.add.reduceat(f * f, starts)
+    var = np.where(n > 1, (squares - total * total / n) / np.maximum(n - 1, 1), 0.0)
+    return np.sqrt(n * np.clip(var, 0.0, None)) / (2.0 * width)
+
+
 def fit_even_quartic(s_lo: np.ndarray, s_hi: np.ndarray, p: np.ndarray) -> np.ndarray:
     """Least-squares coefficients (c0, c2, c4) such that the bin average of
     c0 + c2 s^2 + c4 s^4 over [s_lo, s_hi] matches p in each bin."""
@@ -103,7 +116,10 @@ class BasePressureProfile:
     mean of ``p_left`` and ``p_right``, each half's force per length of base in the bin),
     ``norm`` (g rho_bulk h, N/m), ``p_norm`` (p / norm), ``p_norm_rho2d`` (p / (g rho2D h)), ``n_left``,
     ``n_right`` (contacts per bin and half), ``particles_per_bin`` (mean contacts per bin and
-    half), ``fit_coef`` ((c0, c2, c4) of p_norm in s), ``dip_ratio_bins``, ``dip_ratio_fit``,
+    half), ``p_se`` (each bin's standard error from the scatter of its base forces, N/m),
+    ``fit_coef`` ((c0, c2, c4) of p_norm in s), ``dip_ratio_bins`` and ``dip_ratio_bins_se`` (its
+    uncertainty: the innermost and the highest bin's standard errors, in quadrature; 0 when
+    the innermost is the highest), ``dip_ratio_fit``,
     ``centre``, ``radius``, ``height``, ``rho_bulk``.
     """
 
@@ -150,6 +166,10 @@ class BasePressureProfile:
         self.p_norm_rho2d = self.p / (run.g * float(run.meta["material"]["rho2d"]) * self.height)
         self.particles_per_bin = float(np.mean((n_left + n_right) / 2.0))
         self.dip_ratio_bins = float(self.p[0] / self.p.max())
+        self.p_se = _bin_standard_errors(bc["x"], bc["fn"], self.centre, per_bin, width)
+        k = int(np.argmax(self.p))
+        rel = np.hypot(self.p_se[0] / self.p[0], self.p_se[k] / self.p[k]) if k else self.p_se[0] / self.p[0]
+        self.dip_ratio_bins_se = float(self.dip_ratio_bins * rel) if k else 0.0
 
         s_edges = edges / self.radius
         inside = self.s <= 1.0

@@ -73,6 +73,7 @@ def summary(m: Measurement) -> dict:
         "is_heap": m.not_a_heap is None,
         "not_a_heap_because": m.not_a_heap,
         "dip_ratio_bins": pr.dip_ratio_bins,
+        "dip_ratio_bins_se": pr.dip_ratio_bins_se,
         "dip_ratio_fit": pr.dip_ratio_fit,
         "angle_of_repose_deg": {"left": m.repose.left_deg, "right": m.repose.right_deg,
                                 "mean": m.repose.mean_deg},
@@ -167,6 +168,15 @@ def _strata_lines(st: Strata) -> list[str]:
             "  (deciles)    height " + " ".join(f"{v:.2f}" for v in st.stratum_height)]
 
 
+def _strata_line(st: Strata) -> list[str]:
+    """One line: where the first fifth of the particles ended up (docs/measurements.md, "Strata")."""
+    if not st.available:
+        return []
+    q = 0.2 if 0.2 in st.s_q else st.fractions[0]
+    return [f"strata         S_{q:g} {st.s_q[q]:.2f}: the spread of the first {q:g} of the particles released over "
+            f"that of all (self-similar growth: {st.self_similar[q]:.2f}; --verbose: every stratum)"]
+
+
 def _axes_lines(m: Measurement) -> list[str]:
     """The profile folded about each axis (postprocess.fold_axes), one line."""
     if m.axes is None:
@@ -181,7 +191,10 @@ def _paper_line(h: dict) -> str:
             f"{h['n_particles']} particles, dip {h['dip']} (Tables 3-4)")
 
 
-def format_summary(m: Measurement) -> str:
+def format_summary(m: Measurement, verbose: bool = False) -> str:
+    """What ``heapdip-post profile`` prints: each line says what it measures; the strata by
+    tenth of the release order and the profile folded about the source and the apex only with
+    ``verbose``."""
     s, pr = summary(m), m.profile
     a = s["angle_of_repose_deg"]
     # the paper's heap of this kind; a synthetic heap is made up, so it has none
@@ -197,10 +210,12 @@ def format_summary(m: Measurement) -> str:
         f"height h       {s['height_m']:.4g} m     radius R {s['radius_m']:.4g} m",
         f"repose angle   left {a['left']:.2f}  right {a['right']:.2f}  mean {a['mean']:.2f} deg",
         *([f"the paper's    {_paper_line(paper)}"] if paper else []),
-        f"dip p(0)/max   bins {s['dip_ratio_bins']:.3f}   fit {s['dip_ratio_fit']:.3f}   (1.0 = no dip)",
-        *_axes_lines(m),
+        f"dip p(0)/max   bins {s['dip_ratio_bins']:.3f} ± {s['dip_ratio_bins_se']:.3f}   fit {s['dip_ratio_fit']:.3f}"
+        f"   (the centre's pressure over the highest: 1.0 = no dip; ± from the scatter of the base forces"
+        f" in the bins; the fit: an even quartic, as the paper draws, blind to dips narrower than 0.3 R)",
+        *(_axes_lines(m) if verbose else []),
         f"mass balance   {s['mass_balance']:.6f}  (base {s['base_force_N']:.6g} N / weight {s['weight_N']:.6g} N)",
-        *_strata_lines(m.strata),
+        *(_strata_lines(m.strata) if verbose else _strata_line(m.strata)),
         "",
         f"{'x/R':>7} {'n_L':>4} {'n_R':>4} {'p [N/m]':>11} {'p/(g rho h)':>12} {'fit':>7}",
     ]

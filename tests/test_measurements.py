@@ -210,3 +210,13 @@ def test_landings_need_fine_snapshots(tmp_path):
     write_snapshots(run.path / "snapshots", coarse)
     with pytest.raises(AnalysisError, match="0.1 s apart; following the particles needs at most 0.02 s"):
         Landing().compute(run)
+
+
+def test_a_single_heaps_bin_dip_carries_its_uncertainty():
+    """issue 38, item 2: p = n mean(F_n) / (2 w), so se(p) = sqrt(n) sd(F_n) / (2 w); a bin of
+    equal forces has none, and the dip's uncertainty is the two bins' in quadrature."""
+    from postprocess.pressure import _bin_standard_errors
+    x = np.array([-0.001, 0.001, 0.004, -0.004])  # two bins of two (folded about 0)
+    fn = np.array([1.0, 3.0, 2.0, 2.0])
+    se = _bin_standard_errors(x, fn, 0.0, 2, np.array([0.5, 0.5]))
+    assert se[0] == pytest.approx(np.sqrt(2) * np.sqrt(2.0) / 1.0) and se[1] == 0.0
