@@ -20,6 +20,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from heapcore.config import ConfigError
+from heapcore.contract import ContractError, real_directory
 from heapcore.protocols import StopSignals, build_heap, plan_release
 from heapcore.progress import Progress
 from heapcore.record import write_heap
@@ -62,6 +63,10 @@ def interrupted_config(path: Path, engine: str, config_class):
     path, as the run recorded it (its own ``out`` and ``overwrite`` too, so that the resumed
     run.json's config is the uninterrupted one's; the caller writes to path); one-line
     ConfigErrors when it is not one."""
+    try:
+        real_directory(path)  # a loop, or the working directory, which a write could not replace
+    except ContractError as e:
+        raise ConfigError(str(e)) from None
     try:
         meta = json.loads((path / "run.json").read_text())
     except (OSError, ValueError) as e:
