@@ -4,7 +4,7 @@ import sys
 from heapcore.ensemble import add_sweep_arguments, sweep_command
 from heapcore.errors import ConfigError
 from heapcore.flags import Parser
-from heapcore.provenance import add_version_flag
+from heapcore.provenance import add_version_flag, add_version_to_subcommands
 
 
 def main(argv=None) -> int:
@@ -13,6 +13,7 @@ def main(argv=None) -> int:
     sub = ap.add_subparsers(dest="command", required=True)
     add_sweep_arguments(sub.add_parser("sweep", help="run a grid of configurations and seeds of refsolver, "
                                                      "YADE and LIGGGHTS heaps (resumable)"))
+    add_version_to_subcommands(sub, "heapcore")
     try:
         return sweep_command(ap.parse_args(argv))
     except ConfigError as e:

@@ -57,11 +57,11 @@ def commit() -> str:
 
 
 def version_line(prog: str, **versions) -> str:
-    """``PROG (heapdip): heapcore X, <package> Y..., commit Z``: the core's version, then those
-    the caller names (its own package's), then the commit."""
+    """``PROG (heapdip X), commit Z``: heapdip has one version, heapcore's (pip's and every
+    package's are read from it), then the commit. ``versions`` is kept for callers that name
+    their package's, which is the same."""
     from heapcore import __version__
-    named = "".join(f", {k} {v}" for k, v in versions.items())
-    return f"{prog} (heapdip): heapcore {__version__}{named}, commit {commit()}"
+    return f"{prog} (heapdip {__version__}), commit {commit()}"
 
 
 def add_version_flag(ap, prog: str, **versions):
@@ -77,6 +77,13 @@ def add_version_flag(ap, prog: str, **versions):
             parser.exit()
 
     ap.add_argument("--version", action=Version)
+
+
+def add_version_to_subcommands(sub, prog: str):
+    """``--version`` on every subcommand of an argparse subparsers action, the same line as the
+    command's own (``refsolver run --version``)."""
+    for name, p in sub.choices.items():
+        add_version_flag(p, f"{prog} {name}")
 
 
 def code() -> dict:

@@ -3,7 +3,7 @@ import sys
 
 from heapcore.errors import ConfigError, ContractError, EngineError
 from heapcore.flags import Parser, whole
-from heapcore.provenance import add_version_flag
+from heapcore.provenance import add_version_flag, add_version_to_subcommands
 
 
 def main(argv=None) -> int:
@@ -20,6 +20,7 @@ def main(argv=None) -> int:
     c.add_argument("raw", help="the deck's output directory (heap.dump, run.txt, log.lammps)")
     c.add_argument("out", help="the run directory to write")
     c.add_argument("--overwrite", action="store_true")
+    add_version_to_subcommands(sub, "liggghts_adapter")
     words = sys.argv[1:] if argv is None else list(argv)
     prog = "liggghts-heap" if words[:1] == ["run"] else "liggghts_adapter"  # run is make liggghts-heap's
     try:

@@ -5,7 +5,7 @@ Layers (docs/ARCHITECTURE.md): :mod:`heapcore.contract` reads and writes run dir
 (:mod:`.surface`, :mod:`.repose`, :mod:`.pressure`, :mod:`.balance`) measure a run;
 :mod:`.summary` and :mod:`.compare` combine them; :mod:`.plot` draws; :mod:`.cli` is the command line.
 """
-__version__ = "0.1.0"
+from heapcore import __version__  # noqa: E402,F401  (heapdip has one version: heapcore's)
 
 
 def load(path):

@@ -21,7 +21,7 @@ import sys
 import subprocess
 from pathlib import Path
 
-from heapcore.provenance import add_version_flag
+from heapcore.provenance import add_version_flag, add_version_to_subcommands
 from postprocess import __version__
 from heapcore.contract import Run, check_run, read_meta, read_run
 from heapcore.errors import USER_ERRORS, AnalysisError, ConfigError
@@ -478,6 +478,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=whole, default=1)
     p.add_argument("--overwrite", action="store_true", help="replace an existing run directory")
     p.set_defaults(func=cmd_synthetic)
+    add_version_to_subcommands(sub, PROG)
     return ap
 
 

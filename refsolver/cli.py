@@ -12,7 +12,7 @@ import json
 
 import sys
 
-from heapcore.provenance import add_version_flag
+from heapcore.provenance import add_version_flag, add_version_to_subcommands
 from heapcore import __version__
 from heapcore.config import ConfigError, unused_settings, validate
 from heapcore.ensemble import add_sweep_arguments, sweep_command
@@ -33,6 +33,7 @@ def parser() -> argparse.ArgumentParser:
     w = sub.add_parser("sweep", help="run a grid of configurations and seeds of any engine (resumable; "
                        "the same as python -m heapcore sweep)")
     add_sweep_arguments(w)
+    add_version_to_subcommands(sub, PROG)
     return ap
 
 

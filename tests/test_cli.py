@@ -133,18 +133,23 @@ def test_profile_of_a_small_heap_notes_the_smaller_bins_and_an_explicit_number_i
     assert len(r.stderr.strip().splitlines()) == 1
 
 
-def test_every_command_names_its_versions_and_commit():
-    """--version on refsolver, heapdip-post, the sweep and the LIGGGHTS wrapper (YADE's:
-    test_yade.py): the core's version, the command's own package's, the commit."""
+def test_every_command_and_subcommand_prints_the_one_version():
+    """issue 38, item 6: --version on refsolver, heapdip-post, the sweep, the LIGGGHTS wrapper
+    and each of their subcommands (YADE's: test_yade.py) prints heapdip's one version (pip's
+    too) and the commit."""
     import re
-    for cmd, own in (([sys.executable, "-m", "refsolver", "--version"], ", refsolver "),
-                     ([sys.executable, "-m", "postprocess", "--version"], ", postprocess "),
-                     ([sys.executable, "-m", "heapcore", "--version"], ""),
-                     (["bash", "tools/liggghts_heap.sh", "--version"], "")):
-        r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=60)
-        assert r.returncode == 0 and re.search(r"heapcore \d+\.\d+\.\d+%s, commit ([0-9a-f]{12}(\+dirty)?|unknown)"
-                                               % (re.escape(own) + r"\d+\.\d+\.\d+" if own else ""),
-                                               r.stdout), (cmd, r.stdout, r.stderr)
+    from importlib.metadata import version
+
+    from heapcore import __version__
+    line = re.compile(r"\(heapdip %s\), commit ([0-9a-f]{12}(\+dirty)?|unknown)$" % re.escape(__version__))
+    assert version("heapdip") == __version__
+    py = [sys.executable, "-m"]
+    for cmd in ([*py, "refsolver"], [*py, "refsolver", "run"], [*py, "refsolver", "resume"], [*py, "refsolver", "sweep"],
+                [*py, "postprocess"], [*py, "postprocess", "profile"], [*py, "postprocess", "stress"],
+                [*py, "postprocess", "study"], [*py, "heapcore"], [*py, "heapcore", "sweep"],
+                [*py, "liggghts_adapter", "convert"], ["bash", "tools/liggghts_heap.sh"]):
+        r = subprocess.run([*cmd, "--version"], cwd=ROOT, capture_output=True, text=True, timeout=60)
+        assert r.returncode == 0 and line.search(r.stdout.strip()), (cmd, r.stdout, r.stderr)
 
 
 def test_a_carpet_is_marked_as_no_heap_and_left_out_of_compare(tmp_path):

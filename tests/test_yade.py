@@ -255,4 +255,5 @@ def test_polygon2d_repeats_and_resumes_to_the_same_files(tmp_path):
 def test_heap_py_names_its_versions_and_commit():
     r = subprocess.run([YADE, "-n", "-x", "yade_scripts/heap.py", "--version"], cwd=ROOT, capture_output=True,
                        text=True, timeout=120)
-    assert r.returncode == 0 and "heap.py (heapdip): heapcore " in r.stdout and ", commit " in r.stdout
+    from heapcore import __version__
+    assert r.returncode == 0 and f"heap.py (heapdip {__version__}), commit " in r.stdout

@@ -7,7 +7,7 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 die() { echo "liggghts-heap: error: $*" >&2; exit 2; }
 if [ "${1:-}" = "--version" ]; then
-    echo "liggghts-heap (heapdip): $(.venv/bin/python -c 'from heapcore.provenance import version_line; print(version_line("x").split(": ", 1)[1])'), $(command -v liggghts || command -v lmp || echo 'no LIGGGHTS binary')"
+    echo "liggghts-heap, $(command -v liggghts || command -v lmp || echo 'no LIGGGHTS binary') $(.venv/bin/python -c 'from heapcore.provenance import version_line; print(version_line("").strip())')"
     exit 0
 fi
 [ $# -ge 3 ] || die "usage: tools/liggghts_heap.sh N OUT NP [-var NAME VALUE ...] (got $# arguments)"
