@@ -74,15 +74,28 @@ fi
 # yade_scripts/polygon2d.py), here rather than inside the first YADE heap or test
 if [ -z "${HEAPDIP_NO_ENGINES:-}" ]; then
     cache=$(/usr/bin/python3 -c 'import sys; sys.path.insert(0, "."); import numba, polycontact.numba_setup; print(numba.config.CACHE_DIR)')
-    if ls "$cache"/*/step.contact_step-*.nbi >/dev/null 2>&1; then
+    # every kernel a YADE run may call (polycontact/warm.py: the 2-prism heap alone left out the
+    # guard's polygon_overlap, which the first dense scene then compiled for minutes)
+    if ls "$cache"/*/step.contact_step-*.nbi "$cache"/*/geometry.polygon_overlap-*.nbi \
+            "$cache"/*/walls.wall_forces-*.nbi "$cache"/*/polygon2d.turns-*.nbi >/dev/null 2>&1; then
         say "YADE's polygon2d kernels compiled"
     else
         say "compiling YADE's polygon2d kernels with Debian's numba (once; about 10 min)"
         warm=$(mktemp -d)
-        if ! yade -n -x yade_scripts/heap.py --n 2 --settle-max-time 0.01 --average-time 0.001 --quiet \
+        if ! /usr/bin/python3 -m polycontact.warm >"$warm/log" 2>&1 || \
+                ! yade -n -x yade_scripts/heap.py --n 2 --settle-max-time 0.01 --average-time 0.001 --quiet \
                 --out "$warm/run" >"$warm/log" 2>&1; then
             say "compiling YADE's polygon2d kernels failed: $(tail -n 1 "$warm/log")"; rm -rf "$warm"; exit 1
         fi
         rm -rf "$warm"
+    fi
+    # the repository on Debian's python3's path, so that any script run by yade can import
+    # yade_scripts.plugin (docs/yade.md, "The law in your own scene")
+    site=$(/usr/bin/python3 -c 'import site; print(site.getsitepackages()[0])')
+    if [ "$(cat "$site/heapdip.pth" 2>/dev/null)" != "$PWD" ]; then
+        if [ "$(id -u)" -eq 0 ]; then SUDO=""; else SUDO=sudo; fi
+        if mkdir -p "$site" 2>/dev/null || $SUDO mkdir -p "$site"; then
+            echo "$PWD" | $SUDO tee "$site/heapdip.pth" >/dev/null && say "installed $site/heapdip.pth ($PWD)"
+        fi
     fi
 fi
