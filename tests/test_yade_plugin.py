@@ -108,3 +108,9 @@ def test_a_scene_saved_by_the_law_resumes_to_the_same_positions_bit_for_bit(tmp_
     _lines(_yade(script, "save", 200, ck, cwd=tmp_path))
     (resumed,) = _lines(_yade(script, "resume", 200, ck, cwd=tmp_path))
     assert resumed == straight
+
+
+def test_particles_appended_while_it_runs_are_taken_up(tmp_path):
+    (rec,) = _lines(_yade(EXAMPLES / "pour.py", 6, cwd=tmp_path))
+    assert rec["error"] is None and rec["n"] == 6
+    assert rec["ymax_m"] < 0.015  # all six came down onto the pile

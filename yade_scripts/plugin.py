@@ -220,8 +220,7 @@ class AreaOverlap:
             self.error = str(e)
             print(f"heapdip: error: {e}", file=sys.stderr)
             sys.stderr.flush()
-            self._O.pause()
-            raise
+            _g().O.pause()  # not raised: an exception out of a PyRunner crashes yade at exit
 
     def _material(self):
         from polycontact.model import FORCE_POINTS, Material
