@@ -23,6 +23,7 @@ import numpy as np
 from heapcore.contract import Run
 from heapcore.errors import AnalysisError
 from postprocess.repose import AngleOfRepose
+from postprocess.stress import major_tilt
 from postprocess.surface import HeapSurface
 
 # name -> (s_lo, s_hi, height fraction lo, hi): the centre and each flank, over y < 0.6 h
@@ -45,8 +46,7 @@ def anisotropy_and_tilt(F: np.ndarray) -> tuple[float, float]:
     if not np.all(np.isfinite(F)):
         return float("nan"), float("nan")
     half_diff = np.hypot(0.5 * (F[0, 0] - F[1, 1]), F[0, 1])
-    theta = 0.5 * np.arctan2(2.0 * F[0, 1], F[0, 0] - F[1, 1])
-    return float(4.0 * half_diff / (F[0, 0] + F[1, 1])), float((theta + np.pi) % np.pi - 0.5 * np.pi)
+    return float(4.0 * half_diff / (F[0, 0] + F[1, 1])), float(major_tilt(F))
 
 
 class ContactFabric:

@@ -28,7 +28,7 @@ import numpy as np
 from heapcore.contract import Run
 from postprocess.fabric import ContactFabric, anisotropy_and_tilt
 from postprocess.repose import AngleOfRepose
-from postprocess.stress import CoarseGrainedStress
+from postprocess.stress import CoarseGrainedStress, major_tilt
 from postprocess.surface import HeapSurface
 
 LINE_HEIGHTS = (0.2, 0.4, 0.6)  # fractions of the heap's height h
@@ -167,14 +167,6 @@ TILT_BANDS = {"next to the centre": (0.05, 0.2), "beside it": (0.2, 0.5)}
 TILT_ROWS = (0.2, 0.6)
 
 
-def _major_tilt(sigma: np.ndarray) -> np.ndarray:
-    """The major principal direction's tilt from the vertical (rad) of (..., 2, 2) tensors,
-    positive when its lower end leans towards +x (``CoarseGrainedStress.major_tilt``)."""
-    sxx, syy = sigma[..., 0, 0], sigma[..., 1, 1]
-    sxy = 0.5 * (sigma[..., 0, 1] + sigma[..., 1, 0])
-    return (0.5 * np.arctan2(2.0 * sxy, sxx - syy) + np.pi) % np.pi - 0.5 * np.pi
-
-
 class MeanInnerState:
     """The inner states of an ensemble of one configuration, each on the grid scaled by its own
     heap, s = (x - x_c) / R and f = y / h, and averaged: the stress tensor over rho_bulk g h
@@ -204,7 +196,7 @@ class MeanInnerState:
             ins = _bilinear(st.stress.x, st.stress.y, st.inside.astype(float), xq, yq) >= 0.5
             total += np.where(ins[..., None, None], np.nan_to_num(sig), 0.0)
             count += ins
-            outward = _major_tilt(np.where(ins[..., None, None], sig, np.nan)) * np.sign(S)
+            outward = major_tilt(np.where(ins[..., None, None], sig, np.nan)) * np.sign(S)
             for band, (s_lo, s_hi) in TILT_BANDS.items():
                 on = (np.abs(S) >= s_lo) & (np.abs(S) <= s_hi) & (F >= TILT_ROWS[0]) & (F <= TILT_ROWS[1])
                 self.band_tilts[band].append(float(np.nanmean(outward[on])))
@@ -215,7 +207,7 @@ class MeanInnerState:
             self.sigma_norm = np.where(enough[..., None, None], total / count[..., None, None], np.nan)
         sxx, syy = self.sigma_norm[..., 0, 0], self.sigma_norm[..., 1, 1]
         sxy = 0.5 * (self.sigma_norm[..., 0, 1] + self.sigma_norm[..., 1, 0])
-        self.major_tilt = _major_tilt(self.sigma_norm)
+        self.major_tilt = major_tilt(self.sigma_norm)
         self.outward_tilt = self.major_tilt * np.sign(S)
         with np.errstate(invalid="ignore", divide="ignore"):
             self.stress_ratio = np.hypot(0.5 * (sxx - syy), sxy) / (0.5 * (sxx + syy))

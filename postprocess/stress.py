@@ -289,13 +289,8 @@ class CoarseGrainedStress:
 
     @property
     def major_tilt(self) -> np.ndarray:
-        """The major principal direction's angle from the vertical (rad, in [-pi/2, pi/2)),
-        positive when its lower end leans towards +x (its upper end towards -x)."""
-        sxx, sxy, syy = self._sym
-        theta = 0.5 * np.arctan2(2.0 * sxy, sxx - syy)  # the major direction from the +x axis
-        # the direction (cos theta, sin theta); its angle from the downward vertical (0, -1)
-        # towards +x is theta + pi/2, wrapped into [-pi/2, pi/2)
-        return (theta + 0.5 * np.pi + 0.5 * np.pi) % np.pi - 0.5 * np.pi
+        """The major principal direction's angle from the vertical (rad, ``major_tilt``)."""
+        return major_tilt(self.sigma)
 
     @property
     def asymmetry(self) -> np.ndarray:
@@ -332,6 +327,17 @@ class CoarseGrainedStress:
     def row(self, height: float) -> int:
         """The grid row nearest to a height (m)."""
         return int(np.clip(round(height / self.spacing), 0, len(self.y) - 1))
+
+
+def major_tilt(tensor: np.ndarray) -> np.ndarray:
+    """The major principal direction of (..., 2, 2) tensors (their symmetric part) as its angle
+    from the vertical, rad in [-pi/2, pi/2), positive when its lower end leans towards +x (its
+    upper end towards -x). Stresses and fabric tensors alike."""
+    txx, tyy = tensor[..., 0, 0], tensor[..., 1, 1]
+    txy = 0.5 * (tensor[..., 0, 1] + tensor[..., 1, 0])
+    theta = 0.5 * np.arctan2(2.0 * txy, txx - tyy)  # the major direction from the +x axis
+    # the line (cos theta, sin theta); its angle from the downward vertical towards +x, wrapped
+    return (theta + np.pi) % np.pi - 0.5 * np.pi
 
 
 def _columns(a: np.ndarray):
