@@ -511,10 +511,17 @@ def read_run(path, snapshots: bool = False) -> Run:
         shapes = _shapes_from_table(path / "shapes.csv", _read_table(path, "shapes.csv",
                                                                      counts.get("shape_vertices")))
         _check_shapes(path / "shapes.csv", shapes, particles)
+    reach = circumradii(particles, shapes)
+    _check_in_range(path / "particles.csv", particles, float(meta["material"]["rho2d"]))
+    row = {int(i): k for k, i in enumerate(particles["id"].tolist())}
+    # base_contacts.csv is not checked so: its force points are averaged over the window, in
+    # which a particle of a heap that has not settled may move farther than its own size
     contacts = None
     if (path / "contacts.csv").exists():
         contacts = _read_table(path, "contacts.csv", counts.get("contacts"))
         _check_contacts(path / "contacts.csv", contacts, known)
+        for end in ("i", "j"):
+            _check_within_reach(path / "contacts.csv", contacts, end, particles, reach, row)
     run = Run(path=path, meta=meta, particles=particles, base_contacts=base, shapes=shapes,
               contacts=contacts)
     if snapshots:
@@ -557,6 +564,51 @@ def _check_particles(f: Path, p: Table, shape: str):
         bad = np.flatnonzero(~(p[c] > 0))
         if bad.size:
             _fail(f, f"line {bad[0] + 2}: {c} must be a positive number for {shape}s")
+
+
+# how far a force point may lie beyond a particle's circumradius before it is out of reach: the
+# engines' rounding of the overlap's geometry, far below any real error (a point a diameter away)
+REACH_TOLERANCE = 1e-3
+
+
+def circumradii(p: Table, shapes: dict) -> np.ndarray:
+    """Each particle's circumradius about its centre of mass (m), in the rows of particles.csv:
+    the farthest vertex of a polygon (shapes.csv is in the body frame), the radius of a disc."""
+    if not shapes:
+        return np.asarray(p["radius"], dtype=float)
+    return np.array([float(np.max(np.hypot(*shapes[int(i)].T))) for i in p["id"]])
+
+
+def _check_in_range(f: Path, p: Table, rho2d: float):
+    """particles.csv against physics: every centre above the base (y > 0: a particle cannot sit
+    under the plane it rests on) and each mass rho2d * area (the run's own material; every engine
+    gives a particle its 2D mass, docs/data_contract.md)."""
+    bad = np.flatnonzero(~(p["y"] > 0))
+    if bad.size:
+        _fail(f, f"line {bad[0] + 2}, column y: {float(p['y'][bad[0]])!r} m puts particle {int(p['id'][bad[0]])} "
+                 f"under the base (y = 0)")
+    expected = rho2d * p["area"]
+    bad = np.flatnonzero(np.abs(p["mass"] / expected - 1.0) > 1e-4)
+    if bad.size:
+        k = bad[0]
+        _fail(f, f"line {k + 2}, column mass: {float(p['mass'][k]):.6g} kg/m is not rho2d * area = "
+                 f"{float(expected[k]):.6g} kg/m (run.json's material.rho2d {rho2d:g} kg/m^2)")
+
+
+def _check_within_reach(f: Path, c: Table, end: str, p: Table, reach: np.ndarray, row: dict):
+    """Each force point of contacts.csv (the last step's, not averaged) within reach of the
+    particle named in column ``end``: no farther from its centre than its circumradius."""
+    ids = c[end].tolist()
+    ok = [k for k, i in enumerate(ids) if int(i) in row]  # the base's own elements (-1) have no particle
+    if not ok:
+        return
+    k_p = np.array([row[int(ids[k])] for k in ok])
+    d = np.hypot(c["x"][ok] - p["x"][k_p], c["y"][ok] - p["y"][k_p])
+    bad = np.flatnonzero(d > reach[k_p] * (1.0 + REACH_TOLERANCE) + 1e-12)
+    if bad.size:
+        k = ok[bad[0]]
+        _fail(f, f"line {k + 2}: the force point is {float(d[bad[0]]):.4g} m from particle {int(ids[k])}'s "
+                 f"centre, beyond its circumradius {float(reach[k_p[bad[0]]]):.4g} m")
 
 
 def _shapes_from_table(f: Path, t: Table) -> dict:

@@ -21,6 +21,7 @@ import sys
 import subprocess
 from pathlib import Path
 
+from heapcore.atomic import replacing, write_text
 from heapcore.provenance import add_version_flag, add_version_to_subcommands
 from postprocess import __version__
 from heapcore.contract import Run, check_run, read_meta, read_run
@@ -182,8 +183,9 @@ def cmd_compare(args):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     md = format_table(table)
-    table.to_csv(out / "compare.csv", index=False)
-    (out / "compare.md").write_text(md + "\n")
+    with replacing(out / "compare.csv") as tmp:
+        table.to_csv(tmp, index=False)
+    write_text(out / "compare.md", md + "\n")
     png = plot_compare(groups, out / "compare.png")
     print(md)
     print(f"\nwrote {out / 'compare.csv'}, {out / 'compare.md'} and {png}")
@@ -256,9 +258,10 @@ def cmd_contrast(args):
                             f"engine among {len(per_run)} heaps")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    contrast.table.to_csv(out / "contrast.csv", index=False)
+    with replacing(out / "contrast.csv") as tmp:
+        contrast.table.to_csv(tmp, index=False)
     text = format_contrast_table(contrast)
-    (out / "contrast.md").write_text(text + "\n")
+    write_text(out / "contrast.md", text + "\n")
     ensemble = pd.concat([s["ensemble"] for s in studies], ignore_index=True)
     img = Path(args.img or args.out)
     img.mkdir(parents=True, exist_ok=True)
@@ -291,7 +294,8 @@ def _growth_figures(study, out: Path, img: Path) -> list[Path]:
                                       "release_end_s": g.release_end_s, **g.table}))
     if rows:
         growth = pd.concat(rows, ignore_index=True)
-        growth.to_csv(out / "growth.csv", index=False)
+        with replacing(out / "growth.csv") as tmp:
+            growth.to_csv(tmp, index=False)
         written += [out / "growth.csv", plot_growth(growth, img / "growth.png")]
     try:
         written.append(plot_phase(study.per_run, img / "phase.png", PHASE_AXES))
@@ -335,7 +339,7 @@ def _fill_doc(doc: Path, name: str, text: str, block: str = "study", required: b
         return
     head, rest = body.split(start, 1)
     _, tail = rest.split(end, 1)
-    doc.write_text(head + start + "\n" + text + "\n" + end + tail)
+    write_text(doc, head + start + "\n" + text + "\n" + end + tail)
 
 
 def _slug(label: str) -> str:

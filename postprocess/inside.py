@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from heapcore.atomic import replacing, write_text
 from heapcore.contract import Run
 from postprocess.fabric import ContactFabric, anisotropy_and_tilt
 from postprocess.repose import AngleOfRepose
@@ -88,7 +89,7 @@ def measure_inside(run: Run, cutoff: float | None = None, spacing: float | None 
 
 def _csv(path: Path, header: list[str], columns: list[np.ndarray]):
     rows = np.column_stack([np.asarray(c, dtype=float) for c in columns]) if columns[0].size else np.zeros((0, len(header)))
-    with open(path, "w") as f:
+    with replacing(path) as tmp, open(tmp, "w") as f:
         f.write(",".join(header) + "\n")
         for r in rows:
             f.write(",".join(repr(float(v)) if np.isfinite(v) else "" for v in r) + "\n")
@@ -118,7 +119,7 @@ def write_inside(state: InnerState, out) -> list[Path]:
         cols.append(np.degrees(v) if deg else v)
     written.append(_csv(out / "stress_lines.csv", ["height_frac", "x", "s", "major_tilt_deg", "outward_tilt_deg",
                                                    "stress_ratio", "syy_norm"], cols))
-    with open(out / "fabric.csv", "w") as f:
+    with replacing(out / "fabric.csv") as tmp, open(tmp, "w") as f:
         f.write("region,s_lo,s_hi,height_frac_lo,height_frac_hi,n_contacts,anisotropy_count,tilt_count_deg,"
                 "anisotropy_force,tilt_force_deg\n")
         if state.fabric is not None:
@@ -132,10 +133,11 @@ def write_inside(state: InnerState, out) -> list[Path]:
             "radius_m": state.repose.radius, "height_m": state.surface.height,
             "bulk_density_kg_m2": state.surface.bulk_density, "weight_N": cg.weight,
             "fabric": state.fabric is not None, "checks": state.checks()}
-    (out / "stress.json").write_text(json.dumps(meta, indent=1) + "\n")
+    write_text(out / "stress.json", json.dumps(meta, indent=1) + "\n")
     written.append(out / "stress.json")
     (out / "vtk").mkdir(exist_ok=True)
-    meshio.write(out / "vtk" / "stress.vtu", stress_mesh(cg, state.inside))
+    with replacing(out / "vtk" / "stress.vtu") as tmp:
+        meshio.write(tmp, stress_mesh(cg, state.inside))
     written.append(out / "vtk" / "stress.vtu")
     return written
 
@@ -266,7 +268,7 @@ def write_inside_ensemble(means: dict, out) -> list[Path]:
     inside_fabric.csv and inside.md into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    with open(out / "inside_mean.csv", "w") as f:
+    with replacing(out / "inside_mean.csv") as tmp, open(tmp, "w") as f:
         f.write("configuration,s,f,n_inside,sxx_norm,sxy_norm,syx_norm,syy_norm,major_tilt_deg,outward_tilt_deg,"
                 "stress_ratio\n")
         for label, m in means.items():
@@ -279,7 +281,7 @@ def write_inside_ensemble(means: dict, out) -> list[Path]:
                         np.degrees(m.outward_tilt[j, i]), m.stress_ratio[j, i]]
                 f.write(f'"{label}",{S[j, i]:.4g},{F[j, i]:.4g},{int(m.n_inside[j, i])},'
                         + ",".join(f"{v:.6g}" if np.isfinite(v) else "" for v in vals) + "\n")
-    with open(out / "inside_fabric.csv", "w") as f:
+    with replacing(out / "inside_fabric.csv") as tmp, open(tmp, "w") as f:
         f.write("configuration,region,n_runs,anisotropy_count,anisotropy_count_se,tilt_count_deg,tilt_count_se_deg,"
                 "anisotropy_force,anisotropy_force_se,tilt_force_deg,tilt_force_se_deg\n")
         for label, m in means.items():
@@ -288,5 +290,5 @@ def write_inside_ensemble(means: dict, out) -> list[Path]:
                         f'{float(np.degrees(r["tilt_count"]))!r},{float(np.degrees(r["tilt_count_se"]))!r},'
                         f'{r["anisotropy_force"]!r},{r["anisotropy_force_se"]!r},'
                         f'{float(np.degrees(r["tilt_force"]))!r},{float(np.degrees(r["tilt_force_se"]))!r}\n')
-    (out / "inside.md").write_text(inside_table(means) + "\n")
+    write_text(out / "inside.md", inside_table(means) + "\n")
     return [out / "inside_mean.csv", out / "inside_fabric.csv", out / "inside.md"]

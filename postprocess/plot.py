@@ -12,6 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import PolyCollection  # noqa: E402
 
+from heapcore.atomic import replacing  # noqa: E402
 from postprocess.dip_bound import t_quantile  # noqa: E402
 from postprocess.summary import Measurement  # noqa: E402
 
@@ -58,7 +59,7 @@ def plot_profile(m: Measurement, path: Path) -> Path:
     ax.set_title(title, fontsize=10, color="firebrick" if m.not_a_heap else "k")
     ax.legend(fontsize=8, loc="lower center")
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    _save(fig, path, 130)
     plt.close(fig)
     return path
 
@@ -116,7 +117,7 @@ def plot_heap(run, path: Path, m: Measurement | None = None, bands: int = 10, la
         title = f"NOT A HEAP ({m.not_a_heap})\n{title}"
     ax.set_title(title, fontsize=9, color="firebrick" if m is not None and m.not_a_heap else "k")
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
+    _save(fig, path, 150)
     plt.close(fig)
     return path
 
@@ -149,7 +150,7 @@ def plot_force_chains(run, path: Path, label: str = "") -> Path | None:
     ax.set_title(f"{label}: force chains, {what}; line width proportional to fn "
                  f"(mean {mean:.3g} N)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
+    _save(fig, path, 150)
     plt.close(fig)
     return path
 
@@ -190,7 +191,7 @@ def plot_compare(groups: list[dict], path: Path) -> Path:
         ax.set_xticks(ticks)
         ax.set_xticklabels([g["label"] for g in groups], rotation=30, ha="right", fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    _save(fig, path, 130)
     plt.close(fig)
     return path
 
@@ -337,6 +338,12 @@ def plot_phase(per_run, path: Path, parameters: dict, title: str = "") -> Path:
     return _finish(fig, path, title, dpi=120)
 
 
+def _save(fig, path: Path, dpi: int):
+    """The figure to path whole or not at all (heapcore.atomic): a full disk leaves the old one."""
+    with replacing(path) as tmp:
+        fig.savefig(tmp, dpi=dpi)
+
+
 def _isna(v) -> bool:
     return v is None or (isinstance(v, float) and np.isnan(v))
 
@@ -346,7 +353,7 @@ def _finish(fig, path: Path, title: str = "", dpi: int = 120, rect=(0, 0, 1, 1))
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout(rect=rect)
-    fig.savefig(path, dpi=dpi)
+    _save(fig, path, dpi)
     plt.close(fig)
     return path
 

@@ -30,6 +30,7 @@ import numpy as np
 import pandas as pd
 
 from postprocess import __version__
+from heapcore.atomic import staged
 from heapcore.provenance import commit
 from postprocess.strata import S_Q_FRACTIONS
 from postprocess.compare import (PARAMETER_COLUMNS, configuration, format_table, label_configurations, parameters,
@@ -145,7 +146,11 @@ class Study:
         centre_contrast.csv, dip_bound.csv (postprocess.dip_bound), fold_axes.csv (the dips folded
         about each axis, ``fold_axes_table``), study.json and PROVENANCE.md in out."""
         out = Path(out)
-        out.mkdir(parents=True, exist_ok=True)
+        with staged(out) as stage:  # the tables replace the old ones together, or not at all
+            self._write_files(stage, out.name, command)
+        return out
+
+    def _write_files(self, out: Path, name: str, command: str):
         self.per_run.to_csv(out / "runs.csv", index=False)
         self.profiles.to_csv(out / "profiles.csv", index=False)
         self.ensemble.to_csv(out / "ensemble.csv", index=False)
@@ -162,7 +167,7 @@ class Study:
                                                     "measurement": measurement,
                                                     "measured_here": [str(m.run.path) for m in self.measurements],
                                                     "carried": self.carried}, indent=1) + "\n")
-        lines = [f"# Provenance of {out.name}", "",
+        lines = [f"# Provenance of {name}", "",
                  f"Written {datetime.date.today().isoformat()} by heapdip {__version__} (commit {commit()})"
                  + (f" with `{command}`" if command else "") + ".",
                  f"Measurement: min_per_bin {self.min_per_bin}, flank window {list(self.flank_window)}; "
@@ -175,7 +180,6 @@ class Study:
         lines += ["", "Left out:"]
         lines += [f"- {p}: {st} ({why})" for p, st, why in self.left_out] or ["- none"]
         (out / "PROVENANCE.md").write_text("\n".join(lines) + "\n")
-        return out
 
 
 def fold_axes_table(per_run: pd.DataFrame) -> pd.DataFrame:

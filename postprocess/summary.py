@@ -2,13 +2,12 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from heapcore.atomic import write_text
 from postprocess import __version__
 from postprocess.balance import MassBalance
 from postprocess.fold_axes import FoldAxes
@@ -128,22 +127,6 @@ def profile_table(m: Measurement) -> dict:
             "p_norm_rho2d": pr.p_norm_rho2d, "p_norm_fit": pr.fit(pr.s)}
 
 
-def _atomic_write(path: Path, text: str):
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would hide the results from the group
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-
-
 def write_results(m: Measurement) -> tuple[Path, Path]:
     """Write profile.csv and summary.json into the run directory (derived files, replaced)."""
     t = profile_table(m)
@@ -154,8 +137,8 @@ def write_results(m: Measurement) -> tuple[Path, Path]:
     for f in (prof, summ):  # both refused before either is written
         if f.exists() and not f.is_file():
             raise ContractError(f"{f}: is not a file; profile writes its results there (move it away)")
-    _atomic_write(prof, "\n".join(lines) + "\n")
-    _atomic_write(summ, json.dumps(summary(m), indent=2) + "\n")
+    write_text(prof, "\n".join(lines) + "\n")
+    write_text(summ, json.dumps(summary(m), indent=2) + "\n")
     return prof, summ
 
 

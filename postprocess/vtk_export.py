@@ -27,6 +27,7 @@ from pathlib import Path
 import meshio
 import numpy as np
 
+from heapcore.atomic import replacing
 from heapcore.contract import Run, read_snapshots
 
 STRATA = 10
@@ -100,7 +101,8 @@ def _pvd(entries: list[tuple[float, str]], path: Path) -> Path:
     coll = ET.SubElement(root, "Collection")
     for t, name in entries:
         ET.SubElement(coll, "DataSet", timestep=repr(t), part="0", file=name)
-    ET.ElementTree(root).write(path, xml_declaration=True, encoding="utf-8")
+    with replacing(path) as tmp:
+        ET.ElementTree(root).write(tmp, xml_declaration=True, encoding="utf-8")
     return path
 
 
@@ -132,7 +134,8 @@ def write_vtk(run: Run, out) -> list[Path]:
     written = []
     for name, mesh in (("particles.vtu", particles_mesh(run)), ("contacts.vtu", contacts_mesh(run)),
                        ("base.vtu", base_mesh(run))):
-        meshio.write(out / name, mesh)
+        with replacing(out / name) as tmp:
+            meshio.write(tmp, mesh)
         written.append(out / name)
     if snaps:
         (out / "growth").mkdir(exist_ok=True)
@@ -141,7 +144,8 @@ def write_vtk(run: Run, out) -> list[Path]:
             if len(table["id"]) == 0:  # before the first particle is in play: a frame nothing could read
                 continue
             name = f"growth/particles_{k:04d}.vtu"
-            meshio.write(out / name, snapshot_mesh(run, table))
+            with replacing(out / name) as tmp:
+                meshio.write(tmp, snapshot_mesh(run, table))
             entries.append((t, name))
         written.append(_pvd(entries, out / "growth.pvd"))
     return written

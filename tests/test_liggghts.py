@@ -194,9 +194,9 @@ def _write_raw(raw: Path, contacts: bool = True) -> Path:
         "average=0.05 vmax=0.0001 ke_mean=1e-11 \n")
     atoms = [  # id type x y z radius mass vx vz f_avg[1] f_avg[2] f_trel
         "9 3 0.006 0.0024 -0.0029 0.0020 0.06 0 0 0.1 -1.5 -1",
-        "7 1 0.000 0.0026 0.0020 0.0026 0.1 0 0 0 0 -1",
-        "3 1 0.003 0.0024 0.0060 0.0025 0.1 0 0 0 0 -1",
-        "11 1 0.006 0.0023 0.0020 0.0026 0.1 0 0 0 0 -1",
+        "7 1 0.000 0.0026 0.0020 0.0026 0.106186 0 0 0 0 -1",  # each disc's mass rho2D pi r^2, rho2D 5000
+        "3 1 0.003 0.0024 0.0060 0.0025 0.0981748 0 0 0 0 -1",
+        "11 1 0.006 0.0023 0.0020 0.0026 0.106186 0 0 0 0 -1",
     ]
     (raw / "heap.dump").write_text(
         "ITEM: TIMESTEP\n12500\nITEM: NUMBER OF ATOMS\n4\nITEM: BOX BOUNDS ff ff ff\n-0.5 0.5\n-0.001 0.005818\n"

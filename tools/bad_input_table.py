@@ -40,7 +40,9 @@ Outside the table: the run lock taken through a symlink (`test_the_lock_is_the_s
 kill-and-resume at any instant, run.json compared too (`tests/test_resume.py`), the contract's
 malformed-file cases (`tests/test_contract.py`, 29 more, and 7 broken snapshot folders), and the
 user's files through a full disk, a read-only directory and a kill mid-write, and YADE's stop at
-the first checkpoint that cannot be written (`tests/test_user_files.py`).
+the first checkpoint that cannot be written (`tests/test_user_files.py`); the derived files
+(figures, a study's tables) through a write that fails midway and through a real full and a
+real read-only disk, a small tmpfs (`tests/test_atomic_writes.py`).
 
 """
 
