@@ -1,4 +1,9 @@
-"""Shared fixtures: synthetic run directories with known answers."""
+"""Shared fixtures: synthetic run directories with known answers, and a small disk of its own."""
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
 import pytest
 
 from postprocess.synthetic import synthetic_heap
@@ -24,3 +29,26 @@ def one_numba_thread():
     (polycontact/numba_setup.py). The thread tests run refsolver in processes of their own."""
     from polycontact.numba_setup import set_threads
     set_threads(1)
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A small file system of its own, a 8 MiB tmpfs at tmp_path/disk, to fill or make read-only
+    (root only: skipped otherwise); unmounted afterwards."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    if os.geteuid() != 0 or shutil.which("mount") is None:
+        pytest.skip("mounting a small tmpfs needs root")
+    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=8m", "tmpfs", str(disk)], capture_output=True, text=True)
+    if r.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {r.stderr.strip()}")
+    yield disk
+    subprocess.run(["umount", "-l", str(disk)], check=False)
+
+
+def fill_disk(disk: Path, leave: int):
+    """Take all but about ``leave`` bytes of the disk with a ballast file."""
+    st = os.statvfs(disk)
+    free = st.f_bavail * st.f_frsize
+    with open(disk / "ballast", "wb") as fh:
+        fh.write(b"\0" * max(0, free - leave))

@@ -19,6 +19,7 @@ import pytest
 from heapcore.atomic import replacing, staged, write_text
 from postprocess.cli import main
 from postprocess.synthetic import synthetic_heap
+from tests.conftest import fill_disk
 
 
 def _tree(top: Path) -> dict:
@@ -108,31 +109,9 @@ def test_a_figure_that_fails_leaves_the_old_figure(studied, tmp_path, monkeypatc
 
 # -- a real file system that is full or read-only ---------------------------------------------------
 
-@pytest.fixture
-def small_disk(tmp_path):
-    """A 2 MiB tmpfs at tmp_path/disk (root only); unmounted afterwards."""
-    disk = tmp_path / "disk"
-    disk.mkdir()
-    if os.geteuid() != 0 or shutil.which("mount") is None:
-        pytest.skip("mounting a small tmpfs needs root")
-    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(disk)], capture_output=True, text=True)
-    if r.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs here: {r.stderr.strip()}")
-    yield disk
-    subprocess.run(["umount", "-l", str(disk)], check=False)
-
-
 def _cli(*args):
     return subprocess.run([sys.executable, "-m", "postprocess", *map(str, args)], capture_output=True, text=True,
                           timeout=120)
-
-
-def _fill(disk: Path, leave: int):
-    """Take all but about ``leave`` bytes of the disk with a ballast file."""
-    st = os.statvfs(disk)
-    free = st.f_bavail * st.f_frsize
-    with open(disk / "ballast", "wb") as fh:
-        fh.write(b"\0" * max(0, free - leave))
 
 
 def test_a_real_full_disk_ends_in_one_line_and_keeps_the_old_files(studied, small_disk):
@@ -140,7 +119,7 @@ def test_a_real_full_disk_ends_in_one_line_and_keeps_the_old_files(studied, smal
     shutil.copytree(studied / "runs" / "seed-1", run)
     assert _cli("plot", run).returncode == 0
     before = _tree(run)
-    _fill(small_disk, 8192)  # less than one figure
+    fill_disk(small_disk, 8192)  # less than one figure
     r = _cli("plot", run)
     assert r.returncode == 1 and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert "No space left on device" in r.stderr

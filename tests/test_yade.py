@@ -18,6 +18,7 @@ from shapely.geometry import Polygon, box
 
 from heapcore.contract import read_run, read_snapshots
 from postprocess.balance import MassBalance
+from tests.conftest import fill_disk
 from tests.engines import YADE, requires_yade
 from tests.test_stress import stress_of
 
@@ -250,6 +251,29 @@ def test_polygon2d_repeats_and_resumes_to_the_same_files(tmp_path):
     # a complete run does not resume
     r = _plain_yade("--resume", str(out))
     assert r.returncode == 2 and "status 'complete'; only an interrupted run resumes" in r.stderr
+
+
+def test_a_checkpoint_that_cannot_be_written_stops_the_run_with_one_line(small_disk):
+    """A real full disk (a tmpfs) under a running polygon2d heap: the first checkpoint after the
+    disk fills stops the run in one line, the run directory keeps the checkpoint before it, and
+    once there is room again the run resumes from it to the end (issue 35, item 3)."""
+    out = small_disk / "run"
+    p = subprocess.Popen([YADE, "-n", "-x", "yade_scripts/heap.py", *SMALL, "--checkpoint-every", "0.2",
+                          "--out", str(out)], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 240
+    while not (out / "checkpoint.npz").is_file() and p.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    fill_disk(small_disk, 4096)  # less than the next checkpoint
+    _, stderr = p.communicate(timeout=300)
+    lines = [ln for ln in stderr.splitlines() if "heap.py: error" in ln]
+    assert p.returncode != 0 and len(lines) == 1, stderr[-2000:]
+    assert "No space left on device" in lines[0] and "keeps the previous checkpoint" in lines[0]
+    meta = json.loads((out / "run.json").read_text())
+    assert meta["status"] == "interrupted" and (out / "checkpoint.npz").is_file()
+    (small_disk / "ballast").unlink()
+    r = _plain_yade("--resume", str(out))
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    assert json.loads((out / "run.json").read_text())["status"] == "complete"
 
 
 def test_heap_py_names_its_versions_and_commit():
