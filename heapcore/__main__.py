@@ -3,17 +3,32 @@ import sys
 
 from heapcore.ensemble import add_sweep_arguments, sweep_command
 from heapcore.errors import ConfigError
-from heapcore.flags import Parser
+from heapcore.flags import Parser, add_subcommand, examples
 from heapcore.provenance import add_version_flag, add_version_to_subcommands
 
 
-def main(argv=None) -> int:
-    ap = Parser(prog="heapcore", description="heapdip's engine-neutral core")
+SWEEP_EXAMPLES = ("python -m heapcore sweep sweeps/paper.toml --list      # the heaps and their states",
+                  "python -m heapcore sweep sweeps/paper.toml --hours 2   # a chunk; call again to go on",
+                  "python -m heapcore sweep sweeps/author-law.toml --workers 2 --only wedge-4x5")
+
+
+def parser() -> Parser:
+    ap = Parser(prog="heapcore", description="heapdip's engine-neutral core: the sweep of heaps of any engine.",
+                epilog=examples(SWEEP_EXAMPLES[0]))
     add_version_flag(ap, "heapcore")
-    sub = ap.add_subparsers(dest="command", required=True)
-    add_sweep_arguments(sub.add_parser("sweep", help="run a grid of configurations and seeds of refsolver, "
-                                                     "YADE and LIGGGHTS heaps (resumable)"))
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                            help="what to do (COMMAND --help: its flags and an example)")
+    add_sweep_arguments(add_subcommand(sub, "sweep", "run a grid of configurations and seeds of refsolver, "
+                                                     "YADE and LIGGGHTS heaps (resumable)", *SWEEP_EXAMPLES,
+                                       more="Each heap is built by its engine's own command, its output in "
+                                            "<run>.log; a stop (--hours, Ctrl-C) checkpoints, and the next "
+                                            "call goes on (docs/refsolver.md, 'Sweeps')."))
     add_version_to_subcommands(sub, "heapcore")
+    return ap
+
+
+def main(argv=None) -> int:
+    ap = parser()
     try:
         return sweep_command(ap.parse_args(argv))
     except ConfigError as e:

@@ -373,6 +373,9 @@ def read_meta(path) -> dict:
     if not path.is_dir():
         _fail(path, "no such run directory")
     if not f.is_file():
+        if any(path.glob("*.dump")):  # LIGGGHTS' raw output (the deck's heap.dump), not yet converted
+            _fail(f, f"missing (not a heapdip run directory but LIGGGHTS output: 'heapdip-post liggghts "
+                     f"{path} OUT' converts it to one)")
         _fail(f, "missing (not a heapdip run directory)")
     try:
         meta = json.loads(f.read_bytes().decode("utf-8"))

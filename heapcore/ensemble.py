@@ -64,7 +64,7 @@ from pathlib import Path
 from heapcore import __version__, same_heaps
 from heapcore.config import ConfigError, RunConfig, YadeHeapConfig, read_toml, resolve_law, validate
 from heapcore.flags import number, whole
-from heapcore.progress import hms
+from heapcore.progress import StatusLine, hms
 from heapcore.run_lock import is_held
 
 CHECKPOINT_EVERY = 60.0  # s: sweeps checkpoint often, so that the progress line moves
@@ -393,6 +393,7 @@ def run_sweep(path, workers: int | None = None, threads: int = 1, hours: float |
         stop["why"] = signal.Signals(signum).name
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     t0 = time.monotonic()
+    line = StatusLine(stream)  # \r on a terminal; in a log a line every LOG_EVERY s
     try:
         pending = list(todo)
         while pending or executor.running():
@@ -408,13 +409,12 @@ def run_sweep(path, workers: int | None = None, threads: int = 1, hours: float |
                 else:  # another sweep took it up since this one began
                     print(f"sweep: skipping {job.out}: another process builds it or has built it", file=sys.stderr)
             executor.reap()
-            _progress(stream, jobs, total, done_before, t0, executor)
+            _progress(line, jobs, total, done_before, t0, executor)
             time.sleep(poll)
     finally:
         for s, h in old.items():
             signal.signal(s, h)
-        if stream is not None:
-            stream.write("\n")
+        line.end()
     counts = {}
     for j in jobs:
         counts[j.state()] = counts.get(j.state(), 0) + 1
@@ -430,8 +430,9 @@ def _reason(job) -> str:
         return "?"
 
 
-def _progress(stream, jobs, total, done_before, t0, executor):
-    if stream is None:
+def _progress(line, jobs, total, done_before, t0, executor):
+    """The sweep's status on ``line`` (a heapcore.progress.StatusLine)."""
+    if line.stream is None:
         return
     states = [j.state() for j in jobs]
     done = sum(j.work if s in ("complete", "measured") else j.work_done() for j, s in zip(jobs, states))
@@ -439,10 +440,9 @@ def _progress(stream, jobs, total, done_before, t0, executor):
     eta = (total - done) / rate if rate > 0 else math.nan
     eta_txt = hms(eta)
     finished = states.count("complete") + states.count("measured")
-    stream.write(f"\rsweep: {finished}/{len(jobs)} complete, {states.count('failed')} failed, "
-                 f"{executor.running()} running; {100 * min(done / total, 1):5.1f} % of the estimated work, "
-                 f"ETA ~{eta_txt}   ")
-    stream.flush()
+    line.show(f"sweep: {finished}/{len(jobs)} complete, {states.count('failed')} failed, "
+              f"{executor.running()} running; {100 * min(done / total, 1):5.1f} % of the estimated work, "
+              f"ETA ~{eta_txt}")
 
 
 class _Pool:

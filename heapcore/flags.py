@@ -18,12 +18,57 @@ _WHOLE = re.compile(r"[+-]?[0-9]+", re.ASCII)
 _NUMBER = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?|[+-]?(inf|infinity|nan)", re.ASCII | re.I)
 
 
+class HelpFormatter(argparse.HelpFormatter):
+    """argparse's help layout, except that a line of a description or an epilog that starts
+    with two spaces (an example command) is kept as typed; the other lines are wrapped as
+    paragraphs (a blank line between them)."""
+
+    def _fill_text(self, text, width, indent):
+        out, para = [], []
+
+        def flush():
+            if para:
+                out.append(super(HelpFormatter, self)._fill_text(" ".join(para), width, indent))
+                para.clear()
+        for line in text.splitlines():
+            if line.startswith("  "):
+                flush()
+                out.append(indent + line)
+            elif not line.strip():
+                flush()
+                out.append("")
+            else:
+                para.append(line.strip())
+        flush()
+        return "\n".join(out)
+
+
 class Parser(argparse.ArgumentParser):
     """An ArgumentParser whose errors raise ConfigError (one line, exit 2 in every command's
-    main), so that a mistyped flag does not print the whole usage."""
+    main), so that a mistyped flag does not print the whole usage; its help keeps the example
+    commands of an epilog line by line (``HelpFormatter``, also its subcommands')."""
+
+    def __init__(self, *args, formatter_class=HelpFormatter, **kwargs):
+        super().__init__(*args, formatter_class=formatter_class, **kwargs)
 
     def error(self, message):
         raise ConfigError(message)
+
+
+def examples(*commands: str) -> str:
+    """An epilog of example commands, one a line (kept as typed by ``HelpFormatter``)."""
+    return ("example:" if len(commands) == 1 else "examples:") + "\n" + "\n".join(f"  {c}" for c in commands)
+
+
+def add_subcommand(sub, name: str, purpose: str, *example: str, more: str = ""):
+    """A subcommand on an argparse subparsers action: ``purpose`` (one line) in the command's
+    list and atop the subcommand's help, ``more`` below it, and its example commands (at least
+    one, real) as the epilog."""
+    if not example:
+        raise ValueError(f"subcommand {name}: give it an example command")
+    first = purpose if "." in purpose.split()[0] else purpose[:1].upper() + purpose[1:]  # not "Profile.png"
+    description = first + "." + (f"\n\n{more}" if more else "")
+    return sub.add_parser(name, help=purpose, description=description, epilog=examples(*example))
 
 
 def whole(text: str) -> int:
@@ -58,13 +103,16 @@ HELP = {
     "law": "the reading of the contact law: paper1998 (Appendix A as printed) or hgm2014 (the author's later "
            "code, HGM_DEM_2D); the switches below override it one by one (docs/model.md)",
     "force_point": "chord (paper1998) or centroid (hgm2014); default: the reading's",
-    "tangential_damping": "prefactor of the tangential damping sqrt(m_t Y_t) v_t: 1 (paper1998), 0.25 (hgm2014)",
+    "tangential_damping": "prefactor of the tangential damping sqrt(m_t Y_t) v_t: 1 (paper1998), 0.25 (hgm2014); "
+                          "default: the reading's",
     "tangential_cut": "sum (paper1998: spring plus damping cut at mu F_n, the spring set to the cut) or spring "
-                      "(hgm2014: the spring cut on its own first and kept, then the sum cut)",
-    "length_factor": "l = factor x l1 l2 / (l1 + l2) in F_n = Y A / l: 1 (paper1998), 4 (hgm2014)",
-    "approach_cap": "the normal damping force on approach at most this times F_el: 0 = no cap (paper1998), 4 (hgm2014)",
+                      "(hgm2014: the spring cut on its own first and kept, then the sum cut); default: the reading's",
+    "length_factor": "l = factor x l1 l2 / (l1 + l2) in F_n = Y A / l: 1 (paper1998), 4 (hgm2014); "
+                     "default: the reading's",
+    "approach_cap": "the normal damping force on approach at most this times F_el: 0 = no cap (paper1998), 4 (hgm2014); "
+                    "default: the reading's",
     "floor_thickness": "m: 0 = the base is a half-plane (paper1998); > 0 a slab of this thickness whose centroid "
-                       "gives l2, 0.006 (hgm2014)",
+                       "gives l2, 0.006 (hgm2014); default: the reading's",
     "drop_height": "release height above the base, m",
     "release_speed": "initial downward speed, m/s", "release_rate": "wedge: particles per second",
     "source_x": "x of the source, m",
@@ -101,11 +149,15 @@ def add_config_flags(p: argparse.ArgumentParser, config_class=RunConfig, help_te
         type_name = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", str(f.type))
         type_name = type_name.split("|")[0].strip()  # "float | None" -> "float"
         kind = {"int": whole, "float": number, "str": str}.get(type_name, number)
+        text = help_text.get(f.name) or f.name.replace("_", " ")
         if type_name == "bool":
-            p.add_argument(flag, nargs="?", const=True, type=_bool, default=None, help=help_text.get(f.name))
+            p.add_argument(flag, nargs="?", const=True, type=_bool, default=None,
+                           help=text if "default" in text else f"{text} (default {'yes' if f.default else 'no'})")
         else:
+            # a help text that names its default itself ("default: mu") is not given a second one,
+            # nor one that is none ("": a value the command asks for, as --out)
             p.add_argument(flag, type=kind, default=None,
-                           help=f"{help_text.get(f.name, '')} (default {f.default})")
+                           help=text if "default" in text or f.default in (None, "") else f"{text} (default {f.default})")
 
 
 def config_from_args(args, config_class=RunConfig, base=None):

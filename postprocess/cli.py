@@ -26,7 +26,7 @@ from heapcore.provenance import add_version_flag, add_version_to_subcommands
 from postprocess import __version__
 from heapcore.contract import Run, check_run, read_meta, read_run
 from heapcore.errors import USER_ERRORS, AnalysisError, ConfigError
-from heapcore.flags import Parser, number, whole
+from heapcore.flags import Parser, add_subcommand, examples, number, whole
 
 PROG = "heapdip-post"
 
@@ -395,33 +395,49 @@ def cmd_liggghts(args):
     return r.returncode
 
 
+W = "runs/demo/wedge-250/seed-1"  # make demo's heap: the examples of the helps
+RUNS_HELP = "run directories"
+
+
 def parser() -> argparse.ArgumentParser:
-    ap = Parser(prog=PROG, description="heapdip post-processing of run directories")
+    ap = Parser(prog=PROG, description="heapdip post-processing of run directories: the base's pressure "
+                                       "profile and its dip, the angles of repose, figures, VTK files and "
+                                       "tables across runs and engines (docs/measurements.md).",
+                epilog=examples(f"{PROG} profile {W}", f"{PROG} plot {W}",
+                                f"{PROG} study runs/paper --out docs/data/paper --img docs/img/paper"))
     add_version_flag(ap, PROG, postprocess=__version__)
-    sub = ap.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("profile", help="pressure profile, dip, angle of repose, mass balance of one run")
-    p.add_argument("run")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                            help="what to do (COMMAND --help: its arguments and an example)")
+    p = add_subcommand(sub, "profile", "pressure profile, dip, angle of repose, mass balance of one run",
+                       f"{PROG} profile {W} --min-per-bin 3",
+                       more="Writes profile.csv and summary.json into the run directory and prints the summary.")
+    p.add_argument("run", help="the run directory (a LIGGGHTS output folder: convert it with heapdip-post "
+                               "liggghts first)")
     p.add_argument("--verbose", action="store_true",
                    help="also the strata by tenth of the release order and the profile folded about the "
                         "source's axis and the apex")
     _measure_args(p)
     p.set_defaults(func=cmd_profile)
-    p = sub.add_parser("plot", help="profile.png, heap.png, force_chains.png and, where the run has "
-                                    "contacts.csv, stress.png of each run")
-    p.add_argument("runs", nargs="+")
+    p = add_subcommand(sub, "plot", "profile.png, heap.png, force_chains.png and, where the run has "
+                                    "contacts.csv, stress.png of each run",
+                       f"{PROG} plot {W} --min-per-bin 3")
+    p.add_argument("runs", nargs="+", metavar="RUN", help=RUNS_HELP)
     p.add_argument("--out", help="directory for the PNGs (default: each run directory)")
     _measure_args(p)
     p.set_defaults(func=cmd_plot)
-    p = sub.add_parser("vtk", help="the run as VTK files for ParaView and OVITO (particles, contacts, base, growth)")
-    p.add_argument("run")
+    p = add_subcommand(sub, "vtk", "the run as VTK files for ParaView and OVITO (particles, contacts, base, growth)",
+                       f"{PROG} vtk {W}   # -> {W}/vtk/", more="docs/paraview.md says how to open them.")
+    p.add_argument("run", help="the run directory")
     p.add_argument("--out", help="folder for the files (default: RUN/vtk)")
     p.set_defaults(func=cmd_vtk)
-    p = sub.add_parser("stress", help="the coarse-grained stress, principal directions and contact fabric "
+    p = add_subcommand(sub, "stress", "the coarse-grained stress, principal directions and contact fabric "
                                       "inside each run: CSV, VTK and stress.png",
-                       description="The stress field of each run by coarse-graining its contacts (Lucy kernel; "
-                                   "docs/measurements.md, 'Inside the heap'), with the contact fabric of the "
-                                   "centre and the flanks. Example: heapdip-post stress runs/demo/wedge")
-    p.add_argument("runs", nargs="+", metavar="RUN", help="run directories")
+                       f"{PROG} stress {W}",
+                       f"{PROG} stress runs/author-law/*/seed-* --ensemble runs/inside-author-law",
+                       more="The stress field of each run by coarse-graining its contacts (Lucy kernel; "
+                            "docs/measurements.md, 'Inside the heap'), with the contact fabric of the "
+                            "centre and the flanks.")
+    p.add_argument("runs", nargs="+", metavar="RUN", help=RUNS_HELP)
     p.add_argument("--cutoff", type=number, help="the kernel's cutoff in m (default 3 mean particle diameters)")
     p.add_argument("--spacing", type=number, help="the grid's spacing in m (default cutoff / 3)")
     p.add_argument("--out", help="folder for the files (default: each run directory; with several runs, "
@@ -433,15 +449,18 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--doc", help="a Markdown file whose inside:NAME markers (NAME = the --ensemble folder's "
                                  "name) get the ensemble's table")
     p.set_defaults(func=cmd_stress)
-    p = sub.add_parser("compare", help="one table and plot across runs and engines")
-    p.add_argument("runs", nargs="+")
+    p = add_subcommand(sub, "compare", "one table and plot across runs and engines",
+                       f"{PROG} compare {W} runs/demo/lig-300 --min-per-bin 3 --out runs/demo/wedge-compare",
+                       more="The seeds of a configuration averaged, beside the paper's values.")
+    p.add_argument("runs", nargs="+", metavar="RUN", help=RUNS_HELP)
     p.add_argument("--out", default="runs/compare", help="output directory (default runs/compare)")
     p.add_argument("--include-incomplete", action="store_true",
                    help="keep runs whose status is not complete")
     _measure_args(p)
     p.set_defaults(func=cmd_compare)
-    p = sub.add_parser("study", help="runs grouped by configuration: small result files and figures")
-    p.add_argument("runs", nargs="*", help="run directories, or directories to search for them")
+    p = add_subcommand(sub, "study", "runs grouped by configuration: small result files and figures",
+                       f"{PROG} study runs/paper --out docs/data/paper --img docs/img/paper")
+    p.add_argument("runs", nargs="*", metavar="RUN", help="run directories, or directories to search for them")
     p.add_argument("--out", required=True, help="directory for the result files (e.g. docs/data/paper)")
     p.add_argument("--img", help="directory for the figures (default: OUT)")
     p.add_argument("--from-data", action="store_true", help="only redraw the profile figure from OUT's files")
@@ -450,36 +469,45 @@ def parser() -> argparse.ArgumentParser:
                    help="measure only the runs given; drop the heaps of OUT's earlier study that are not among them")
     _measure_args(p)
     p.set_defaults(func=cmd_study)
-    p = sub.add_parser("liggghts", help="the output of liggghts_inputs/heap.in as a run directory "
-                                        "(python -m liggghts_adapter convert)")
+    p = add_subcommand(sub, "liggghts", "the output of liggghts_inputs/heap.in as a run directory "
+                                        "(python -m liggghts_adapter convert)",
+                       f"{PROG} liggghts runs/lig-300.liggghts runs/lig-300")
     p.add_argument("raw", help="the deck's output directory (heap.dump, run.txt, log.lammps)")
     p.add_argument("out", help="the run directory to write")
     p.add_argument("--overwrite", action="store_true", help="replace an existing run directory")
     p.set_defaults(func=cmd_liggghts)
-    p = sub.add_parser("contrast", help="the same heap kinds built by two or more engines, from studies")
-    p.add_argument("studies", nargs="+", help="study directories (heapdip-post study --out)")
+    p = add_subcommand(sub, "contrast", "the same heap kinds built by two or more engines, from studies",
+                       f"{PROG} contrast docs/data/paper docs/data/yade-paper --out docs/data/engines")
+    p.add_argument("studies", nargs="+", metavar="STUDY", help="study directories (heapdip-post study --out)")
     p.add_argument("--out", required=True, help="directory for contrast.csv, contrast.md (and contrast.png)")
     p.add_argument("--img", help="directory for contrast.png (default: OUT)")
-    p.add_argument("--reference", default="refsolver", help="the engine the others are compared with")
+    p.add_argument("--reference", default="refsolver",
+                   help="the engine the others are compared with (default refsolver)")
     p.add_argument("--doc", help="a Markdown file whose contrast:NAME markers (NAME = OUT's name) get the table")
     p.set_defaults(func=cmd_contrast)
-    p = sub.add_parser("check", help="check run directories against the data contract")
-    p.add_argument("runs", nargs="+")
+    p = add_subcommand(sub, "check", "check run directories against the data contract",
+                       f"{PROG} check {W} runs/demo/lig-300", more="docs/data_contract.md: the contract.")
+    p.add_argument("runs", nargs="+", metavar="RUN", help=RUNS_HELP)
     p.set_defaults(func=cmd_check)
-    p = sub.add_parser("synthetic", help="write a synthetic run with known answers")
-    p.add_argument("out")
+    p = add_subcommand(sub, "synthetic", "write a synthetic run with known answers",
+                       f"{PROG} synthetic runs/demo/synthetic --dip 0.25 --angle 30 --base-particles 300",
+                       f"{PROG} synthetic runs/gauss --dip-shape gaussian --dip-width 0.1 --dip-offset 0.1",
+                       more="A run directory with a prescribed dip, flank angle and mass balance, to check "
+                            "the measurements against.")
+    p.add_argument("out", help="the run directory to write")
     p.add_argument("--dip", type=number, default=0.25, help="prescribed dip, 1 - p(0)/max (default 0.25)")
     p.add_argument("--angle", type=number, default=30.0, help="flank angle, degrees (default 30)")
-    p.add_argument("--base-particles", type=whole, default=300, help="lattice sites along the base")
+    p.add_argument("--base-particles", type=whole, default=300, help="lattice sites along the base (default 300)")
     p.add_argument("--spec", default="4x5", help="particle spec in mm (default 4x5)")
-    p.add_argument("--shape", choices=("polygon", "disc"), default="polygon")
-    p.add_argument("--mass-balance", type=number, default=1.0, help="base forces over weight")
+    p.add_argument("--shape", choices=("polygon", "disc"), default="polygon",
+                   help="the particles: the polygons of --spec (refsolver's) or discs of their areas (default polygon)")
+    p.add_argument("--mass-balance", type=number, default=1.0, help="base forces over weight (default 1)")
     p.add_argument("--dip-shape", choices=("quartic", "gaussian"), default="quartic",
                    help="the dip's shape: the quartic fit's own (default) or a gaussian of --dip-width")
     p.add_argument("--dip-width", type=number, default=0.2, help="the gaussian dip's width in R (default 0.2)")
     p.add_argument("--dip-offset", type=number, default=0.0,
                    help="where the dip sits, in R from the heap's centre (default 0; recorded as the source's axis)")
-    p.add_argument("--seed", type=whole, default=1)
+    p.add_argument("--seed", type=whole, default=1, help="random seed of the particle generator (default 1)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing run directory")
     p.set_defaults(func=cmd_synthetic)
     add_version_to_subcommands(sub, PROG)

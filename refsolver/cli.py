@@ -16,22 +16,36 @@ from heapcore.provenance import add_version_flag, add_version_to_subcommands
 from heapcore import __version__
 from heapcore.config import ConfigError, unused_settings, validate
 from heapcore.ensemble import add_sweep_arguments, sweep_command
-from heapcore.flags import Parser, add_config_flags, config_from_args, number, whole
+from heapcore.flags import Parser, add_config_flags, add_subcommand, config_from_args, examples, number, whole
 
 PROG = "refsolver"
+CMD = "python -m refsolver"  # how the examples of the helps call it
 def parser() -> argparse.ArgumentParser:
-    ap = Parser(prog=PROG, description="heapdip's reference polygon solver")
+    ap = Parser(prog=PROG, description="heapdip's reference polygon solver: a heap of polygons built "
+                                       "by the paper's contact law (docs/refsolver.md).",
+                epilog=examples(f"{CMD} run --protocol wedge --n 300 --seed 2 --out runs/w300",
+                                f"{CMD} resume runs/w300", f"{CMD} sweep sweeps/paper.toml --list"))
     add_version_flag(ap, PROG, refsolver=__version__)
-    sub = ap.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("run", help="build one heap and write its run directory")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                            help="what to do (COMMAND --help: its flags and an example)")
+    p = add_subcommand(sub, "run", "build one heap and write its run directory",
+                       f"{CMD} run --protocol wedge --particles 4x5 --n 300 --seed 2 --out runs/w300",
+                       f"{CMD} run --config my.toml --release-rate 100 --out runs/x   # flags win over the file",
+                       more="Every parameter is a flag and a key of the --config TOML file; flags win over the "
+                            "file, the file over the defaults (the paper's). Exit status: 0 complete, 1 failed, "
+                            "2 bad input (nothing written), 130 interrupted (resume it).")
     add_config_flags(p)
     _add_run_flags(p)
-    r = sub.add_parser("resume", help="go on with an interrupted run from its last checkpoint")
-    r.add_argument("dir", help="the run directory")
+    r = add_subcommand(sub, "resume", "go on with an interrupted run from its last checkpoint",
+                       f"{CMD} resume runs/w300 --threads 2",
+                       more="The run goes on with its own config; the files are the same as without the stop.")
+    r.add_argument("dir", help="the run directory of the interrupted run")
     r.add_argument("--threads", type=whole, default=None, help="numba threads (default: the run's own)")
     _add_run_flags(r)
-    w = sub.add_parser("sweep", help="run a grid of configurations and seeds of any engine (resumable; "
-                       "the same as python -m heapcore sweep)")
+    w = add_subcommand(sub, "sweep", "run a grid of configurations and seeds of any engine (resumable; "
+                       "the same as python -m heapcore sweep)",
+                       f"{CMD} sweep sweeps/paper.toml --list      # the heaps and their states",
+                       f"{CMD} sweep sweeps/paper.toml --hours 2   # a chunk; call again to go on")
     add_sweep_arguments(w)
     add_version_to_subcommands(sub, PROG)
     return ap

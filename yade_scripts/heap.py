@@ -34,7 +34,7 @@ import time  # noqa: E402
 from dataclasses import fields  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from heapcore.flags import HELP, Parser, add_config_flags, config_from_args, number  # noqa: E402
+from heapcore.flags import HELP, Parser, add_config_flags, config_from_args, examples, number  # noqa: E402
 from heapcore.provenance import add_version_flag  # noqa: E402
 from heapcore.config import (LAW_READINGS, ConfigError, YadeHeapConfig, kernel_switches, law_label,  # noqa: E402
                              law_switches, resolve_law, time_step, unused_settings, validate)
@@ -56,10 +56,11 @@ RESUME = "yade -n -x yade_scripts/heap.py --resume"
 CHECKPOINT_EVERY = 300.0  # s of wall time between checkpoints, by default
 
 
-def parse_config(argv):
-    """(config, options): the config from flags, a TOML file or a yade-batch table; options
-    quiet, resume (a run directory or None) and checkpoint_every (s)."""
-    ap = Parser(prog="heap.py", description=__doc__.splitlines()[1])
+def parser() -> Parser:
+    """heap.py's command line: every field of YadeHeapConfig a flag, and the run's options."""
+    ap = Parser(prog="heap.py", description=__doc__.strip().splitlines()[0],
+                epilog=examples("yade -n -x yade_scripts/heap.py --protocol layered --n 30 --seed 2 --out runs/yade-30",
+                                "yade -n -x yade_scripts/heap.py --resume runs/yade-30   # an interrupted polygon2d run"))
     add_version_flag(ap, "heap.py")
     add_config_flags(ap, YadeHeapConfig, YADE_HELP)
     ap.add_argument("--quiet", action="store_true", help="no progress line")
@@ -68,7 +69,13 @@ def parse_config(argv):
                          "config (the other parameters are ignored)")
     ap.add_argument("--checkpoint-every", type=number, default=CHECKPOINT_EVERY, metavar="SECONDS",
                     help="wall time between checkpoints (default 300; also at Ctrl-C and SIGTERM; polygon2d only)")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def parse_config(argv):
+    """(config, options): the config from flags, a TOML file or a yade-batch table; options
+    quiet, resume (a run directory or None) and checkpoint_every (s)."""
+    args = parser().parse_args(argv)
     if not args.checkpoint_every > 0:
         raise ConfigError(f"checkpoint_every = {args.checkpoint_every!r} must be a positive number of seconds")
     if args.resume is not None:
