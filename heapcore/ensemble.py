@@ -3,8 +3,9 @@
 ``python -m refsolver sweep SWEEP.toml`` expands the file into heaps, one run directory each,
 of refsolver, YADE or LIGGGHTS (each [[config]] names its ``engine``); keeps the ones already
 built, resumes the interrupted ones that have a checkpoint, starts the rest; runs each as its
-engine's own command (``ENGINES``): ``python -m refsolver run|resume``, ``yade -n -x
-yade_scripts/heap.py [--resume]`` (through tools/yade-repeatable), ``tools/liggghts_heap.sh``.
+engine's own command, as the engine registered under that name says (``heapcore.engines``:
+refsolver's ``python -m refsolver run|resume``, YADE's ``yade -n -x yade_scripts/heap.py
+[--resume]``, LIGGGHTS' ``tools/liggghts_heap.sh``); the sweep knows none of them by name.
 They run on the local cores (default: one single-thread heap per core) or, given ``--scheduler
 ADDRESS``, on a Dask distributed cluster that shares the file system. One progress line covers
 the whole sweep. ``--hours H`` (or Ctrl-C, or SIGTERM) stops it: every running heap checkpoints
@@ -36,7 +37,7 @@ SWEEP.toml::
     n = 2600
     [[config]]
     name = "yade-wedge-4x5"
-    engine = "yade"               # keys: YadeHeapConfig's (YADE's defaults, contact, thickness)
+    engine = "yade"               # keys: yade_scripts/heap_config.py's (YADE's defaults, contact, thickness)
     n = 2600
     [[config]]
     name = "lig-wedge"
@@ -58,125 +59,33 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from heapcore import __version__, same_heaps
-from heapcore.config import ConfigError, RunConfig, YadeHeapConfig, read_toml, resolve_law, validate
+from heapcore import engines
+from heapcore.config import ConfigError, read_toml
+from heapcore.engines import CHECKPOINT_EVERY  # noqa: F401  (the sweep's; the engines' commands use it)
 from heapcore.flags import number, whole
 from heapcore.progress import StatusLine, hms
 from heapcore.run_lock import is_held
 
-CHECKPOINT_EVERY = 60.0  # s: sweeps checkpoint often, so that the progress line moves
-ROOT = Path(__file__).resolve().parents[1]  # the repository: the engines' scripts are run from here
+DEFAULT_ENGINE = "refsolver"  # a [[config]] without an engine key
 
 
 def heaps_version(meta: dict) -> str | None:
-    """The heapcore version whose heaps a run is, for the polygon engines (refsolver's own
-    version; a YADE run's recorded code); None where the version does not set the heap (LIGGGHTS,
-    or a YADE run written before heapcore recorded it)."""
-    if meta.get("engine") == "refsolver":
-        return meta.get("engine_version")
-    if meta.get("engine") == "yade":
-        return (meta.get("code") or {}).get("heapcore")
-    return None
+    """The heapcore version whose heaps a run is, as its engine says (``SweepEngine.heaps_version``);
+    None where the version does not set the heap, or for an engine not registered here."""
+    engine = engines.get(meta.get("engine", ""))
+    return engine.heaps_version(meta) if engine is not None else None
 
 
-class _Engine:
-    """How the sweep runs the heaps of one engine: the command that starts one, whether one
-    resumes from its checkpoint and the command that does, and its estimated work."""
-
-    name = ""
-
-    def start(self, job: "Job", threads: int) -> list[str]:
-        raise NotImplementedError
-
-    def resumes(self, job: "Job") -> bool:
-        return False
-
-    def resume(self, job: "Job", threads: int) -> list[str]:
-        raise NotImplementedError
-
-    def work(self, job: "Job") -> float:
-        """Estimated particle-steps of the whole heap: the release (the wedge at its rate; the
-        layered sequence at about ten particles a layer), then all of settle_max_time."""
-        c = job.cfg
-        from heapcore.config import time_step
-        from heapcore.particles import generate
-        dt = time_step(c, float(generate(c.particles, c.n, c.seed).mass(c.rho2d).min()))
-        release = c.n / c.release_rate if c.protocol == "wedge" else c.n * c.layer_settle_time / 10
-        return (0.5 * release + c.settle_max_time + c.average_time) / dt * c.n
-
-
-def _flags(cfg: RunConfig) -> list[str]:
-    """The config as command-line flags (heapcore.flags), but for out, threads and overwrite."""
-    args = []
-    for f in fields(cfg):
-        v = getattr(cfg, f.name)
-        if f.name in ("out", "threads", "overwrite") or v is None:
-            continue
-        args += [f"--{f.name.replace('_', '-')}", str(v).lower() if isinstance(v, bool) else str(v)]
-    return args
-
-
-class _Refsolver(_Engine):
-    name = "refsolver"
-
-    def start(self, job, threads):
-        return [sys.executable, "-m", "refsolver", "run", *_flags(job.cfg), "--threads", str(threads),
-                "--out", str(job.out), "--checkpoint-every", str(CHECKPOINT_EVERY), "--quiet"]
-
-    def resumes(self, job):
-        return True
-
-    def resume(self, job, threads):
-        return [sys.executable, "-m", "refsolver", "resume", str(job.out), "--threads", str(threads),
-                "--checkpoint-every", str(CHECKPOINT_EVERY), "--quiet"]
-
-
-class _Yade(_Engine):
-    """yade_scripts/heap.py under tools/yade-repeatable (the same input, the same files); a
-    polygon2d heap checkpoints and resumes, a cgal heap starts again."""
-    name = "yade"
-
-    def _yade(self, threads):
-        return [str(ROOT / "tools" / "yade-repeatable"), f"-j{threads}", "-n", "-x", str(ROOT / "yade_scripts" / "heap.py")]
-
-    def start(self, job, threads):
-        return [*self._yade(threads), *_flags(job.cfg), "--out", str(job.out), "--overwrite",
-                "--checkpoint-every", str(CHECKPOINT_EVERY), "--quiet"]
-
-    def resumes(self, job):
-        return job.cfg.contact == "polygon2d"
-
-    def resume(self, job, threads):
-        return [*self._yade(threads), "--resume", str(job.out), "--checkpoint-every", str(CHECKPOINT_EVERY),
-                "--quiet"]
-
-
-class _Liggghts(_Engine):
-    """liggghts_inputs/heap.in through tools/liggghts_heap.sh (which converts its output into the
-    run directory); a LIGGGHTS heap does not resume: an unfinished one starts again."""
-    name = "liggghts"
-
-    def start(self, job, threads):
-        raw = job.out.parent / f"{job.out.name}.liggghts"
-        if raw.is_dir() and not (job.out / "run.json").is_file():
-            shutil.rmtree(raw)  # the raw output of a run that did not finish is not a result
-        variables = [a for k, v in sorted(job.keys.get("vars", {}).items()) for a in ("-var", k, str(v))]
-        # absolute: the wrapper runs from the repository's root
-        return ["bash", str(ROOT / "tools" / "liggghts_heap.sh"), str(job.keys["n"]), str(job.out.absolute()),
-                str(job.keys.get("np", 1)), "-var", "seed", str(job.seed), *variables]
-
-    def work(self, job):
-        """N times the deck's steps at its defaults (dt 2e-5 s; the pour at its rate, 2 s of
-        settling): a rough weight for the progress line."""
-        v = job.keys.get("vars", {})
-        n, rate, dt = job.keys["n"], float(v.get("rate", 30)), float(v.get("dt", 2e-5))
-        return (n / rate + float(v.get("settle_max", 2.0))) / dt * n
-
-
-ENGINES = {e.name: e for e in (_Refsolver(), _Yade(), _Liggghts())}
+def _engine(name: str) -> engines.SweepEngine:
+    engine = engines.get(name)
+    if engine is None:
+        raise ConfigError(f"engine {name!r} is not registered ({', '.join(engines.names()) or 'none'}; "
+                          f"make setup registers heapdip's own)")
+    return engine
 
 
 @dataclass
@@ -184,8 +93,8 @@ class Job:
     """One heap of the sweep."""
     name: str  # configuration label, e.g. wedge-4x5 or wedge-4x5-mu-0.3
     seed: int
-    cfg: RunConfig  # its config (YADE: a YadeHeapConfig; LIGGGHTS: only n, seed and out are used)
-    engine: str = "refsolver"
+    cfg: object  # its configuration, as its engine made it (SweepEngine.config): has out and seed
+    engine: str = "refsolver"  # DEFAULT_ENGINE
     keys: dict = field(default_factory=dict)  # the [[config]] keys as written (the engine's own included)
     measured: bool = False  # listed in the sweep's ``measured`` study: built on another machine
 
@@ -210,19 +119,19 @@ class Job:
         if version is not None and not same_heaps(version, meta.get("protocol")):
             return "other-version"
         if status == "interrupted" and not (self.out / "checkpoint.npz").is_file() \
-                and ENGINES[self.engine].resumes(self):
+                and _engine(self.engine).resumes(self):
             return "foreign"
         return status if status in ("complete", "failed", "interrupted") else "foreign"
 
     def command(self, threads: int) -> list[str]:
-        engine = ENGINES[self.engine]
+        engine = _engine(self.engine)
         if self.state() == "interrupted" and engine.resumes(self):
             return engine.resume(self, threads)
         return engine.start(self, threads)
 
     @functools.cached_property
     def work(self) -> float:
-        return ENGINES[self.engine].work(self)
+        return _engine(self.engine).work(self)
 
     def work_done(self) -> float:
         try:
@@ -231,38 +140,13 @@ class Job:
             return 0.0
 
 
-def _job_config(path, label: str, engine: str, keys: dict, seed: int, out: str) -> RunConfig:
-    """The validated config of one heap (YADE: a YadeHeapConfig, with YADE's defaults; LIGGGHTS:
-    n alone), or a one-line ConfigError naming the sweep file and the configuration."""
-    where = f"{path}: config {label!r}"
-    if engine == "liggghts":
-        bad = sorted(set(keys) - {"n", "np", "vars"})
-        if bad:
-            raise ConfigError(f"{where}: unknown LIGGGHTS key(s) {', '.join(bad)} (n, np, vars)")
-        n, np_ = keys.get("n"), keys.get("np", 1)
-        if not (isinstance(n, int) and not isinstance(n, bool) and 1 <= n <= 100_000):
-            raise ConfigError(f"{where}: n = {n!r} must be a whole number of spheres from 1 to 100000")
-        if not (isinstance(np_, int) and np_ >= 1):
-            raise ConfigError(f"{where}: np = {np_!r} must be a positive number of MPI ranks")
-        if not isinstance(keys.get("vars", {}), dict):
-            raise ConfigError(f"{where}: vars must be a table of the deck's variables")
-        if not (seed > 10000 and all(seed % d for d in range(2, int(seed ** 0.5) + 1))):
-            raise ConfigError(f"{where}: seed {seed} must be a prime above 10000 (LIGGGHTS requires it)")
-        return RunConfig(n=n, seed=seed, out=out)
-    config_class = YadeHeapConfig if engine == "yade" else RunConfig
-    names = {f.name for f in fields(config_class)} - {"out", "seed", "overwrite", "threads"}
-    bad = sorted(k for k in keys if k.replace("-", "_") not in names)
-    if bad:
-        raise ConfigError(f"{where}: unknown key(s) {', '.join(bad)}")
-    cfg = config_class(**{k.replace("-", "_"): v for k, v in keys.items()})
-    cfg.seed, cfg.out = seed, out
+def _job_config(path, label: str, engine: str, keys: dict, seed: int, out: str):
+    """The validated config of one heap, made by its engine (``SweepEngine.config``), or a
+    one-line ConfigError naming the sweep file and the configuration."""
     try:
-        validate(cfg)
+        return _engine(engine).config(keys, seed, out)
     except ConfigError as e:
-        raise ConfigError(f"{where}: {e}") from None
-    if engine == "yade" and cfg.force_point == "" and cfg.contact == "cgal":  # yade_scripts/heap.py
-        cfg.force_point = "centroid"
-    return resolve_law(cfg)
+        raise ConfigError(f"{path}: config {label!r}: {e}") from None
 
 
 def expand(path, only: list[str] | None = None) -> list[Job]:
@@ -302,11 +186,11 @@ def expand(path, only: list[str] | None = None) -> list[Job]:
     for config in configs:
         config = dict(config)
         name = config.pop("name", None)
-        engine = config.pop("engine", "refsolver")
+        engine = config.pop("engine", DEFAULT_ENGINE)
         if not isinstance(name, str) or not name or "/" in name:
             raise ConfigError(f"{path}: every [[config]] needs a name (no '/')")
-        if engine not in ENGINES:
-            raise ConfigError(f"{path}: config {name!r}: engine {engine!r} is not one of {', '.join(ENGINES)}")
+        if not isinstance(engine, str) or engines.get(engine) is None:
+            raise ConfigError(f"{path}: config {name!r}: engine {engine!r} is not one of {', '.join(engines.names())}")
         own_seeds = check_seeds(config.pop("seeds"), f"config {name!r}") if "seeds" in config else None
         if name in names_seen:
             raise ConfigError(f"{path}: two [[config]] tables named {name!r} (they would share one run "
@@ -314,8 +198,9 @@ def expand(path, only: list[str] | None = None) -> list[Job]:
         names_seen.append(name)
         if only and name not in only:
             continue
-        base = data.get("base", {}) if engine != "liggghts" else {}
-        for point in itertools.product(*grid.values()) if grid and engine != "liggghts" else [()]:
+        shared = engines.get(engine).takes_base  # [base] and [grid] are RunConfig keys
+        base = data.get("base", {}) if shared else {}
+        for point in itertools.product(*grid.values()) if grid and shared else [()]:
             keys = {**base, **config, **dict(zip(grid, point))}
             label = name + "".join(f"-{k.replace('_', '-')}-{v}" for k, v in zip(grid, point))
             points.append((label, engine, keys, own_seeds))
@@ -355,11 +240,16 @@ def _measured_runs(path, study_csv) -> set[str]:
             rows = csv.DictReader(f)
             if "run" not in (rows.fieldnames or ()):
                 raise csv.Error("no column 'run'")
-            return {str(Path(row["run"])) for row in rows
-                    if row.get("engine") != "refsolver" or not row.get("engine_version")
-                    or same_heaps(row["engine_version"], row.get("protocol"))}
+            return {str(Path(row["run"])) for row in rows if _same_heaps_row(row)}
     except (OSError, csv.Error) as e:
         raise ConfigError(f"{path}: [sweep] measured = {study_csv!r}: not a study's runs.csv ({e})") from None
+
+
+def _same_heaps_row(row: dict) -> bool:
+    """Whether a study's row is a heap this version builds the same way, as its engine reads the
+    row's engine_version (``heaps_version``); a row without a version counts."""
+    version = heaps_version({"engine": row.get("engine"), "engine_version": row.get("engine_version")})
+    return not version or same_heaps(version, row.get("protocol"))
 
 
 def run_sweep(path, workers: int | None = None, threads: int = 1, hours: float | None = None,
@@ -369,10 +259,10 @@ def run_sweep(path, workers: int | None = None, threads: int = 1, hours: float |
     complete; return the count of each final state."""
     jobs = expand(path, only)
     todo = [j for j in jobs if j.state() in ("new", "interrupted")]
-    binaries = {"yade": ("yade",), "liggghts": ("liggghts", "lmp")}
-    for engine in sorted({j.engine for j in todo} & set(binaries)):
-        if not any(shutil.which(b) for b in binaries[engine]):
-            raise ConfigError(f"{path}: {engine} heaps to build, but this machine has no {' or '.join(binaries[engine])} "
+    for name in sorted({j.engine for j in todo}):
+        binaries = _engine(name).binaries
+        if binaries and not any(shutil.which(b) for b in binaries):
+            raise ConfigError(f"{path}: {name} heaps to build, but this machine has no {' or '.join(binaries)} "
                               f"binary (make setup installs it)")
     for j in jobs:
         if j.state() == "failed":

@@ -18,7 +18,7 @@ from heapcore.protocols import HEAP_CLEARANCE, STREAM_MARGIN
 NAME_MAX, PATH_MAX = 255, 4096  # bytes: Linux's limits on one name and on a whole path
 
 
-def refuse_existing(cfg: RunConfig, resume_command: str = "python -m refsolver resume") -> Path:
+def refuse_existing(cfg: RunConfig, resume_command: str) -> Path:
     """The output directory, refused in one line when it cannot take a new run: missing, a
     file, in a place that cannot be written, or already holding files (without overwrite; with
     it, unless the files are a heapdip run directory, which alone --overwrite replaces).

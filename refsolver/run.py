@@ -34,6 +34,8 @@ INTEGRATOR_NAMES = {  # run.json's "integrator"; config.integrator names it in a
     "leapfrog": "leapfrog (velocity Verlet), one force evaluation per step",
 }
 
+RESUME = "python -m refsolver resume"  # how an unfinished run goes on (named in the refusals)
+
 
 @dataclass
 class _Setup:
@@ -64,9 +66,9 @@ def run(cfg: RunConfig, progress_stream=sys.stderr, checkpoint_every: float = CH
     t_wall = time.perf_counter()
     validate(cfg)
     setup = _setup(cfg)  # every value checked (the time step needs the particles) before the out check
-    out = refuse_existing(cfg)
+    out = refuse_existing(cfg, RESUME)
     with hold(out):  # held until the heap is built: no other process writes here meanwhile
-        refuse_existing(cfg)  # again, now that no other process can start here
+        refuse_existing(cfg, RESUME)  # again, now that no other process can start here
         if cfg.overwrite and kept_note(out, "refsolver"):
             print(kept_note(out, "refsolver"), file=sys.stderr)
         return _build(setup, out, None, t_wall, progress_stream, checkpoint_every, first=True)

@@ -256,7 +256,7 @@ def test_one_sweep_file_mixes_the_three_engines(tmp_path):
 
 
 @pytest.mark.parametrize("text, message", [
-    ('[[config]]\nname = "a"\nengine = "lammps"\n', "engine 'lammps' is not one of refsolver, yade, liggghts"),
+    ('[[config]]\nname = "a"\nengine = "lammps"\n', "engine 'lammps' is not one of liggghts, refsolver, yade"),
     ('[[config]]\nname = "a"\nengine = "liggghts"\nn = 10\nmu = 0.3\n', "unknown LIGGGHTS key(s) mu (n, np, vars)"),
     ('[[config]]\nname = "a"\nengine = "liggghts"\nn = 10\nseeds = [10008]\n', "seed 10008 must be a prime above 10000"),
     ('[[config]]\nname = "a"\nengine = "yade"\nwobble = 2\n', "config 'a': unknown key(s) wobble"),

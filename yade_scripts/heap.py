@@ -36,12 +36,13 @@ from pathlib import Path  # noqa: E402
 
 from heapcore.flags import HELP, Parser, add_config_flags, config_from_args, examples, number  # noqa: E402
 from heapcore.provenance import add_version_flag  # noqa: E402
-from heapcore.config import (LAW_READINGS, ConfigError, YadeHeapConfig, kernel_switches, law_label,  # noqa: E402
+from heapcore.config import (LAW_READINGS, ConfigError, kernel_switches, law_label,  # noqa: E402
                              law_switches, resolve_law, time_step, unused_settings, validate)
+from yade_scripts.heap_config import YadeHeapConfig, contact_force_point  # noqa: E402
 from yade_scripts.yade_engine import CONTACTS  # noqa: E402
 
 
-# --- parameters (flags, a TOML file via --config, or yade-batch table columns): heapcore.config.YadeHeapConfig
+# --- parameters (flags, a TOML file via --config, or yade-batch table columns): yade_scripts/heap_config.py
 YADE_HELP = dict(HELP, thickness="prism thickness t, m", threads="ignored: yade -jN sets the threads",
                  contact="the contact engine: polygon2d (the paper's 2D geometry, compiled; default) or "
                          "cgal (YADE's polyhedra geometry; -j1 only)",
@@ -86,8 +87,7 @@ def parse_config(argv):
     from yade.params import table
     for f in fields(cfg):  # a yade-batch table overrides; without one these are cfg's own values
         setattr(cfg, f.name, getattr(table, f.name))
-    if cfg.force_point == "" and cfg.contact == "cgal":
-        cfg.force_point = "centroid"
+    contact_force_point(cfg)
     validate(cfg)
     unused = [unused_settings(cfg)] if unused_settings(cfg) else []
     if cfg.contact == "cgal" and args.checkpoint_every != CHECKPOINT_EVERY:
