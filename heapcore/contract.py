@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from heapcore.configuration import configuration
 from heapcore import provenance
 from heapcore.errors import ContractError  # noqa: F401  (raised here; re-exported for the readers)
 
@@ -243,7 +244,8 @@ def write_run(path, meta: dict, particles: Table, base_contacts: Table, shapes: 
     in it (``foreign_entries``) is moved into the new one, never deleted. ``extra_files`` maps a file
     name to a function that writes it into a given path (a checkpoint, for instance);
     ``keep_files`` are taken over from the existing directory when there. ``contract_version``,
-    ``units`` and ``counts`` are filled in here.
+    ``units``, ``counts``, ``code`` and ``configuration`` (its label and the key the studies
+    group runs by) are filled in here.
     """
     path = refuse_unwritable(path, overwrite)
     meta = dict(meta)
@@ -270,6 +272,8 @@ def write_run(path, meta: dict, particles: Table, base_contacts: Table, shapes: 
         missing = [k for k in RUN_JSON_KEYS if k not in meta]
         if missing:
             raise ContractError(f"run.json: writer got no key(s) {', '.join(missing)}")
+        label, key = configuration(meta)  # what the studies group it by (heapcore.configuration)
+        meta["configuration"] = {"label": label, "key": key}
         for name, write in (extra_files or {}).items():
             write(tmp / name)
         for name in keep_files:

@@ -8,12 +8,15 @@ whether an unfinished one resumes and the command that does, the binaries it nee
 work estimate for the progress line.
 
 They are found through the entry-point group ``heapdip.engines`` (pyproject.toml names the
-three; ``make setup`` installs them), and any package can add one there. A script or a test
+three; ``make setup`` installs them; a checkout's own pyproject.toml is read too, for YADE's
+Python, which cannot see the install), and any package can add one there. A script or a test
 adds one with ``register`` (tests/toy_engine.py does).
 """
 from __future__ import annotations
 
+from importlib import import_module
 from importlib.metadata import entry_points
+from pathlib import Path
 
 GROUP = "heapdip.engines"
 _REGISTRY: dict[str, "SweepEngine"] = {}
@@ -23,13 +26,17 @@ _LOADED = False
 class SweepEngine:
     """How a sweep builds the heaps of one engine. ``name`` is the [[config]]'s ``engine``;
     ``binaries``: one of them must be on PATH for the engine to run (empty: Python alone);
-    ``takes_base``: whether the sweep's [base] and [grid] keys apply to its configurations.
+    ``takes_base``: whether the sweep's [base] and [grid] keys apply to its configurations;
+    ``heptagons``: whether its particles are heapcore.particles' heptagons of the run's spec and
+    seed under the polygon law (a run written before the law's reading was recorded is then
+    the paper's).
     A job (``heapcore.ensemble.Job``) carries its ``cfg`` (from ``config``), ``seed``, ``keys``
     (the [[config]] table as written) and ``out`` (its run directory)."""
 
     name = ""
     binaries: tuple[str, ...] = ()
     takes_base = True  # whether the sweep's [base] and [grid] (RunConfig keys) apply to its heaps
+    heptagons = False  # whether its particles are heapcore.particles' (and its law the polygon law)
 
     def config(self, keys: dict, seed: int, out: str):
         """The validated configuration of one heap from its [[config]] keys (without name,
@@ -51,6 +58,13 @@ class SweepEngine:
         """Estimated particle-steps of the whole heap (only the ratios between heaps matter)."""
         return 1.0
 
+    def configuration_parts(self, meta: dict) -> tuple[dict, list[str]]:
+        """What sets a run of this engine apart beyond what every run.json says: (entries of
+        the configuration's key, words added to its label; heapcore.configuration). Runs of
+        the engine's default choices, and runs written before a choice existed, add nothing,
+        so that the keys of the heaps measured before still match."""
+        return {}, []
+
     def heaps_version(self, meta: dict) -> str | None:
         """The heapcore version whose heaps a run of this engine is (``heapcore.same_heaps``
         decides whether a sweep keeps it), or None where the version does not set the heap."""
@@ -65,14 +79,30 @@ def register(engine: SweepEngine) -> SweepEngine:
     return engine
 
 
+def _declared() -> dict[str, str]:
+    """name -> "module:attribute" of the engines declared for ``GROUP``: the installed entry
+    points, and the checkout's own pyproject.toml (read when heapdip runs from a checkout that pip
+    did not install, or under another Python, such as YADE's, that cannot see the install)."""
+    found = {ep.name: ep.value for ep in entry_points(group=GROUP)}
+    pyproject = Path(__file__).resolve().parents[1] / "pyproject.toml"
+    if pyproject.is_file():
+        import tomllib
+        with open(pyproject, "rb") as fh:
+            declared = tomllib.load(fh).get("project", {}).get("entry-points", {}).get(GROUP, {})
+        for name, value in declared.items():
+            found.setdefault(name, value)
+    return found
+
+
 def _load():
     global _LOADED
     if _LOADED:
         return
     _LOADED = True
-    for ep in entry_points(group=GROUP):
-        if ep.name not in _REGISTRY:  # one registered by hand wins
-            register(ep.load())
+    for name, value in _declared().items():
+        if name not in _REGISTRY:  # one registered by hand wins
+            module, _, attribute = value.partition(":")
+            register(getattr(import_module(module), attribute))
 
 
 def names() -> list[str]:

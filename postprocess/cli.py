@@ -253,6 +253,7 @@ def cmd_contrast(args):
     studies = [read_study(d) for d in args.studies]
     per_run = pd.concat([s["runs"] for s in studies], ignore_index=True)
     contrast = EngineContrast(args.reference).compute(per_run, pd.concat([s["profiles"] for s in studies]))
+    args.reference = contrast.reference
     if not contrast.kinds:
         raise AnalysisError(f"no heap kind (protocol, particles, count) built by {args.reference} and another "
                             f"engine among {len(per_run)} heaps")
@@ -481,8 +482,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("studies", nargs="+", metavar="STUDY", help="study directories (heapdip-post study --out)")
     p.add_argument("--out", required=True, help="directory for contrast.csv, contrast.md (and contrast.png)")
     p.add_argument("--img", help="directory for contrast.png (default: OUT)")
-    p.add_argument("--reference", default="refsolver",
-                   help="the engine the others are compared with (default refsolver)")
+    p.add_argument("--reference", default=None, metavar="ENGINE",
+                   help="the engine the others are compared with (default: the one that built the most heaps)")
     p.add_argument("--doc", help="a Markdown file whose contrast:NAME markers (NAME = OUT's name) get the table")
     p.set_defaults(func=cmd_contrast)
     p = add_subcommand(sub, "check", "check run directories against the data contract",

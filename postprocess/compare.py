@@ -6,13 +6,12 @@ standard error std / sqrt(n) (ddof 1; empty for a single run).
 """
 from __future__ import annotations
 
-import hashlib
-import json
 from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
 
+from heapcore.configuration import configuration  # noqa: F401  (the studies' key, postprocess's too)
 from postprocess.reference import PAPER_PARAMETERS, paper_heap
 from postprocess.summary import Measurement, summary
 
@@ -27,82 +26,6 @@ MEASURES = {  # column -> function of a summary dict
     # the strata (postprocess.strata): 0.45 for self-similar growth, about 1 for a carpet
     "S_0.2": lambda s: (s.get("strata") or {}).get("S_0.2", np.nan),
 }
-
-
-# the slope at which every layered heap was laid before the slope could be chosen; a fact about
-# the heaps already measured, so not taken from refsolver's current default, which may change
-DEFAULT_LAYER_ANGLE_DEG = 45.0
-
-
-def configuration(meta: dict) -> tuple[str, str]:
-    """(label, key) of a run's configuration; the key ignores the seed.
-
-    The layered sequence's layers follow from its rule and the particles drawn: the rule and
-    its slope are part of the configuration, the widths are not. refsolver's integrator is part
-    of it when it is not Gear ("..., leapfrog"); a time step chosen other than the integrator's
-    default is in the key (as every time step is) and then in the label too. A slope other than the default
-    45 degrees enters the key and the label ("layers at 32 deg"); the default does not, so the
-    keys of the heaps measured before the slope was recorded still match.
-    """
-    parts = {k: v for k, v in meta["particles"].items() if k not in ("seed", "redrawn")}
-    release = {k: v for k, v in meta["release"].items() if k != "layers"}
-    layers = meta["release"].get("layers")
-    label = f"{meta['engine']} {meta['protocol']} {parts.get('spec', parts['shape'])}"
-    if layers:
-        release["layer_rule"] = layers["rule"] if isinstance(layers, dict) else layers
-        angle = (layers if isinstance(layers, dict) else meta["release"]).get("layer_angle_deg")
-        if angle is not None and float(angle) != DEFAULT_LAYER_ANGLE_DEG:
-            release["layer_angle_deg"] = float(angle)
-            label += f", layers at {float(angle):g} deg"
-    cfg = {"engine": meta["engine"], "protocol": meta["protocol"], "particles": parts,
-           "material": meta["material"], "g": meta["g"], "release": release,
-           "time_step": _time_step(meta)}
-    if meta.get("base_material"):  # a base with a friction of its own (refsolver 0.4 and later)
-        cfg["base_material"] = meta["base_material"]
-        label += f", base mu {meta['base_material']['mu']:g}"
-    if meta["release"].get("source_gap_m"):  # not the paper's source: always named
-        label += f", source {meta['release']['source_gap_m']:g} m above the heap"
-    if meta["material"].get("rocking_damping"):  # not the paper's law: always named
-        label += f", rocking damping {meta['material']['rocking_damping']:g}"
-    if meta["material"].get("law"):  # not the paper's law as printed: always named
-        label += f", law {meta['material']['law']['label']}"
-    if meta.get("yade", {}).get("contact") == "polygon2d":
-        # YADE's compiled contact engine (issue 22); cgal's runs, and those written before the
-        # choice, keep their keys
-        cfg["contact"] = "polygon2d"
-        label += ", polygon2d"
-    integrator = _chosen_integrator(meta)
-    if integrator is not None:
-        cfg["integrator"] = integrator
-        label += f", {integrator}"
-    chosen = meta.get("config", {})
-    if meta["engine"] == "refsolver" and "integrator" in chosen and chosen.get("dt_fraction") is not None:
-        # refsolver 0.3 and later record dt_fraction only when it is not the integrator's default
-        label += f", dt {chosen['dt_fraction']:g} x the paper's rule"
-    key = hashlib.sha1(json.dumps(cfg, sort_keys=True, default=str).encode()).hexdigest()[:8]
-    return label, key
-
-
-def _chosen_integrator(meta: dict) -> str | None:
-    """refsolver's integrator when it is not the paper's Gear (refsolver 0.3 and later choose
-    one); None for Gear, for runs written before the choice, and for engines with only their own
-    (YADE's and LIGGGHTS' leapfrog), so that the keys of the heaps measured before still match."""
-    if meta["engine"] != "refsolver":
-        return None
-    integrator = meta.get("config", {}).get("integrator", "gear")
-    return None if integrator == "gear" else integrator
-
-
-def _time_step(meta: dict):
-    """The time-step part of a configuration: an explicit dt (s), or the fraction of the paper's
-    rule (runs written before refsolver 0.2 all ran at the rule itself); None for an engine with
-    its own rule (LIGGGHTS)."""
-    rule = meta.get("dt_rule")
-    if rule is None:
-        return None
-    if meta.get("config", {}).get("dt") is not None:
-        return {"dt_s": meta["dt"]}
-    return {"fraction_of_paper_rule": rule.get("fraction_of_paper_rule", 1.0)}
 
 
 def compare(measurements: list[Measurement]) -> tuple[pd.DataFrame, list[dict]]:

@@ -50,10 +50,13 @@ class EngineContrast:
     (``<measure>_diff``, ``<measure>_diff_se``, ``<measure>_in_se``); ``kinds``, the heap kinds
     that at least two engines built (only those are in the table)."""
 
-    def __init__(self, reference: str = "refsolver"):
-        self.reference = reference
+    def __init__(self, reference: str | None = None):
+        self.reference = reference  # None: the engine that built the most heaps (ties: by name)
 
     def compute(self, per_run: pd.DataFrame, profiles: pd.DataFrame) -> "EngineContrast":
+        if self.reference is None and len(per_run):
+            counts = per_run["engine"].value_counts()
+            self.reference = sorted(counts.index, key=lambda e: (-counts[e], e))[0]
         c = {run: centre_over_next(g["x_over_R"], g["p_norm"]) for run, g in profiles.groupby("run")}
         heaps = per_run.assign(centre_over_next=per_run["run"].map(c))
         for col in MEASURES:  # an older study may lack a measure (S_0.2): it stays empty

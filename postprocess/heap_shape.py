@@ -21,6 +21,7 @@ import math
 import numpy as np
 import pandas as pd
 
+from heapcore import engines
 from postprocess.reference import paper_heap
 
 
@@ -43,21 +44,32 @@ class TriangleCheck:
     paper's heap from its h, theta and count, and what the paper's count would give at the fill
     here: the height at the paper's angle and the angle at the paper's height.
 
-    ``particle_area(spec, n, seed)`` gives a heap's A_p (m^2); default ``heptagon_area``.
+    ``particle_area(spec, n, seed)`` gives the A_p (m^2) of a row without runs.csv's
+    particle_area_m2 (a study written before it); default ``heptagon_area``.
     After ``compute(per_run)`` (a study's runs.csv): ``table``, one row per configuration.
     """
 
     def __init__(self, particle_area=heptagon_area):
         self.particle_area = particle_area
 
+    def _area(self, row) -> float:
+        """A heap's A_p (m^2): what its run's particles.csv holds (runs.csv's particle_area_m2),
+        or, for a row of a study written before that column, its heptagons rebuilt from spec
+        and seed (the same particles: heapcore.particles.generate)."""
+        area = getattr(row, "particle_area_m2", math.nan)
+        if area is not None and math.isfinite(float(area)):
+            return float(area)
+        return self.particle_area(row.spec, row.n_particles, row.seed)
+
     def compute(self, per_run: pd.DataFrame) -> "TriangleCheck":
         rows = []
         for label, g in per_run.groupby("configuration", sort=False):
             first = g.iloc[0]
             paper = paper_heap(first["protocol"], first["spec"])
-            if paper is None or first["engine"] not in ("refsolver", "yade"):
+            engine = engines.get(str(first["engine"]))
+            if paper is None or engine is None or not engine.heptagons:
                 continue
-            area = np.array([self.particle_area(r.spec, r.n_particles, r.seed) for r in g.itertuples()])
+            area = np.array([self._area(r) for r in g.itertuples()])
             fill = np.array([triangle_fill(a, r.height_m, r.angle_deg) for a, r in zip(area, g.itertuples())])
             paper_area = float(np.mean(area / g["n_particles"].to_numpy())) * paper["n_particles"]
             f = float(fill.mean())

@@ -30,6 +30,7 @@ import numpy as np
 import pandas as pd
 
 from postprocess import __version__
+from heapcore import engines
 from heapcore.atomic import staged
 from heapcore.provenance import commit
 from postprocess.strata import S_Q_FRACTIONS
@@ -68,7 +69,9 @@ class Study:
                          "run": str(m.run.path), "engine": s["engine"], "protocol": s["protocol"],
                          "spec": m.run.meta["particles"].get("spec", m.run.meta["particles"].get("shape")),
                          **parameters(m.run.meta),
-                         "n_particles": s["n_particles"], "angle_left_deg": a["left"],
+                         "n_particles": s["n_particles"],
+                         "particle_area_m2": float(np.sum(m.run.particles["area"])),  # from the run itself
+                         "angle_left_deg": a["left"],
                          "angle_right_deg": a["right"], "angle_deg": a["mean"], "dip_bins": s["dip_ratio_bins"],
                          "dip_fit": s["dip_ratio_fit"], "mass_balance": s["mass_balance"],
                          "height_m": s["height_m"], "radius_m": s["radius_m"],
@@ -239,13 +242,14 @@ def law_of(meta: dict) -> str:
     recorded = meta.get("contact_law") or meta.get("material", {}).get("law")
     if recorded:
         return recorded["label"]
-    return "paper1998" if meta.get("engine") in ("refsolver", "yade") else ""
+    engine = engines.get(meta.get("engine", ""))
+    return "paper1998" if engine is not None and engine.heptagons else ""
 
 
 STRATA_COLUMNS = tuple((q, f"S_{q:g}") for q in S_Q_FRACTIONS)  # postprocess.strata
 AXIS_COLUMNS = [f"{measure}_{axis}" for axis in AXES for measure in ("dip_bins", "dip_fit", "centre_next")]
 RUN_COLUMNS = ["configuration", "key", "seed", "run", "engine", "protocol", "spec", *PARAMETER_COLUMNS,
-               "n_particles",
+               "n_particles", "particle_area_m2",
                "angle_left_deg", "angle_right_deg", "angle_deg", "dip_bins", "dip_fit", "mass_balance",
                "height_m", "radius_m", "particles_per_bin", *(c for _, c in STRATA_COLUMNS), "settled",
                "max_speed_m_s", "mean_ke_J", "law",

@@ -83,3 +83,24 @@ def test_the_core_holds_no_engine_and_no_engines_defaults():
     assert found == [], found
     from heapcore import config
     assert not hasattr(config, "YadeHeapConfig")  # YADE's defaults: yade_scripts/heap_config.py
+
+
+def test_the_analysis_asks_no_engine_by_name():
+    """postprocess names an engine only as the name of its `liggghts` subcommand, which hands a
+    LIGGGHTS output folder to the adapter: nothing it measures depends on which engine ran."""
+    found = [(f.name, owner, v) for f in sorted((ROOT / "postprocess").glob("*.py")) for owner, v in _named_values(f)]
+    assert found == [("cli.py", "parser", "liggghts"), ("cli.py", "main", "liggghts")], found
+
+
+def test_a_run_records_its_configuration_and_an_old_one_gets_the_same(tmp_path):
+    """run.json records the label and key the studies group by; a run.json written before that
+    (the key removed) is grouped the same, since the key is computed again where it is read."""
+    import json
+    from heapcore.configuration import configuration
+    from postprocess.synthetic import synthetic_heap
+    run = synthetic_heap(tmp_path / "run", base_particles=30, seed=3)
+    meta = json.loads((run / "run.json").read_text())
+    recorded = meta.pop("configuration")
+    assert (recorded["label"], recorded["key"]) == configuration(meta) == configuration(read_run(run).meta)
+    yade = {**meta, "engine": "yade", "yade": {"contact": "polygon2d"}}
+    assert configuration(yade)[0].endswith(", polygon2d") and configuration(yade)[1] != configuration(meta)[1]

@@ -12,6 +12,7 @@ ROOT = Path(__file__).resolve().parents[1]
 class YadeEngine(SweepEngine):
     name = "yade"
     binaries = ("yade",)
+    heptagons = True
 
     def config(self, keys, seed, out):
         return contact_force_point(polygon_config(YadeHeapConfig, keys, seed, out))
@@ -32,6 +33,13 @@ class YadeEngine(SweepEngine):
 
     def work(self, job):
         return heap_work(job.cfg)
+
+    def configuration_parts(self, meta):
+        """polygon2d, YADE's compiled contact engine (issue 22); cgal's runs, and those written
+        before the choice, keep their keys. YADE has one integrator, its own leapfrog."""
+        if meta.get("yade", {}).get("contact") == "polygon2d":
+            return {"contact": "polygon2d"}, ["polygon2d"]
+        return {}, []
 
     def heaps_version(self, meta):
         """A YADE run's recorded heapcore (None for one written before it was recorded)."""
