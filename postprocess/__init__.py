@@ -6,6 +6,7 @@ Layers (docs/ARCHITECTURE.md): :mod:`heapcore.contract` reads and writes run dir
 :mod:`.summary` and :mod:`.compare` combine them; :mod:`.plot` draws; :mod:`.cli` is the command line.
 """
 from heapcore import __version__  # noqa: E402,F401  (heapdip has one version: heapcore's)
+from postprocess.defaults import FLANK_WINDOW, MIN_PER_BIN
 
 
 def load(path):
@@ -34,6 +35,6 @@ def measure(run, min_per_bin: int | None = None, flank_window=None):
     if min_per_bin is None and "min_per_bin" in profiled:
         min_per_bin = int(profiled["min_per_bin"])
     if flank_window is None:
-        flank_window = tuple(profiled.get("flank_window", (0.2, 0.8)))
-    return _measure(run, 12 if min_per_bin is None else min_per_bin, tuple(flank_window),
+        flank_window = tuple(profiled.get("flank_window", FLANK_WINDOW))
+    return _measure(run, MIN_PER_BIN if min_per_bin is None else min_per_bin, tuple(flank_window),
                     fewer_if_needed=min_per_bin is None)

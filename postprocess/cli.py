@@ -27,21 +27,22 @@ from postprocess import __version__
 from heapcore.contract import Run, check_run, read_meta, read_run
 from heapcore.errors import USER_ERRORS, AnalysisError, ConfigError
 from heapcore.flags import Parser, add_subcommand, examples, number, whole
+from postprocess.defaults import FLANK_WINDOW, MIN_PER_BIN
 
 PROG = "heapdip-post"
 
 
 def _measure_args(p: argparse.ArgumentParser):
     p.add_argument("--min-per-bin", type=whole, default=None, metavar="N",
-                   help="base particles per bin and half (default 12, docs/model.md, or fewer for a "
-                        "heap too small for 12: the largest that gives the fit three bins)")
-    p.add_argument("--flank-window", type=number, nargs=2, default=(0.2, 0.8), metavar=("LO", "HI"),
-                   help="heights, as fractions of h, between which the flanks are fitted (default 0.2 0.8)")
+                   help=f"base particles per bin and half (default {MIN_PER_BIN}, docs/model.md, or fewer for a "
+                        f"heap too small for {MIN_PER_BIN}: the largest that gives the fit three bins)")
+    p.add_argument("--flank-window", type=number, nargs=2, default=FLANK_WINDOW, metavar=("LO", "HI"),
+                   help=f"heights, as fractions of h, between which the flanks are fitted (default {FLANK_WINDOW[0]:g} {FLANK_WINDOW[1]:g})")
 
 
 def _min_per_bin(args) -> int:
     """The --min-per-bin asked, or the paper's 12 when none was given."""
-    return 12 if args.min_per_bin is None else args.min_per_bin
+    return MIN_PER_BIN if args.min_per_bin is None else args.min_per_bin
 
 
 def _check_measure_args(args):

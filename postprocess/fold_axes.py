@@ -21,6 +21,7 @@ from heapcore.errors import AnalysisError
 from postprocess.pressure import BasePressureProfile, centre_over_next
 from postprocess.repose import AngleOfRepose
 from postprocess.surface import HeapSurface
+from postprocess.defaults import MIN_PER_BIN
 
 AXES = ("centre", "source", "apex")
 
@@ -45,7 +46,7 @@ class FoldAxes:
     each axis of ``AXES`` the run has (``source`` needs run.json's release.source_x_m). An axis
     whose folding cannot be binned (too few contacts on one side) has NaNs and ``problem``."""
 
-    def __init__(self, min_per_bin: int = 12, fewer_if_needed: bool = False):
+    def __init__(self, min_per_bin: int = MIN_PER_BIN, fewer_if_needed: bool = False):
         self.min_per_bin, self.fewer_if_needed = min_per_bin, fewer_if_needed
 
     def compute(self, run: Run, surface: HeapSurface, repose: AngleOfRepose,

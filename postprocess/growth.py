@@ -31,6 +31,7 @@ from heapcore.errors import AnalysisError
 from postprocess.pressure import BasePressureProfile
 from postprocess.repose import AngleOfRepose
 from postprocess.surface import HeapSurface
+from postprocess.defaults import FLANK_WINDOW, MIN_PER_BIN
 
 COLUMNS = ("time_s", "n_particles", "n_in_heap", "height_m", "centre_x_m", "radius_m", "left_deg", "right_deg",
            "mean_deg", "dip_bins", "dip_fit")
@@ -66,7 +67,7 @@ class GrowthHistory:
     s, NaN when unknown).
     """
 
-    def __init__(self, flank_window=(0.2, 0.8), max_speed: float = 0.5, min_per_bin: int = 12):
+    def __init__(self, flank_window=FLANK_WINDOW, max_speed: float = 0.5, min_per_bin: int = MIN_PER_BIN):
         if not max_speed > 0:
             raise AnalysisError(f"max_speed must be a positive speed in m/s, got {max_speed}")
         self.flank_window, self.max_speed = flank_window, float(max_speed)

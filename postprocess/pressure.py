@@ -31,6 +31,7 @@ from heapcore.contract import Run
 from heapcore.errors import AnalysisError
 from postprocess.repose import AngleOfRepose
 from postprocess.surface import HeapSurface
+from postprocess.defaults import MIN_PER_BIN
 
 FIT_POWERS = (0, 2, 4)
 
@@ -123,7 +124,7 @@ class BasePressureProfile:
     ``centre``, ``radius``, ``height``, ``rho_bulk``.
     """
 
-    def __init__(self, min_per_bin: int = 12, fewer_if_needed: bool = False):
+    def __init__(self, min_per_bin: int = MIN_PER_BIN, fewer_if_needed: bool = False):
         if int(min_per_bin) != min_per_bin or min_per_bin < 1:
             raise AnalysisError(f"min_per_bin must be a positive integer, got {min_per_bin}")
         self.min_per_bin = self.min_per_bin_asked = int(min_per_bin)

@@ -8,6 +8,7 @@ import numpy as np
 from heapcore.contract import Run
 from heapcore.errors import AnalysisError
 from postprocess.surface import HeapSurface
+from postprocess.defaults import FLANK_WINDOW
 
 
 class AngleOfRepose:
@@ -19,7 +20,7 @@ class AngleOfRepose:
     two feet from the heap centre: the R of x/R); ``fits`` ({side: (slope, intercept)}).
     """
 
-    def __init__(self, window: tuple[float, float] = (0.2, 0.8)):
+    def __init__(self, window: tuple[float, float] = FLANK_WINDOW):
         lo, hi = window
         if not 0.0 <= lo < hi <= 1.0:
             raise AnalysisError(f"flank window must satisfy 0 <= lo < hi <= 1, got {window}")

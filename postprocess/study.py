@@ -42,13 +42,14 @@ from postprocess.dip_bound import COLUMNS as DIP_COLUMNS, DipBound
 from postprocess.fold_axes import AXES
 from postprocess.heap_shape import TriangleCheck
 from postprocess.summary import measure, summary
+from postprocess.defaults import FLANK_WINDOW, MIN_PER_BIN
 
 
 class Study:
     """Parameters: min_per_bin and flank_window of each run's measurement (``summary.measure``);
     s_grid, the x/R points at which the profiles of a configuration are averaged."""
 
-    def __init__(self, min_per_bin: int = 12, flank_window=(0.2, 0.8), s_grid=None):
+    def __init__(self, min_per_bin: int = MIN_PER_BIN, flank_window=FLANK_WINDOW, s_grid=None):
         self.min_per_bin, self.flank_window = min_per_bin, tuple(flank_window)
         self.s_grid = np.round(np.arange(0.0, 1.201, 0.05), 4) if s_grid is None else np.asarray(s_grid)
 

@@ -17,6 +17,7 @@ from postprocess.reference import paper_heap
 from postprocess.repose import AngleOfRepose
 from postprocess.strata import Strata
 from postprocess.surface import HeapSurface
+from postprocess.defaults import FLANK_WINDOW, MIN_PER_BIN
 
 
 # A run flatter or lower than this is measured but marked as no heap (a carpet a particle or two
@@ -49,7 +50,7 @@ class Measurement:
         return "; ".join(why) or None
 
 
-def measure(run: Run, min_per_bin: int = 12, flank_window=(0.2, 0.8),
+def measure(run: Run, min_per_bin: int = MIN_PER_BIN, flank_window=FLANK_WINDOW,
             fewer_if_needed: bool = False) -> Measurement:
     """Every measure of one run; ``fewer_if_needed`` lets a small heap have fewer base particles
     per bin than ``min_per_bin`` (BasePressureProfile)."""
