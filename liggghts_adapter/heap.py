@@ -17,6 +17,8 @@ from liggghts_adapter.read import convert
 ROOT = Path(__file__).resolve().parents[1]
 DECK = ROOT / "liggghts_inputs" / "heap.in"
 PROGRESS_EVERY = 10.0  # s of wall time between progress lines
+DECK_SPACING = 1.15  # the deck's insertion spacing of a layer, in d_max (its variable sp)
+DECK_VARIABLE = re.compile(r"^variable\s+(\w+)\s+index\s+(\S+)", re.M)
 THERMO = re.compile(rb"^ *(\d+) +([0-9.eE+-]+) +(\d+) ", re.M)  # the deck's thermo: step, time, atoms, ...
 
 
@@ -48,8 +50,24 @@ class LiggghtsHeap:
         if self.ranks > 1:
             run = ["mpirun", "--allow-run-as-root", "-np", str(self.ranks), *run]
         variables = {**self.variables, "out": str(self.raw), "N": str(self.n), "nprocs": str(self.ranks)}
+        if self.deck_value("protocol") == "layered" and "W0" not in self.variables:
+            variables["W0"] = repr(self.layer_plan()[1]["W_0_m"])  # heapcore's rule, not the deck's own
         return [*run, "-in", str(DECK), *[a for k, v in variables.items() for a in ("-var", k, str(v))],
                 "-log", str(self.raw / "log.lammps")]
+
+    def deck_value(self, name: str) -> str:
+        """A variable of the deck as this heap runs it: given, or the deck's own default."""
+        return str(self.variables.get(name, deck_defaults()[name]))
+
+    def layer_plan(self) -> tuple[list[float], dict]:
+        """The layered sequence's widths (m) and their record, by heapcore's rule
+        (``heapcore.protocols.layer_widths``, refsolver's and YADE's) for the deck's spheres: the
+        mean diameter of its five sizes, the insertion spacing 1.15 d_max and the layer angle."""
+        from heapcore.config import RunConfig
+        from heapcore.protocols import layer_widths
+        dmin, dmax = float(self.deck_value("dmin")), float(self.deck_value("dmax"))
+        cfg = RunConfig(protocol="layered", n=self.n, layer_angle_deg=float(self.deck_value("layer_angle")))
+        return layer_widths(cfg, 0.5 * (dmin + dmax), DECK_SPACING * dmax)
 
     def execute(self, stream=sys.stderr):
         """Run LIGGGHTS (output in OUT.liggghts/screen.txt) with a progress line every 10 s: spheres
@@ -99,3 +117,9 @@ class LiggghtsHeap:
     def read(self, overwrite: bool = False) -> Path:
         """The run directory, converted from the deck's output (liggghts_adapter.read)."""
         return convert(self.raw, self.out, overwrite=overwrite)
+
+
+def deck_defaults() -> dict[str, str]:
+    """The deck's parameters and their defaults, as its parameter block sets them
+    (``variable NAME index VALUE``): one place for them, the deck itself."""
+    return dict(DECK_VARIABLE.findall(DECK.read_text()))

@@ -143,6 +143,15 @@ def contacts(dump: dict, pairs: dict, path="contacts.dump") -> dict:
 PULLING = "pulling_left_out"  # contacts()'s entry: (pairs left out for fn < 0, the largest pull in N)
 
 
+def _layer_rule(s: dict) -> str:
+    """The layered rule a run used: heapcore's W_0, given by the adapter (run.txt's W0 > 0), or
+    the deck's own (its runs before the adapter gave one, and the bare deck's)."""
+    if s.get("W0", 0) > 0:
+        return ("W_k = W_0 - 2 k h / tan(layer_angle), h = 0.85 d_mean, floor(W_k / 1.15 d_max) spheres each, "
+                "W_0 the narrowest that holds all (heapcore.protocols.layer_widths)")
+    return "W_k = W_0 - 2 k h / tan(layer_angle), h = 0.85 d_mean"
+
+
 def read_summary(path) -> dict:
     """run.txt: key=value pairs on one line; numbers where they parse."""
     path = Path(path)
@@ -222,8 +231,9 @@ def convert(raw, out, overwrite: bool = False) -> Path:
         "release": ({"protocol": "wedge", "drop_height_m": s["drop"], "release_speed_m_s": s["v0"],
                      "release_rate_per_s": s["rate"], "source_x_m": 0.0, "ballistic_shortcut": False}
                     if s["protocol"] == "wedge" else
-                    {"protocol": "layered", "layers": "W_k = W_0 - 2 k h / tan(layer_angle), h = 0.85 d_mean",
-                     "layer_angle_deg": s.get("layer_angle"), "layer_settle_time_s": s.get("layer_time")}),
+                    {"protocol": "layered", "layers": _layer_rule(s),
+                     "layer_angle_deg": s.get("layer_angle"), "layer_settle_time_s": s.get("layer_time"),
+                     **({"W_0_m": s["W0"]} if s.get("W0", 0) > 0 else {})}),
         "settle": {"reached": s["settled"] == "yes", "time_after_last_release_s": s["t_settle"] - s["t_release_end"],
                    "max_speed_m_s": s.get("vmax"), "mean_ke_J": s.get("ke_mean"),
                    "note": "translational kinetic energy only (spin out of the plane never dies out in a slab)"},

@@ -93,6 +93,24 @@ def test_layered_slab_heap(tmp_path):
     t = run.particles["t_release"]
     assert len(np.unique(t)) > 5 and np.all(np.diff(t) >= 0)  # layer by layer, in id order
     assert AngleOfRepose().compute(run).left_deg > 15
+    # the deck's layer rule is heapcore's, to the sphere: the widths of refsolver and YADE
+    # (heapcore.protocols.layer_widths), W0 handed to the deck by the adapter, and each layer's
+    # count from its width as the core counts it (the deck prints both: HEAPDIP-LAYER)
+    import re
+    from heapcore.protocols import layer_count
+    from liggghts_adapter.heap import LiggghtsHeap
+    widths, record = LiggghtsHeap(200, out, 1, {"protocol": "layered"}).layer_plan()
+    log = (out.parent / f"{out.name}.liggghts" / "log.lammps").read_text()
+    deck = [(float(w), int(f), int(i)) for w, f, i in
+            re.findall(r"^HEAPDIP-LAYER L=\d+ W=(\S+) fits=(\d+) inserted=(\d+)", log, re.M)]
+    assert run.meta["release"]["W_0_m"] == record["W_0_m"] and "narrowest" in run.meta["release"]["layers"]
+    assert deck[0][0] == pytest.approx(record["W_0_m"], rel=1e-9)
+    for k, w in enumerate(widths[:len(deck)]):
+        assert deck[k][0] == pytest.approx(w, rel=1e-9) and deck[k][1] == layer_count(w, record["spacing_m"])
+    # LIGGGHTS' random insertion (insert/pack with its overlap check) places at most that many
+    # in a layer, the widest ones a few fewer; the next layers take the rest
+    assert all(i <= f for _, f, i in deck) and sum(i for *_, i in deck) == 200
+    assert np.unique(t, return_counts=True)[1].tolist() == [i for *_, i in deck if i > 0]
 
 
 @pytest.mark.liggghts
