@@ -223,18 +223,98 @@ class RunConfig:
 
     @classmethod
     def from_toml(cls, path, base: "RunConfig | None" = None) -> "RunConfig":
-        data = read_toml(path)
+        """The config of a TOML file over ``base`` (or the defaults): its keys in the tables of
+        the parts ([material], [release], ...; ``PARTS``) or, as in files written before the
+        parts, at the top level."""
         cfg = base or cls()
-        names = {f.name for f in fields(cls)}
-        for key, value in data.items():
-            name = key.replace("-", "_")
-            if name not in names:
-                raise ConfigError(f"{path}: unknown key {key!r}")
+        try:
+            flat = flatten_parts(read_toml(path), cls)
+        except ConfigError as e:
+            raise ConfigError(f"{path}: {e}") from None
+        for name, value in flat.items():
             setattr(cfg, name, value)
         return cfg
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+    def part(self, name: str) -> dict:
+        """The values of one part of the config (``PARTS``), by field name."""
+        return {f: getattr(self, f) for f in part_fields(type(self), name)}
+
+
+# The configuration's parts: each field in one, each part checked by its own function below
+# (``PART_CHECKS``), a TOML file's tables named after them. A field of an engine's own subclass
+# (YADE's contact, thickness) is in the part "own".
+PARTS = {
+    "heap": ("the heap: protocol, particles (docs/model.md), their number and seed",
+             ("protocol", "particles", "n", "seed")),
+    "material": ("the material of docs/model.md: density, stiffness, friction, damping, gravity",
+                 ("rho2d", "Y", "mu", "mu_base", "gamma_n", "rocking_damping", "g")),
+    "law": ("the reading of the contact law and its switches (docs/model.md, 'Two readings')",
+            ("law", "force_point", "tangential_damping", "tangential_cut", "length_factor", "approach_cap",
+             "floor_thickness")),
+    "release": ("how the particles come: the wedge's source, the layered sequence's layers",
+                ("drop_height", "release_speed", "release_rate", "source_x", "source_gap", "ballistic",
+                 "layer_angle_deg", "layer_gap", "layer_settle_time")),
+    "settle": ("when the heap is at rest, and the window of the base forces' average",
+               ("settle_speed", "settle_ke", "settle_max_time", "average_time")),
+    "numerics": ("the integrator, its time step, the neighbour skin, the threads",
+                 ("integrator", "dt", "dt_fraction", "force_dt", "skin", "threads")),
+    "guard": ("the blow-up guard: when a run that has gone wrong is stopped as failed",
+              ("max_overlap", "domain_half_width", "max_energy_gain")),
+    "output": ("what is written where: snapshots, the run directory",
+               ("snapshot_every", "out", "overwrite")),
+}
+ENGINE_PART = "own"  # not "engine": a [[config]] names its engine with that key
+
+
+def part_fields(config_class, name: str) -> tuple:
+    """The fields of a part; the part "own" holds those of config_class in no other part."""
+    if name == ENGINE_PART:
+        listed = {f for _, names in PARTS.values() for f in names}
+        return tuple(f.name for f in fields(config_class) if f.name not in listed)
+    return PARTS[name][1]
+
+
+def part_of(name: str) -> str:
+    """The part a field belongs to."""
+    return next((part for part, (_, names) in PARTS.items() if name in names), ENGINE_PART)
+
+
+def lift_parts(data: dict) -> dict:
+    """A TOML table whose keys sit in the tables of their parts ([material] mu = 0.3), at the top
+    level (configs written before the parts), or both, as one flat table (dashes as
+    underscores). A key in the wrong part, or given twice, is refused in one line; whether a
+    key exists at all is the config class's to say (``flatten_parts``)."""
+    flat = {}
+
+    def put(key, value, part=None):
+        name = key.replace("-", "_")
+        if part is not None and part_of(name) != part:
+            where = part_of(name)
+            raise ConfigError(f"key {key!r} belongs in [{where}], not [{part}]" if where != ENGINE_PART
+                              else f"unknown key {key!r} in [{part}]")
+        if name in flat:
+            raise ConfigError(f"key {key!r} given twice (at the top level and in [{part_of(name)}])")
+        flat[name] = value
+    for key, value in data.items():
+        if isinstance(value, dict) and (key in PARTS or key == ENGINE_PART):
+            for k, v in value.items():
+                put(k, v, key)
+        else:
+            put(key, value)
+    return flat
+
+
+def flatten_parts(data: dict, config_class=None) -> dict:
+    """``lift_parts``, and every key one of config_class's (RunConfig's by default)."""
+    flat = lift_parts(data)
+    names = {f.name for f in fields(config_class or RunConfig)}
+    unknown = [k for k in flat if k not in names]
+    if unknown:
+        raise ConfigError(f"unknown key {unknown[0]!r}")
+    return flat
 
 
 # the parameters that one protocol uses and the other does not look at (heapcore.protocols)
@@ -258,92 +338,157 @@ def base_friction(cfg: RunConfig) -> float:
     return cfg.mu if cfg.mu_base is None else cfg.mu_base
 
 
-def validate(cfg: RunConfig, m_min: float | None = None):
-    """Check every value; raise ConfigError naming the first bad one."""
-    def need(ok, what):
-        if not ok:
-            raise ConfigError(what)
+def _need(ok, what):
+    if not ok:
+        raise ConfigError(what)
 
-    for f in fields(cfg):  # types first (a TOML file can hold anything), then the ranges below
+
+def _positive(cfg, *names):
+    for name in names:
+        v = getattr(cfg, name)
+        _need(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, f"{name} = {v!r} must be a positive number")
+
+
+def _check_types(cfg):
+    """Types first: a TOML file can hold anything."""
+    for f in fields(cfg):
         v = getattr(cfg, f.name)
         kind = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", str(f.type))
         if kind.startswith("float"):
-            need((v is None and "None" in kind) or (isinstance(v, (int, float)) and not isinstance(v, bool)),
-                 f"{f.name} = {v!r} must be a number")
-            need(v is None or math.isfinite(v), f"{f.name} = {v!r} must be a finite number")
+            _need((v is None and "None" in kind) or (isinstance(v, (int, float)) and not isinstance(v, bool)),
+                  f"{f.name} = {v!r} must be a number")
+            _need(v is None or math.isfinite(v), f"{f.name} = {v!r} must be a finite number")
         elif kind == "int":
-            need(isinstance(v, int) and not isinstance(v, bool), f"{f.name} = {v!r} must be an integer")
+            _need(isinstance(v, int) and not isinstance(v, bool), f"{f.name} = {v!r} must be an integer")
         elif kind == "bool":
-            need(isinstance(v, bool), f"{f.name} = {v!r} must be true or false")
+            _need(isinstance(v, bool), f"{f.name} = {v!r} must be true or false")
         elif kind == "str":
-            need(isinstance(v, str), f"{f.name} = {v!r} must be a string")
-    need(cfg.protocol in ("wedge", "layered"), f"protocol {cfg.protocol!r} is not wedge or layered")
+            _need(isinstance(v, str), f"{f.name} = {v!r} must be a string")
+
+
+def _spec(cfg) -> ParticleSpec:
     try:
-        spec = ParticleSpec.parse(cfg.particles)
+        return ParticleSpec.parse(cfg.particles)
     except ValueError as e:
         raise ConfigError(str(e)) from None
-    need(isinstance(cfg.n, int) and cfg.n >= 1, f"n = {cfg.n!r} must be a positive integer")
-    need(cfg.n <= MAX_PARTICLES, f"n = {cfg.n} exceeds the bound of {MAX_PARTICLES} particles")
-    need(isinstance(cfg.seed, int) and cfg.seed >= 0, f"seed = {cfg.seed!r} must be a non-negative integer")
-    for name in ("rho2d", "Y", "g", "drop_height", "release_rate", "settle_speed", "settle_ke",
-                 "settle_max_time", "average_time", "skin", "layer_settle_time", "layer_gap"):
-        v = getattr(cfg, name)
-        need(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, f"{name} = {v!r} must be a positive number")
-    smallest, largest = min(spec.a_range[0], spec.b_range[0]), max(spec.a_range[1], spec.b_range[1])
-    need(smallest >= MIN_AXIS, f"particles {cfg.particles!r}: an axis of {smallest * 1e3:g} mm is below "
-         f"the bound of {MIN_AXIS * 1e3:g} mm")
-    need(largest <= MAX_AXIS_OF_DROP * cfg.drop_height,
-         f"particles {cfg.particles!r}: an axis of {largest * 1e3:g} mm exceeds {MAX_AXIS_OF_DROP:g} of the "
-         f"drop height {cfg.drop_height:g} m")
-    need(cfg.drop_height <= MAX_DROP_HEIGHT,
-         f"drop_height = {cfg.drop_height:g} m exceeds the bound of {MAX_DROP_HEIGHT:g} m")
-    need(0 <= cfg.mu <= 10, f"mu = {cfg.mu!r} must lie in [0, 10]")
-    need(cfg.mu_base is None or 0 <= cfg.mu_base <= 10, f"mu_base = {cfg.mu_base!r} must lie in [0, 10]")
-    need(cfg.snapshot_every == 0 or MIN_SNAPSHOT_EVERY <= cfg.snapshot_every,
-         f"snapshot_every = {cfg.snapshot_every!r} s must be 0 (none) or at least {MIN_SNAPSHOT_EVERY:g} s")
-    need(0 < cfg.max_overlap <= 1, f"max_overlap = {cfg.max_overlap!r} must lie in (0, 1]")
-    need(0 < cfg.max_energy_gain <= 100, f"max_energy_gain = {cfg.max_energy_gain!r} must lie in (0, 100]")
-    need(cfg.domain_half_width > 0, f"domain_half_width = {cfg.domain_half_width!r} must be a positive number")
-    need(0 <= cfg.gamma_n <= 10, f"gamma_n = {cfg.gamma_n!r} must lie in [0, 10]")
-    need(0 <= cfg.rocking_damping <= 100, f"rocking_damping = {cfg.rocking_damping!r} must lie in [0, 100]")
-    need(cfg.release_speed >= 0, f"release_speed = {cfg.release_speed!r} must be >= 0 (downwards)")
-    need(0 <= cfg.source_gap <= 1, f"source_gap = {cfg.source_gap!r} m must lie in [0, 1]")
-    need(0 < cfg.layer_angle_deg < 90, f"layer_angle_deg = {cfg.layer_angle_deg!r} must lie in (0, 90)")
-    need(cfg.law in LAW_READINGS, f"law {cfg.law!r} is not one of the readings: {', '.join(LAW_READINGS)}")
-    need(cfg.force_point in ("", "chord", "centroid"), f"force_point {cfg.force_point!r} is not chord or centroid")
-    need(cfg.tangential_cut in ("",) + TANGENTIAL_CUTS,
-         f"tangential_cut {cfg.tangential_cut!r} is not {' or '.join(TANGENTIAL_CUTS)}")
-    need(cfg.tangential_damping is None or 0 <= cfg.tangential_damping <= 10,
-         f"tangential_damping = {cfg.tangential_damping!r} must lie in [0, 10]")
-    need(cfg.length_factor is None or 0.1 <= cfg.length_factor <= 10,
-         f"length_factor = {cfg.length_factor!r} must lie in [0.1, 10]")
-    need(cfg.approach_cap is None or 0 <= cfg.approach_cap <= 1000,
-         f"approach_cap = {cfg.approach_cap!r} must lie in [0, 1000] (0: no cap)")
-    need(cfg.floor_thickness is None or 0 <= cfg.floor_thickness <= 1,
-         f"floor_thickness = {cfg.floor_thickness!r} m must lie in [0, 1] (0: the half-plane)")
-    need(isinstance(cfg.threads, int) and cfg.threads >= 0, f"threads = {cfg.threads!r} must be >= 0")
+
+
+def _axes(cfg) -> tuple[float, float]:
+    """The smallest and the largest full axis of the particles (m)."""
+    spec = _spec(cfg)
+    return min(spec.a_range[0], spec.b_range[0]), max(spec.a_range[1], spec.b_range[1])
+
+
+def check_heap(cfg):
+    _need(cfg.protocol in ("wedge", "layered"), f"protocol {cfg.protocol!r} is not wedge or layered")
+    _spec(cfg)
+    _need(isinstance(cfg.n, int) and cfg.n >= 1, f"n = {cfg.n!r} must be a positive integer")
+    _need(cfg.n <= MAX_PARTICLES, f"n = {cfg.n} exceeds the bound of {MAX_PARTICLES} particles")
+    _need(isinstance(cfg.seed, int) and cfg.seed >= 0, f"seed = {cfg.seed!r} must be a non-negative integer")
+    smallest = _axes(cfg)[0]
+    _need(smallest >= MIN_AXIS, f"particles {cfg.particles!r}: an axis of {smallest * 1e3:g} mm is below "
+          f"the bound of {MIN_AXIS * 1e3:g} mm")
+
+
+def check_material(cfg):
+    _positive(cfg, "rho2d", "Y", "g")
+    _need(0 <= cfg.mu <= 10, f"mu = {cfg.mu!r} must lie in [0, 10]")
+    _need(cfg.mu_base is None or 0 <= cfg.mu_base <= 10, f"mu_base = {cfg.mu_base!r} must lie in [0, 10]")
+    _need(0 <= cfg.gamma_n <= 10, f"gamma_n = {cfg.gamma_n!r} must lie in [0, 10]")
+    _need(0 <= cfg.rocking_damping <= 100, f"rocking_damping = {cfg.rocking_damping!r} must lie in [0, 100]")
+
+
+def check_law(cfg):
+    _need(cfg.law in LAW_READINGS, f"law {cfg.law!r} is not one of the readings: {', '.join(LAW_READINGS)}")
+    _need(cfg.force_point in ("", "chord", "centroid"), f"force_point {cfg.force_point!r} is not chord or centroid")
+    _need(cfg.tangential_cut in ("",) + TANGENTIAL_CUTS,
+          f"tangential_cut {cfg.tangential_cut!r} is not {' or '.join(TANGENTIAL_CUTS)}")
+    _need(cfg.tangential_damping is None or 0 <= cfg.tangential_damping <= 10,
+          f"tangential_damping = {cfg.tangential_damping!r} must lie in [0, 10]")
+    _need(cfg.length_factor is None or 0.1 <= cfg.length_factor <= 10,
+          f"length_factor = {cfg.length_factor!r} must lie in [0.1, 10]")
+    _need(cfg.approach_cap is None or 0 <= cfg.approach_cap <= 1000,
+          f"approach_cap = {cfg.approach_cap!r} must lie in [0, 1000] (0: no cap)")
+    _need(cfg.floor_thickness is None or 0 <= cfg.floor_thickness <= 1,
+          f"floor_thickness = {cfg.floor_thickness!r} m must lie in [0, 1] (0: the half-plane)")
+
+
+def check_release(cfg):
+    _positive(cfg, "drop_height", "release_rate", "layer_settle_time", "layer_gap")
+    largest = _axes(cfg)[1]
+    _need(largest <= MAX_AXIS_OF_DROP * cfg.drop_height,
+          f"particles {cfg.particles!r}: an axis of {largest * 1e3:g} mm exceeds {MAX_AXIS_OF_DROP:g} of the "
+          f"drop height {cfg.drop_height:g} m")
+    _need(cfg.drop_height <= MAX_DROP_HEIGHT,
+          f"drop_height = {cfg.drop_height:g} m exceeds the bound of {MAX_DROP_HEIGHT:g} m")
+    _need(cfg.release_speed >= 0, f"release_speed = {cfg.release_speed!r} must be >= 0 (downwards)")
+    _need(0 <= cfg.source_gap <= 1, f"source_gap = {cfg.source_gap!r} m must lie in [0, 1]")
+    _need(0 < cfg.layer_angle_deg < 90, f"layer_angle_deg = {cfg.layer_angle_deg!r} must lie in (0, 90)")
+
+
+def check_settle(cfg):
+    _positive(cfg, "settle_speed", "settle_ke", "settle_max_time", "average_time")
+
+
+def check_numerics(cfg):
+    """The integrator and its step (its limit under the run's law: heapcore.config.dt_limit_fraction),
+    the skin, the threads. The step's bound from the particles' masses is ``check_first_step``'s."""
+    _positive(cfg, "skin")
+    _need(isinstance(cfg.threads, int) and cfg.threads >= 0, f"threads = {cfg.threads!r} must be >= 0")
     cores = os.cpu_count() or 1
-    need(cfg.threads <= cores, f"threads = {cfg.threads} exceeds this machine's {cores} cores")
-    need(cfg.integrator in cfg.INTEGRATORS,
-         f"integrator {cfg.integrator!r} is not one of this engine's: {', '.join(cfg.INTEGRATORS)}")
-    need(cfg.dt_fraction is None or cfg.dt_fraction > 0, f"dt_fraction = {cfg.dt_fraction!r} must be a positive number")
+    _need(cfg.threads <= cores, f"threads = {cfg.threads} exceeds this machine's {cores} cores")
+    _need(cfg.integrator in cfg.INTEGRATORS,
+          f"integrator {cfg.integrator!r} is not one of this engine's: {', '.join(cfg.INTEGRATORS)}")
+    _need(cfg.dt_fraction is None or cfg.dt_fraction > 0, f"dt_fraction = {cfg.dt_fraction!r} must be a positive number")
     limit = dt_limit_fraction(cfg)
-    need(cfg.force_dt or cfg.dt is not None or dt_fraction(cfg) <= limit * (1 + 1e-12),
-         f"dt_fraction = {dt_fraction(cfg):g} of the paper's rule exceeds the stability rule of the "
-         f"{cfg.integrator} integrator under this law, {limit:g} of it (use --force-dt to run anyway)")
+    _need(cfg.force_dt or cfg.dt is not None or dt_fraction(cfg) <= limit * (1 + 1e-12),
+          f"dt_fraction = {dt_fraction(cfg):g} of the paper's rule exceeds the stability rule of the "
+          f"{cfg.integrator} integrator under this law, {limit:g} of it (use --force-dt to run anyway)")
     if cfg.dt is not None:
-        need(isinstance(cfg.dt, (int, float)) and cfg.dt > 0, f"dt = {cfg.dt!r} must be a positive number")
-        need(cfg.dt >= MIN_DT, f"dt = {cfg.dt:g} s is below the bound of {MIN_DT:g} s")
-        if m_min is not None and not cfg.force_dt:
-            most = limit * paper_dt(m_min, cfg.Y)
-            need(cfg.dt <= most * (1 + 1e-12), f"dt = {cfg.dt:g} s exceeds the stability rule "
-                 f"{_formula(limit)} = {most:.4g} s of the {cfg.integrator} integrator (use --force-dt to run anyway)")
+        _need(isinstance(cfg.dt, (int, float)) and cfg.dt > 0, f"dt = {cfg.dt!r} must be a positive number")
+        _need(cfg.dt >= MIN_DT, f"dt = {cfg.dt:g} s is below the bound of {MIN_DT:g} s")
+
+
+def check_guard(cfg):
+    _need(0 < cfg.max_overlap <= 1, f"max_overlap = {cfg.max_overlap!r} must lie in (0, 1]")
+    _need(0 < cfg.max_energy_gain <= 100, f"max_energy_gain = {cfg.max_energy_gain!r} must lie in (0, 100]")
+    _need(cfg.domain_half_width > 0, f"domain_half_width = {cfg.domain_half_width!r} must be a positive number")
+
+
+def check_output(cfg):
+    _need(cfg.snapshot_every == 0 or MIN_SNAPSHOT_EVERY <= cfg.snapshot_every,
+          f"snapshot_every = {cfg.snapshot_every!r} s must be 0 (none) or at least {MIN_SNAPSHOT_EVERY:g} s")
+
+
+PART_CHECKS = {"heap": check_heap, "material": check_material, "law": check_law, "release": check_release,
+               "settle": check_settle, "numerics": check_numerics, "guard": check_guard, "output": check_output}
+
+
+def check_first_step(cfg, m_min: float):
+    """Across the parts, with the lightest particle's mass m_min (kg/m): the time step within
+    the integrator's limit and above MIN_DT, and a first step that resolves the fall onto the base."""
+    limit = dt_limit_fraction(cfg)
+    if cfg.dt is not None and not cfg.force_dt:
+        most = limit * paper_dt(m_min, cfg.Y)
+        _need(cfg.dt <= most * (1 + 1e-12), f"dt = {cfg.dt:g} s exceeds the stability rule "
+              f"{_formula(limit)} = {most:.4g} s of the {cfg.integrator} integrator (use --force-dt to run anyway)")
+    dt = time_step(cfg, m_min)
+    _need(dt >= MIN_DT, f"the time step {dt:.3g} s (from the particles, Y and the dt rule) is below the "
+          f"bound of {MIN_DT:g} s")
+    smallest = _axes(cfg)[0]
+    speed = math.sqrt(cfg.release_speed ** 2 + 2.0 * cfg.g * cfg.drop_height)  # at the base
+    _need(speed * dt <= MAX_STEP_OF_AXIS * smallest,
+          f"the first step does not resolve the fall: at {speed:.3g} m/s (from drop_height, g and release_speed) "
+          f"a particle moves {speed * dt:.3g} m in one step of dt = {dt:.3g} s (from the particles, rho2d, Y "
+          f"and the dt rule), more than {MAX_STEP_OF_AXIS:g} of its smallest axis, {smallest * 1e3:g} mm")
+
+
+def validate(cfg: RunConfig, m_min: float | None = None):
+    """Check every value, the types first, then each part by its own check (``PART_CHECKS``),
+    then, given the lightest particle's mass m_min, the first step (``check_first_step``);
+    raise ConfigError naming the first bad one."""
+    _check_types(cfg)
+    for check in PART_CHECKS.values():
+        check(cfg)
     if m_min is not None:
-        dt = time_step(cfg, m_min)
-        need(dt >= MIN_DT, f"the time step {dt:.3g} s (from the particles, Y and the dt rule) is below the "
-             f"bound of {MIN_DT:g} s")
-        speed = math.sqrt(cfg.release_speed ** 2 + 2.0 * cfg.g * cfg.drop_height)  # at the base
-        need(speed * dt <= MAX_STEP_OF_AXIS * smallest,
-             f"the first step does not resolve the fall: at {speed:.3g} m/s (from drop_height, g and release_speed) "
-             f"a particle moves {speed * dt:.3g} m in one step of dt = {dt:.3g} s (from the particles, rho2d, Y "
-             f"and the dt rule), more than {MAX_STEP_OF_AXIS:g} of its smallest axis, {smallest * 1e3:g} mm")
+        check_first_step(cfg, m_min)

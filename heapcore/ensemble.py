@@ -64,7 +64,7 @@ from pathlib import Path
 
 from heapcore import __version__, same_heaps
 from heapcore import engines
-from heapcore.config import ConfigError, read_toml
+from heapcore.config import ConfigError, lift_parts, read_toml
 from heapcore.engines import CHECKPOINT_EVERY  # noqa: F401  (the sweep's; the engines' commands use it)
 from heapcore.flags import number, whole
 from heapcore.progress import StatusLine, hms
@@ -198,8 +198,13 @@ def expand(path, only: list[str] | None = None) -> list[Job]:
         names_seen.append(name)
         if only and name not in only:
             continue
-        shared = engines.get(engine).takes_base  # [base] and [grid] are RunConfig keys
-        base = data.get("base", {}) if shared else {}
+        shared = engines.get(engine).takes_base  # [base] and [grid] are RunConfig keys, in its parts' tables
+        try:
+            base = lift_parts(data.get("base", {})) if shared else {}
+            if shared:
+                config = lift_parts(config)
+        except ConfigError as e:
+            raise ConfigError(f"{path}: config {name!r}: {e}") from None
         for point in itertools.product(*grid.values()) if grid and shared else [()]:
             keys = {**base, **config, **dict(zip(grid, point))}
             label = name + "".join(f"-{k.replace('_', '-')}-{v}" for k, v in zip(grid, point))

@@ -11,7 +11,7 @@ import argparse
 import re
 from dataclasses import fields
 
-from heapcore.config import RunConfig
+from heapcore.config import PARTS, RunConfig, part_of
 from heapcore.errors import ConfigError
 
 _WHOLE = re.compile(r"[+-]?[0-9]+", re.ASCII)
@@ -143,21 +143,28 @@ def _bool(text: str) -> bool:
 
 def add_config_flags(p: argparse.ArgumentParser, config_class=RunConfig, help_text=HELP):
     """One flag per field of the config dataclass, plus --config for a TOML file."""
-    p.add_argument("--config", help="TOML file with any of the keys below")
-    for f in fields(config_class):
+    p.add_argument("--config", help="TOML file with any of the keys below, in the tables of their parts "
+                                    "([material] mu = 0.3) or at its top level")
+    groups = {part: p.add_argument_group(f"[{part}]", doc) for part, (doc, _) in PARTS.items()}
+    for f in sorted(fields(config_class), key=lambda f: list(groups).index(part_of(f.name))
+                    if part_of(f.name) in groups else len(groups)):
+        part = part_of(f.name)
+        if part not in groups:
+            groups[part] = p.add_argument_group(f"[{part}]", "this engine's own parameters")
+        group = groups[part]
         flag = "--" + f.name.replace("_", "-")
         type_name = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", str(f.type))
         type_name = type_name.split("|")[0].strip()  # "float | None" -> "float"
         kind = {"int": whole, "float": number, "str": str}.get(type_name, number)
         text = help_text.get(f.name) or f.name.replace("_", " ")
         if type_name == "bool":
-            p.add_argument(flag, nargs="?", const=True, type=_bool, default=None,
-                           help=text if "default" in text else f"{text} (default {'yes' if f.default else 'no'})")
+            group.add_argument(flag, nargs="?", const=True, type=_bool, default=None,
+                               help=text if "default" in text else f"{text} (default {'yes' if f.default else 'no'})")
         else:
             # a help text that names its default itself ("default: mu") is not given a second one,
             # nor one that is none ("": a value the command asks for, as --out)
-            p.add_argument(flag, type=kind, default=None,
-                           help=text if "default" in text or f.default in (None, "") else f"{text} (default {f.default})")
+            group.add_argument(flag, type=kind, default=None,
+                               help=text if "default" in text or f.default in (None, "") else f"{text} (default {f.default})")
 
 
 def config_from_args(args, config_class=RunConfig, base=None):

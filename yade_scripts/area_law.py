@@ -27,7 +27,7 @@ import numpy as np
 
 from polycontact.contact_law import (PAPER_SWITCHES, base_kinematics, contact_law, force_on_j, pair_kinematics,
                                      torque)
-from heapcore.config import tangential_stiffness
+from heapcore.config import base_friction, tangential_stiffness
 from heapcore.errors import EngineError
 from yade_scripts.contact_engine import PyRunnerContacts
 
@@ -39,18 +39,17 @@ class AreaOverlapLaw(PyRunnerContacts):
     """The contact law, applied by a PyRunner between YADE's InteractionLoop and its integrator.
 
     O, Vector3: YADE's Omega and vector type; base_id: the body id of the base wall; particles:
-    heapcore.particles.Particles (particle k is the k-th body added); rho2d: kg/m^2; t: prism
-    thickness (m); Y (N/m), mu, gamma_n, dt (s): the model's parameters; mu_base: the base's
-    friction coefficient (None: mu).
+    heapcore.particles.Particles (particle k is the k-th body added); cfg: the run's config
+    (its material, rho2d, Y, mu, mu_base, gamma_n, and the prism thickness); dt: time step (s).
     """
 
-    def __init__(self, O, Vector3, base_id, particles, rho2d, t, Y, mu, gamma_n, dt, mu_base=None):
+    def __init__(self, O, Vector3, base_id, particles, cfg, dt):
         self.O, self.Vector3, self.base_id = O, Vector3, base_id
-        self.t, self.mu, self.gamma_n, self.dt = t, mu, gamma_n, dt
-        self.Y, self.Yt = Y, tangential_stiffness(Y)
-        self.mu_base = mu if mu_base is None else mu_base
+        self.t, self.mu, self.gamma_n, self.dt = cfg.thickness, cfg.mu, cfg.gamma_n, dt
+        self.Y, self.Yt = cfg.Y, tangential_stiffness(cfg.Y)
+        self.mu_base = base_friction(cfg)
         self.particles = particles
-        self.mass_all, self.inertia_all = particles.mass(rho2d), particles.inertia(rho2d)
+        self.mass_all, self.inertia_all = particles.mass(cfg.rho2d), particles.inertia(cfg.rho2d)
         self.index, self.states = {}, {}
         self.mass, self.inertia, self.volume, self.r_in, self.r_out = [], [], [], [], []
         self.history = {}  # (id1, id2) -> (A, elastic F_t) of the last step

@@ -32,6 +32,7 @@ def main(argv, G):
     import numpy as np
     from heapcore.config import stable_dt
     from heapcore.particles import generate
+    from yade_scripts.heap_config import YadeHeapConfig
     from yade_scripts.yade_engine import YadeHeap
 
     ap = argparse.ArgumentParser(prog="bench_steps.py")
@@ -41,8 +42,9 @@ def main(argv, G):
     h = np.load(a.heap)
     parts = generate(str(h["spec"]), int(h["n"]), int(h["seed"]))
     dt = stable_dt(float(parts.mass(a.rho2d).min()), a.Y, "leapfrog")  # heap.py's: the paper's rule
-    heap = YadeHeap(parts, a.rho2d, a.Y, a.mu, a.gamma_n, a.g, dt, a.thickness,
-                    a.skin * parts.mean_diameter, G, contact=a.contact, force_point=a.force_point)
+    cfg = YadeHeapConfig(rho2d=a.rho2d, Y=a.Y, mu=a.mu, gamma_n=a.gamma_n, g=a.g, thickness=a.thickness,
+                         contact=a.contact, force_point=a.force_point)
+    heap = YadeHeap(parts, cfg, dt, a.skin * parts.mean_diameter, G)
     for k in range(len(parts)):
         heap.activate(float(h["x"][k]), float(h["y"][k]), float(h["theta"][k]), 0.0, 0.0, 0.0, 0.0)
     heap.run(round(a.resettle / dt))

@@ -36,7 +36,7 @@ from pathlib import Path  # noqa: E402
 
 from heapcore.flags import HELP, Parser, add_config_flags, config_from_args, examples, number  # noqa: E402
 from heapcore.provenance import add_version_flag  # noqa: E402
-from heapcore.config import (LAW_READINGS, ConfigError, kernel_switches, law_label,  # noqa: E402
+from heapcore.config import (LAW_READINGS, ConfigError, law_label,  # noqa: E402
                              law_switches, resolve_law, time_step, unused_settings, validate)
 from yade_scripts.heap_config import YadeHeapConfig, contact_force_point  # noqa: E402
 from yade_scripts.yade_engine import CONTACTS  # noqa: E402
@@ -173,10 +173,7 @@ def main(argv, yade_globals):
     dt = time_step(cfg, m_min)
     out = Path(opts.resume) if opts.resume else refuse_existing(cfg, RESUME)
     with hold(out):  # held until the heap is built: no other process writes here meanwhile
-        heap = YadeHeap(parts, cfg.rho2d, cfg.Y, cfg.mu, cfg.gamma_n, cfg.g, dt, cfg.thickness,
-                        cfg.skin * parts.mean_diameter, yade_globals, mu_base=cfg.mu_base,
-                        contact=cfg.contact, force_point=cfg.force_point, rocking=cfg.rocking_damping,
-                        law=kernel_switches(cfg) if cfg.contact == "polygon2d" else None)
+        heap = YadeHeap(parts, cfg, dt, cfg.skin * parts.mean_diameter, yade_globals)  # the material whole
         phase, save = None, None  # cgal: no checkpoints (its law keeps Python objects per interaction)
         if cfg.contact == "polygon2d":
             from yade_scripts import scene_checkpoint

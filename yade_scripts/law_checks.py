@@ -39,6 +39,13 @@ G = globals()
 RHO2D, G_ACC, GAMMA_N = 5000.0, 9.81, 0.5
 
 
+def _config(g):
+    """The checks' YADE config: the cgal contact engine under gravity g (m/s^2)."""
+    from yade_scripts.heap_config import YadeHeapConfig
+    return YadeHeapConfig(rho2d=RHO2D, Y=args.Y, mu=args.mu, gamma_n=GAMMA_N, g=g, thickness=args.thickness,
+                          contact="cgal", force_point="centroid")
+
+
 def report(d):
     print("HEAPDIP-CHECK " + json.dumps(d))
     sys.stdout.flush()
@@ -49,7 +56,7 @@ def normal_force():
     """Both bodies held still: from the second step of the contact on A_prev = A, so the
     damping is zero and F_n = Y A / l exactly (the collider finds the pair in step 1)."""
     parts = generate("4x5", 2, 1)
-    heap = YadeHeap(parts, RHO2D, args.Y, args.mu, GAMMA_N, 0.0, 1e-6, args.thickness, 1e-3, G, contact="cgal")
+    heap = YadeHeap(parts, _config(0.0), 1e-6, 1e-3, G)
     x1, y1, t1, x2, y2, t2 = args.pose
     for x, y, th in ((x1, y1, t1), (x2, y2, t2)):
         heap.activate(x, y, th, 0.0, 0.0, 0.0, 0.0)
@@ -83,7 +90,7 @@ def shear_leak():
     parts = generate("4x5", 3, 1)
     dt = 2e-5
     out = {}
-    heap = YadeHeap(parts, RHO2D, args.Y, args.mu, GAMMA_N, G_ACC, dt, args.thickness, 1e-3, G, contact="cgal")
+    heap = YadeHeap(parts, _config(G_ACC), dt, 1e-3, G)
     poses = [flat_on_base(parts.vertices[k]) for k in range(3)]
     for k, x in enumerate((-0.01, 0.0, 0.01)):
         heap.activate(x, poses[k][1], poses[k][0], 0.0, 0.0, 0.0, 0.0)

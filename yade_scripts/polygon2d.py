@@ -29,7 +29,7 @@ from numba import njit
 
 from heapcore.errors import EngineError
 from yade_scripts.contact_engine import PyRunnerContacts
-from polycontact.model import FORCE_POINTS, ContactModel, Material
+from polycontact.model import ContactModel
 
 @njit(cache=True, error_model="numpy")
 def turns(q, p, theta0, out):
@@ -54,12 +54,9 @@ class Polygon2DContacts(PyRunnerContacts):
     reading (heapcore.config.kernel_switches; None: the paper's).
     """
 
-    def __init__(self, O, particles, first_id, rho2d, Y, mu, gamma_n, g, dt, skin, mu_base=None,
-                 rocking=0.0, force_point="chord", threads=1, law=None):
+    def __init__(self, O, particles, first_id, material, dt, skin, threads=1):
         from yade import _utils
         self.O, self._coords, self.first_id, self.dt = O, _utils.coordsAndDisplacements, first_id, dt
-        material = Material(rho2d=rho2d, Y=Y, mu=mu, gamma_n=gamma_n, g=g, mu_base=mu_base,
-                            rocking=rocking, force_point=FORCE_POINTS[force_point], **(law or {}))
         self.sim = ContactModel(particles, material, dt, skin)  # leapfrog's rates, as YADE's integrator
         self.forces = O.forces
         self.states, self.body_ids = [], []

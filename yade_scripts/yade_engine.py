@@ -35,16 +35,16 @@ CONTACTS = ("polygon2d", "cgal")
 class YadeHeap:
     """A YADE scene holding the base and the particles released so far.
 
-    particles: heapcore.particles.Particles; t: prism thickness (m); dt: time step (s);
-    skin: Verlet distance (m); yade_globals: the builtins of the yade binary; contact: the contact
-    engine (``CONTACTS``); force_point: "chord" (the paper's; polygon2d only) or "centroid"
-    (None: polygon2d's chord, cgal's centroid); rocking: refsolver's rocking damping (polygon2d
-    only; 0 is the paper's law); law: the other switches of the law's reading
-    (heapcore.config.kernel_switches; polygon2d only; None: the paper's).
+    particles: heapcore.particles.Particles; cfg: the run's YadeHeapConfig, whole (its material,
+    its law's reading, the prism thickness, the contact engine ``CONTACTS``, its force point: ""
+    is the contact engine's own, polygon2d's chord, cgal's centroid); dt: time step (s); skin:
+    Verlet distance (m); yade_globals: the builtins of the yade binary. The polygon2d engine
+    takes the material as refsolver does (``polycontact.model.Material.from_config``); cgal reads
+    the same fields (rho2d, Y, mu, mu_base, gamma_n) and has only the paper's law.
     """
 
-    def __init__(self, particles, rho2d, Y, mu, gamma_n, g, dt, t, skin, yade_globals, mu_base=None,
-                 contact="polygon2d", force_point=None, rocking=0.0, law=None):
+    def __init__(self, particles, cfg, dt, skin, yade_globals):
+        contact, rho2d, t, g = cfg.contact, cfg.rho2d, cfg.thickness, cfg.g
         from yade import polyhedra_utils, utils
         if contact not in CONTACTS:
             raise ValueError(f"contact {contact!r} is not one of {', '.join(CONTACTS)}")
@@ -69,8 +69,7 @@ class YadeHeap:
             # do_intersect() warns "Unhandled switch case:0" for every new pair (its
             # separating-plane code starts at 0): noise that floods stderr; its errors still show
             log.setLevel("Polyhedra_support.cpp", log.ERROR)
-            self.law = AreaOverlapLaw(O, self.Vector3, self.base_id, particles, rho2d, t, Y, mu,
-                                      gamma_n, dt, mu_base)
+            self.law = AreaOverlapLaw(O, self.Vector3, self.base_id, particles, cfg, dt)
             geometry = [G["InsertionSortCollider"]([G["Bo1_Polyhedra_Aabb"](), G["Bo1_Wall_Aabb"]()], verletDist=skin),
                         G["InteractionLoop"](
                             [G["Ig2_Polyhedra_Polyhedra_PolyhedraGeom"](), G["Ig2_Wall_Polyhedra_PolyhedraGeom"]()],
@@ -79,9 +78,10 @@ class YadeHeap:
         else:
             # imported here: cgal runs never load numba (its start moves YADE's memory layout,
             # and cgal's results follow addresses; docs/yade.md)
+            from polycontact.model import Material
             from yade_scripts.polygon2d import Polygon2DContacts
-            self.law = Polygon2DContacts(O, particles, self.base_id + 1, rho2d, Y, mu, gamma_n, g, dt,
-                                         skin, mu_base, rocking, force_point or "chord", O.numThreads, law)
+            self.law = Polygon2DContacts(O, particles, self.base_id + 1, Material.from_config(cfg), dt, skin,
+                                         O.numThreads)
             geometry = []
         import __main__
         __main__.heapdip_contacts = self.law  # the PyRunner's command runs in __main__
