@@ -8,34 +8,53 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("heapcore", "polycontact", "refsolver", "postprocess", "yade_scripts")
+# heapdip's packages, found in the tree: every top-level folder with an __init__.py but the tests
+PACKAGES = tuple(sorted(p.parent.name for p in ROOT.glob("*/__init__.py") if p.parent.name != "tests"))
 # what each layer may import of heapdip's packages (docs/ARCHITECTURE.md, "Layers")
 ALLOWED = {
     "heapcore": {"heapcore"},
     "polycontact": {"heapcore", "polycontact"},
     "refsolver": {"heapcore", "polycontact", "refsolver"},
     "yade_scripts": {"heapcore", "polycontact", "yade_scripts"},
+    "liggghts_adapter": {"heapcore", "liggghts_adapter"},
     "postprocess": {"heapcore", "postprocess"},
 }
 
 
 def _imported_packages(path: Path) -> set[str]:
-    """heapdip's packages that the module at path imports, anywhere in it (functions included)."""
+    """heapdip's packages that the module at path imports, anywhere in it (functions included;
+    a relative import is its own package's), or runs as ``python -m PACKAGE`` in a subprocess
+    (a list or tuple that holds the strings "-m" and then the module)."""
+    own = path.relative_to(ROOT).parts[0]
     found = set()
     for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
         names = []
         if isinstance(node, ast.Import):
             names = [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names = [node.module]
+        elif isinstance(node, ast.ImportFrom):
+            names = [node.module or ""] if node.level == 0 else [own]
+        elif isinstance(node, (ast.List, ast.Tuple)):
+            words = [e.value for e in node.elts if isinstance(e, ast.Constant) and isinstance(e.value, str)]
+            names = [words[k + 1] for k in range(len(words) - 1) if words[k] == "-m"]
         found |= {n.split(".")[0] for n in names if n.split(".")[0] in PACKAGES}
     return found
 
 
+def test_every_package_of_the_tree_has_its_layer():
+    assert set(PACKAGES) == set(ALLOWED), "a package without a layer in docs/ARCHITECTURE.md (ALLOWED)"
+
+
+# the one crossing, stated in docs/ARCHITECTURE.md: heapdip-post's `liggghts` subcommand runs the
+# adapter's conversion in a subprocess (a convenience; postprocess reads none of its files)
+CROSSINGS = {"postprocess/cli.py": {"liggghts_adapter"}}
+
+
 @pytest.mark.parametrize("package", sorted(ALLOWED))
 def test_each_layer_imports_only_the_layers_below_it(package):
-    bad = {f"{p.relative_to(ROOT)}: {', '.join(sorted(_imported_packages(p) - ALLOWED[package]))}"
-           for p in sorted((ROOT / package).glob("*.py")) if _imported_packages(p) - ALLOWED[package]}
+    def beyond(p):
+        return _imported_packages(p) - ALLOWED[package] - CROSSINGS.get(str(p.relative_to(ROOT)), set())
+    bad = {f"{p.relative_to(ROOT)}: {', '.join(sorted(beyond(p)))}"
+           for p in sorted((ROOT / package).rglob("*.py")) if beyond(p)}
     assert not bad, f"imports across the layers: {sorted(bad)}"
 
 
