@@ -26,6 +26,7 @@ import numpy as np
 
 from heapcore.configuration import configuration
 from heapcore import provenance
+from heapcore.particles import polygon_area
 from heapcore.errors import ContractError  # noqa: F401  (raised here; re-exported for the readers)
 
 CONTRACT_VERSION = "1.0"
@@ -628,12 +629,6 @@ def _shapes_from_table(f: Path, t: Table) -> dict:
             _fail(f, f"particle {ids[s]}: vertex indices k are not 0..{e - s - 1}")
         shapes[int(ids[s])] = np.stack([xs[s:e], ys[s:e]], axis=1)
     return shapes
-
-
-def polygon_area(v: np.ndarray) -> float:
-    """Signed area of a polygon with vertices v, shape (k, 2); positive when counter-clockwise."""
-    x, y = v[:, 0], v[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
 
 
 def _check_shapes(f: Path, shapes: dict, p: Table):

@@ -121,6 +121,14 @@ def ellipse_polygon(a: float, b: float, t0: float, n: int = N_CORNERS) -> np.nda
     return np.stack([0.5 * a * np.cos(t), 0.5 * b * np.sin(t)], axis=1)
 
 
+def polygon_area(v: np.ndarray) -> float:
+    """Signed area (m^2) of a polygon with vertices v (k, 2): positive when counter-clockwise
+    (the shoelace formula; 0 for a degenerate one)."""
+    x, y = v[:, 0], v[:, 1]
+    nxt = _next_index(len(v))
+    return 0.5 * float((x * y[nxt] - x[nxt] * y).sum())
+
+
 def polygon_properties(v: np.ndarray) -> tuple[float, np.ndarray, float]:
     """Area (m^2), centroid (2,) and second moment of area about the centroid (m^4) of a
     counter-clockwise polygon v (n, 2)."""
@@ -128,7 +136,7 @@ def polygon_properties(v: np.ndarray) -> tuple[float, np.ndarray, float]:
     nxt = _next_index(len(v))
     xn, yn = x[nxt], y[nxt]
     cross = x * yn - xn * y
-    area = 0.5 * cross.sum()
+    area = polygon_area(v)
     cx = ((x + xn) * cross).sum() / (6.0 * area)
     cy = ((y + yn) * cross).sum() / (6.0 * area)
     # second moment about the origin, then parallel-axis shift to the centroid
