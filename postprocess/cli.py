@@ -497,7 +497,9 @@ def parser() -> argparse.ArgumentParser:
                        more="A run directory with a prescribed dip, flank angle and mass balance, to check "
                             "the measurements against.")
     p.add_argument("out", help="the run directory to write")
-    p.add_argument("--dip", type=number, default=0.25, help="prescribed dip, 1 - p(0)/max (default 0.25)")
+    p.add_argument("--dip-depth", "--dip", dest="dip", type=number, default=0.25, metavar="DEPTH",
+                   help="prescribed dip depth, 1 - p(0)/max: 0 is no dip (default 0.25; --dip, its old name, "
+                        "still works)")
     p.add_argument("--angle", type=number, default=30.0, help="flank angle, degrees (default 30)")
     p.add_argument("--base-particles", type=whole, default=300, help="lattice sites along the base (default 300)")
     p.add_argument("--spec", default="4x5", help="particle spec in mm (default 4x5)")

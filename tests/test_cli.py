@@ -167,3 +167,15 @@ def test_a_carpet_is_marked_as_no_heap_and_left_out_of_compare(tmp_path):
     assert r.returncode == 0, r.stderr
     assert f"leaving out {flat}: not a heap (flanks at" in r.stderr
     assert (tmp_path / "cmp" / "compare.csv").read_text().count("\n") == 2  # the header and the heap
+
+
+def test_synthetic_names_its_dip_a_depth_and_keeps_the_old_flag(tmp_path):
+    """--dip-depth D prescribes p(0)/max = 1 - D; --dip, its old name, gives the same heap."""
+    for flag in ("--dip-depth", "--dip"):
+        r = cli("synthetic", tmp_path / flag.strip("-"), flag, "0.3", "--base-particles", "120")
+        assert r.returncode == 0, r.stderr
+    a = (tmp_path / "dip-depth" / "base_contacts.csv").read_bytes()
+    assert a == (tmp_path / "dip" / "base_contacts.csv").read_bytes()
+    r = cli("profile", tmp_path / "dip-depth", "--min-per-bin", "3")
+    fit = json.loads((tmp_path / "dip-depth" / "summary.json").read_text())["dip_ratio_fit"]
+    assert r.returncode == 0 and abs(fit - 0.7) < 0.03  # p(0)/max, 1 - the depth

@@ -86,7 +86,7 @@ echo "== synthetic heap (prescribed: dip 25 %, flanks 30 deg, mass balance 1)"
 if [ -f "$OUT/synthetic/run.json" ]; then
     echo "keeping the existing $OUT/synthetic (make clean to rebuild)"
 else
-    $PY -m postprocess synthetic "$OUT/synthetic" --dip 0.25 --angle 30 --base-particles 300
+    $PY -m postprocess synthetic "$OUT/synthetic" --dip-depth 0.25 --angle 30 --base-particles 300
 fi
 $PY -m postprocess profile "$OUT/synthetic" | head -6
 $PY -m postprocess plot "$OUT/synthetic"
