@@ -31,7 +31,7 @@ DEPTHS = (0.05, 0.1, 0.2, 0.3)
 SHAPES = [("quartic", None, 0.0), ("gaussian", 0.1, 0.0), ("gaussian", 0.2, 0.0), ("gaussian", 0.3, 0.0),
           ("gaussian", 0.1, 0.1), ("gaussian", 0.2, 0.1), ("quartic", None, 0.1)]
 FOUND = 0.02  # a measure reads a dip when it reads one at least this deep
-MEASURES = [("bins", "dip_ratio_bins"), ("fit", "dip_ratio_fit"), ("centre over next", "centre_over_next")]
+MEASURES = [("bins", "p0_over_max_bins"), ("fit", "p0_over_max_fit"), ("centre over next", "centre_over_next")]
 
 
 def measured(path: Path, min_per_bin: int) -> dict:

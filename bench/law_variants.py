@@ -138,7 +138,7 @@ def wedges(n: int, seeds, out: Path):
     from postprocess.summary import measure
     from refsolver import run as R
     from heapcore.config import RunConfig
-    print("| variant | seed | S_0.1 | S_0.2 | S_0.5 | angle [deg] | height [m] | dip (fit) | settled |")
+    print("| variant | seed | S_0.1 | S_0.2 | S_0.5 | angle [deg] | height [m] | p(0)/max (fit) | settled |")
     print("|---|---|---|---|---|---|---|---|---|")
     step = advance()
     for name, rock in (("the paper's law", 0.0), ("rocking damped x10", 10.0)):
@@ -153,7 +153,7 @@ def wedges(n: int, seeds, out: Path):
             m = measure(read_run(path), 8, fewer_if_needed=True)
             st = m.strata
             print(f"| {name} | {seed} | {st.s_q[0.1]:.2f} | {st.s_q[0.2]:.2f} | {st.s_q[0.5]:.2f} | "
-                  f"{m.repose.mean_deg:.1f} | {m.surface.height:.4f} | {m.profile.dip_ratio_fit:.3f} | "
+                  f"{m.repose.mean_deg:.1f} | {m.surface.height:.4f} | {m.profile.p0_over_max_fit:.3f} | "
                   f"{m.run.meta['settle']['reached']} |", flush=True)
 
 

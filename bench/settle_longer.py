@@ -40,8 +40,8 @@ def _row(run: Run) -> dict:
     s = summary(m)
     settle = run.meta["settle"]
     return {"settled": settle.get("reached"), "speed": settle.get("max_speed_m_s"), "ke": settle.get("mean_ke_J"),
-            "angle": s["angle_of_repose_deg"]["mean"], "height": s["height_m"], "dip_bins": s["dip_ratio_bins"],
-            "dip_fit": s["dip_ratio_fit"], "centre": centre_over_next(m.profile.s, m.profile.p_norm)}
+            "angle": s["angle_of_repose_deg"]["mean"], "height": s["height_m"], "p0_over_max_bins": s["p0_over_max_bins"],
+            "p0_over_max_fit": s["p0_over_max_fit"], "centre": centre_over_next(m.profile.s, m.profile.p_norm)}
 
 
 def main(argv=None) -> int:
@@ -60,8 +60,8 @@ def main(argv=None) -> int:
                         particles=a.particles, n=a.n, seed=seed, settle_max_time=t, **CORNER)
             r = _row(run)
             print(f"| {a.particles} x {a.n}, seed {seed} | {t:g} | {'yes' if r['settled'] else 'no'} | {r['speed']:.3g} "
-                  f"| {r['ke']:.2g} | {r['angle']:.2f} | {1e3 * r['height']:.1f} | {r['dip_bins']:.3f} / "
-                  f"{r['dip_fit']:.3f} | {r['centre']:.3f} |", flush=True)
+                  f"| {r['ke']:.2g} | {r['angle']:.2f} | {1e3 * r['height']:.1f} | {r['p0_over_max_bins']:.3f} / "
+                  f"{r['p0_over_max_fit']:.3f} | {r['centre']:.3f} |", flush=True)
     return 0
 
 

@@ -294,6 +294,11 @@ def _growth_figures(study, out: Path, img: Path) -> list[Path]:
             rows.append(pd.DataFrame({"configuration": label_of.get(str(m.run.path)), "run": str(m.run.path),
                                       "seed": m.run.meta["particles"].get("seed"),
                                       "release_end_s": g.release_end_s, **g.table}))
+    if rows and (out / "growth.csv").is_file() and study.carried:  # the carried heaps keep their histories
+        from postprocess.study import renamed
+        before = pd.read_csv(out / "growth.csv")
+        before.columns = renamed(list(before.columns))
+        rows.insert(0, before[before["run"].isin(set(study.carried))])
     if rows:
         growth = pd.concat(rows, ignore_index=True)
         with replacing(out / "growth.csv") as tmp:
@@ -462,7 +467,8 @@ def parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_compare)
     p = add_subcommand(sub, "study", "runs grouped by configuration: small result files and figures",
                        f"{PROG} study runs/paper --out docs/data/paper --img docs/img/paper")
-    p.add_argument("runs", nargs="*", metavar="RUN", help="run directories, or directories to search for them")
+    p.add_argument("runs", nargs="*", metavar="RUN", help="run directories, or directories to search for them (none: "
+                   "OUT's study written again from its own files, its heaps carried)")
     p.add_argument("--out", required=True, help="directory for the result files (e.g. docs/data/paper)")
     p.add_argument("--img", help="directory for the figures (default: OUT)")
     p.add_argument("--from-data", action="store_true", help="only redraw the profile figure from OUT's files")

@@ -17,8 +17,8 @@ from postprocess.summary import Measurement, summary
 
 MEASURES = {  # column -> function of a summary dict
     "angle_deg": lambda s: s["angle_of_repose_deg"]["mean"],
-    "dip_bins": lambda s: s["dip_ratio_bins"],
-    "dip_fit": lambda s: s["dip_ratio_fit"],
+    "p0_over_max_bins": lambda s: s["p0_over_max_bins"],
+    "p0_over_max_fit": lambda s: s["p0_over_max_fit"],
     "mass_balance": lambda s: s["mass_balance"],
     "height_m": lambda s: s["height_m"],
     "n_particles": lambda s: s["n_particles"],
@@ -42,8 +42,8 @@ def compare(measurements: list[Measurement]) -> tuple[pd.DataFrame, list[dict]]:
     for row in table.itertuples():
         runs = set(per_run.loc[per_run["label"] == row.configuration, "run"])
         groups.append({"label": row.configuration, "paper": paper_heap(*_paper_key(per_run, row.configuration)),
-                       "angle": row.angle_deg, "angle_se": row.angle_deg_se, "dip_fit": row.dip_fit,
-                       "dip_fit_se": row.dip_fit_se,
+                       "angle": row.angle_deg, "angle_se": row.angle_deg_se, "p0_over_max_fit": row.p0_over_max_fit,
+                       "p0_over_max_fit_se": row.p0_over_max_fit_se,
                        "measurements": [m for m in measurements if str(m.run.path) in runs]})
     return table, groups
 
@@ -142,17 +142,17 @@ def plus_minus(v, se, fmt="%.3f") -> str:
 
 def format_table(table: pd.DataFrame) -> str:
     """Markdown table of the comparison."""
-    limit = "dip_excluded_95" in table  # a study's table: each row's detection limit (postprocess.dip_bound)
-    head = ("| configuration | runs | angle [deg] | paper angle | dip (bins) | dip (fit) | paper dip "
-            + ("| dips excluded at 95 % " if limit else "")
+    limit = "dip_depth_excluded_95" in table  # a study's table: each row's detection limit (postprocess.dip_bound)
+    head = ("| configuration | runs | angle [deg] | paper angle | p(0)/max (bins) | p(0)/max (fit) | paper's dip "
+            + ("| dip depths excluded at 95 % " if limit else "")
             + "| mass balance | height [m] | paper height | particles | per bin | S_0.2 | settled |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in (SimpleNamespace(**row) for row in table.to_dict("records")):  # "S_0.2" is no identifier
         lines.append("| " + " | ".join([
             r.configuration, str(r.runs), plus_minus(r.angle_deg, r.angle_deg_se, "%.2f"),
             "" if np.isnan(r.paper_angle_deg) else f"{r.paper_angle_deg:g}",
-            plus_minus(r.dip_bins, r.dip_bins_se, "%.3f"), plus_minus(r.dip_fit, r.dip_fit_se, "%.3f"), r.paper_dip,
-            *([_excluded(r.dip_excluded_95)] if limit else []),
+            plus_minus(r.p0_over_max_bins, r.p0_over_max_bins_se, "%.3f"), plus_minus(r.p0_over_max_fit, r.p0_over_max_fit_se, "%.3f"), r.paper_dip,
+            *([_excluded(r.dip_depth_excluded_95)] if limit else []),
             plus_minus(r.mass_balance, r.mass_balance_se, "%.4f"), plus_minus(r.height_m, r.height_m_se, "%.3f"),
             "" if np.isnan(r.paper_height_m) else f"{r.paper_height_m:g}",
             f"{r.n_particles:.0f}", f"{r.particles_per_bin:.1f}",

@@ -37,13 +37,14 @@ def t_quantile(q: float, dof: int) -> float:
     return normal + (table[-1] - normal) * max(0.0, (30 - dof) / 20)
 
 
-COLUMNS = ["configuration", "seeds", "p0_mean", "p0_se", "p_max", "dip_of_mean", "dip_excluded_95"]
+COLUMNS = ["configuration", "seeds", "p0_mean", "p0_se", "p_max", "dip_depth_of_mean", "dip_depth_excluded_95"]
 
 
 class DipBound:
     """After ``compute(ensemble)`` (a study's ensemble.csv): ``table``, one row per configuration
     with the centre of its mean profile (p0_mean, p0_se), the mean profile's largest point p_max,
-    its dip 1 - p0 / p_max, and dip_excluded_95, the smallest dip the ensemble excludes at 95 %
+    its dip depth 1 - p0 / p_max, and dip_depth_excluded_95, the smallest dip depth the ensemble
+    excludes at 95 %
     (NaN for fewer than two seeds at the centre)."""
 
     def __init__(self, reach: float = 1.0):
@@ -63,7 +64,7 @@ class DipBound:
                 t = t_quantile(0.95, n - 1)
                 bound = max(0.0, 1.0 - (p0 - t * se) / p_max)
             rows.append({"configuration": label, "seeds": n, "p0_mean": p0, "p0_se": se, "p_max": p_max,
-                         "dip_of_mean": 1.0 - p0 / p_max, "dip_excluded_95": bound})
+                         "dip_depth_of_mean": 1.0 - p0 / p_max, "dip_depth_excluded_95": bound})
         self.table = pd.DataFrame(rows, columns=COLUMNS)
         return self
 
@@ -71,10 +72,10 @@ class DipBound:
 def format_dip_bound_table(table: pd.DataFrame) -> str:
     """Markdown: per configuration, the mean profile's centre and maximum, its dip, and the
     smallest dip the ensemble excludes at 95 %."""
-    lines = ["| configuration | seeds | p(0) of the mean profile | its maximum | dip of the mean, 1 - p(0)/max "
-             "| smallest dip excluded at 95 % |", "|---|---|---|---|---|---|"]
+    lines = ["| configuration | seeds | p(0) of the mean profile | its maximum | dip depth of the mean, 1 - p(0)/max "
+             "| smallest dip depth excluded at 95 % |", "|---|---|---|---|---|---|"]
     for r in table.itertuples():
         p0 = f"{r.p0_mean:.3f}" + (f" ± {r.p0_se:.3f}" if np.isfinite(r.p0_se) else "")
-        bound = f"{r.dip_excluded_95:.3f}" if np.isfinite(r.dip_excluded_95) else "- (one seed)"
-        lines.append(f"| {r.configuration} | {r.seeds} | {p0} | {r.p_max:.3f} | {r.dip_of_mean:.3f} | {bound} |")
+        bound = f"{r.dip_depth_excluded_95:.3f}" if np.isfinite(r.dip_depth_excluded_95) else "- (one seed)"
+        lines.append(f"| {r.configuration} | {r.seeds} | {p0} | {r.p_max:.3f} | {r.dip_depth_of_mean:.3f} | {bound} |")
     return "\n".join(lines)

@@ -25,8 +25,8 @@ from postprocess.centre_shape import centre_over_next
 from postprocess.compare import plus_minus, standard_error
 
 # the measures compared: runs.csv's column -> the table's heading
-MEASURES = {"angle_deg": "angle [deg]", "height_m": "height [m]", "dip_bins": "dip (bins)",
-            "dip_fit": "dip (fit)", "centre_over_next": "centre / next bin", "S_0.2": "S_0.2"}
+MEASURES = {"angle_deg": "angle [deg]", "height_m": "height [m]", "p0_over_max_bins": "p(0)/max (bins)",
+            "p0_over_max_fit": "p(0)/max (fit)", "centre_over_next": "centre / next bin", "S_0.2": "S_0.2"}
 KIND = ["protocol", "spec", "n_particles"]
 
 

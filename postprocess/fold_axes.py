@@ -42,7 +42,7 @@ class FoldAxes:
     """Parameters: ``min_per_bin`` and ``fewer_if_needed`` as BasePressureProfile's.
 
     After ``compute(run, surface, repose, profile)``: ``axes``: name -> dict with ``x_m``,
-    ``offset_m`` (from x_c), ``dip_ratio_bins``, ``dip_ratio_fit``, ``centre_over_next``, for
+    ``offset_m`` (from x_c), ``p0_over_max_bins``, ``p0_over_max_fit``, ``centre_over_next``, for
     each axis of ``AXES`` the run has (``source`` needs run.json's release.source_x_m). An axis
     whose folding cannot be binned (too few contacts on one side) has NaNs and ``problem``."""
 
@@ -62,9 +62,9 @@ class FoldAxes:
                 pr = (profile if name == "centre" and profile is not None else
                       BasePressureProfile(profile.min_per_bin if profile is not None else self.min_per_bin,
                                           self.fewer_if_needed).compute(run, surface, repose, centre=x))
-                row.update(dip_ratio_bins=pr.dip_ratio_bins, dip_ratio_fit=pr.dip_ratio_fit,
+                row.update(p0_over_max_bins=pr.p0_over_max_bins, p0_over_max_fit=pr.p0_over_max_fit,
                            centre_over_next=centre_over_next(pr.s, pr.p_norm))
             except AnalysisError as e:
-                row.update(dip_ratio_bins=np.nan, dip_ratio_fit=np.nan, centre_over_next=np.nan, problem=str(e))
+                row.update(p0_over_max_bins=np.nan, p0_over_max_fit=np.nan, centre_over_next=np.nan, problem=str(e))
             self.axes[name] = row
         return self

@@ -34,7 +34,7 @@ from postprocess.surface import HeapSurface
 from postprocess.defaults import FLANK_WINDOW, MIN_PER_BIN
 
 COLUMNS = ("time_s", "n_particles", "n_in_heap", "height_m", "centre_x_m", "radius_m", "left_deg", "right_deg",
-           "mean_deg", "dip_bins", "dip_fit")
+           "mean_deg", "p0_over_max_bins", "p0_over_max_fit")
 
 
 def snapshot_run(run: Run, table: dict) -> Run:
@@ -88,7 +88,7 @@ class GrowthHistory:
             table = {c: np.asarray(v)[held] for c, v in table.items()}
             rows["n_in_heap"].append(int(held.sum()))
             nan = dict(height_m=np.nan, centre_x_m=np.nan, radius_m=np.nan, left_deg=np.nan,
-                       right_deg=np.nan, mean_deg=np.nan, dip_bins=np.nan, dip_fit=np.nan)
+                       right_deg=np.nan, mean_deg=np.nan, p0_over_max_bins=np.nan, p0_over_max_fit=np.nan)
             if len(table["id"]) >= 2:
                 snap = snapshot_run(run, table)
                 surface = HeapSurface().compute(snap)
@@ -99,7 +99,7 @@ class GrowthHistory:
                                mean_deg=rep.mean_deg)
                     if "base_fn" in whole and t >= self.release_end_s:  # every base contact carries load
                         p = self.profile.compute(snapshot_run(run, whole), surface, rep)
-                        nan.update(dip_bins=p.dip_ratio_bins, dip_fit=p.dip_ratio_fit)
+                        nan.update(p0_over_max_bins=p.p0_over_max_bins, p0_over_max_fit=p.p0_over_max_fit)
                 except AnalysisError:
                     pass
             for c, v in nan.items():

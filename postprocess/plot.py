@@ -49,11 +49,11 @@ def plot_profile(m: Measurement, path: Path) -> Path:
     ax.plot(pr.s, pr.p_norm, "k.", ms=6, label="folded mean")
     s = fit_reach(pr)
     ax.plot(np.r_[-s[::-1], s], np.r_[pr.fit(s[::-1]), pr.fit(s)], "k-", lw=1.2,
-            label=f"4th-order fit (dip {pr.dip_ratio_fit:.2f})")
+            label=f"4th-order fit (p(0)/max {pr.p0_over_max_fit:.2f})")
     ax.axhline(0, color="0.7", lw=0.5)
     ax.set_xlabel("x / R")
     ax.set_ylabel(r"p / (g $\rho_{bulk}$ h)")
-    title = f"{_label(m)}: p(0)/max = {pr.dip_ratio_bins:.2f} (bins)"
+    title = f"{_label(m)}: p(0)/max = {pr.p0_over_max_bins:.2f} (bins)"
     if m.not_a_heap:
         title = f"NOT A HEAP ({m.not_a_heap})\n{title}"
     ax.set_title(title, fontsize=10, color="firebrick" if m.not_a_heap else "k")
@@ -159,7 +159,7 @@ def plot_compare(groups: list[dict], path: Path) -> Path:
     """Profiles, angles of repose and dips of groups of runs, beside the paper's angles.
 
     groups: dicts with ``label``, ``measurements`` (list of Measurement), ``angle`` and
-    ``angle_se``, ``dip_fit`` and ``dip_fit_se``, ``paper`` (a PAPER_HEAPS entry or None).
+    ``angle_se``, ``p0_over_max_fit`` and ``p0_over_max_fit_se``, ``paper`` (a PAPER_HEAPS entry or None).
     """
     fig, (a0, a1, a2) = plt.subplots(1, 3, figsize=(13.0, 4.0))
     s = np.linspace(0.0, 1.0, 200)
@@ -178,7 +178,7 @@ def plot_compare(groups: list[dict], path: Path) -> Path:
         a1.errorbar(k, g["angle"], yerr=np.nan_to_num(g["angle_se"]), fmt="o", color=color, capsize=3)
         if g["paper"]:
             a1.plot(k, g["paper"]["angle_deg"], "k*", ms=9)
-        a2.errorbar(k, g["dip_fit"], yerr=np.nan_to_num(g["dip_fit_se"]), fmt="o", color=color, capsize=3)
+        a2.errorbar(k, g["p0_over_max_fit"], yerr=np.nan_to_num(g["p0_over_max_fit_se"]), fmt="o", color=color, capsize=3)
     a0.set_xlabel("x / R"); a0.set_ylabel(r"p / (g $\rho_{bulk}$ h)"); a0.set_xlim(0, 1.2)
     a0.set_ylim(bottom=min(0.0, a0.get_ylim()[0]))
     a0.legend(fontsize=7)
@@ -260,15 +260,15 @@ def plot_engine_contrast(contrast, ensemble, path: Path, title: str = "") -> Pat
 
 def plot_growth(growth, path: Path, title: str = "") -> Path:
     """How the heaps grew (``postprocess.growth``; growth: a DataFrame of configuration, seed,
-    time_s, height_m, radius_m, mean_deg, and dip_fit where the snapshots held base forces): the
+    time_s, height_m, radius_m, mean_deg, and p0_over_max_fit where the snapshots held base forces): the
     heap's height, its foot radius, its mean flank angle and (where known) its dip against
     time, the mean over seeds per configuration."""
     labels = list(dict.fromkeys(growth["configuration"]))
     panels = [("height_m", "height h [m]", "height"),
               ("radius_m", "foot radius R [m]", "foot radius (flank fits, 0.2-0.8 h)"),
               ("mean_deg", "mean flank angle [deg]", "angle of repose (nothing drawn: no two flanks yet)")]
-    if "dip_fit" in growth and growth["dip_fit"].notna().any():
-        panels.append(("dip_fit", "p(0)/max (fit), one step's base forces", "dip (1: none; dashed: release ends)"))
+    if "p0_over_max_fit" in growth and growth["p0_over_max_fit"].notna().any():
+        panels.append(("p0_over_max_fit", "p(0)/max (fit), one step's base forces", "p(0)/max (1: no dip; dashed: release ends)"))
     cols = [c for c, _, _ in panels]
     fig, axes = plt.subplots(1, len(panels), figsize=(5.0 * len(panels), 4.4 + 0.25 * ((len(labels) + 3) // 4)))
     cmap = plt.get_cmap("tab20")
@@ -283,7 +283,7 @@ def plot_growth(growth, path: Path, title: str = "") -> Path:
         for ax, col in zip(axes, cols):
             ax.plot(mean.index, mean[col], "-", color=cmap(k % 20), lw=1.2,
                     label=f"{label} ({seeds} seed{'s' if seeds > 1 else ''})")
-        if "dip_fit" in cols and "release_end_s" in g:
+        if "p0_over_max_fit" in cols and "release_end_s" in g:
             axes[-1].axvline(float(g["release_end_s"].mean()), color=cmap(k % 20), ls="--", lw=0.8)
     for ax, (_, name, head) in zip(axes, panels):
         ax.set_xlabel("time [s]")
@@ -319,7 +319,7 @@ def plot_phase(per_run, path: Path, parameters: dict, title: str = "") -> Path:
     fig, axes = plt.subplots(2, len(panels), figsize=(2.6 * len(panels) + 0.8, 6.0), squeeze=False)
     for k, (c, part) in enumerate(panels):
         for row, (col, name, self_similar) in enumerate((("S_0.2", "S_0.2", np.sqrt(0.2)),
-                                                         ("dip_fit", "p(0)/max (fit)", 1.0))):
+                                                         ("p0_over_max_fit", "p(0)/max (fit)", 1.0))):
             ax = axes[row][k]
             # the base without a friction of its own has the particles' mu
             at = part[c].fillna(part["mu"]) if c == "mu_base" else part[c]

@@ -16,8 +16,8 @@ the folded axis, times two, is the sum of all base forces.
 Normalisation: p / (g rho h), with h the heap height and rho the bulk 2D density (heap mass over
 heap area, :class:`~postprocess.surface.HeapSurface`); ``p_norm_rho2d`` uses the material's rho2D.
 
-Dip: centre over maximum, 1.0 = no dip. ``dip_ratio_bins`` from the bins themselves;
-``dip_ratio_fit`` from the 4th-order polynomial that the paper draws "to guide the eye". On the
+Dip: centre over maximum, 1.0 = no dip. ``p0_over_max_bins`` from the bins themselves;
+``p0_over_max_fit`` from the 4th-order polynomial that the paper draws "to guide the eye". On the
 folded axis the fit is even, p(s) = c0 + c2 s^2 + c4 s^4 with s = r/R (a general quartic fitted to
 the mirrored data gives the same), fitted to the bins with r <= R.  The fit matches each bin's
 *average* of the polynomial over the bin rather than its value at the bin centre, so bins of a
@@ -118,9 +118,9 @@ class BasePressureProfile:
     ``norm`` (g rho_bulk h, N/m), ``p_norm`` (p / norm), ``p_norm_rho2d`` (p / (g rho2D h)), ``n_left``,
     ``n_right`` (contacts per bin and half), ``particles_per_bin`` (mean contacts per bin and
     half), ``p_se`` (each bin's standard error from the scatter of its base forces, N/m),
-    ``fit_coef`` ((c0, c2, c4) of p_norm in s), ``dip_ratio_bins`` and ``dip_ratio_bins_se`` (its
+    ``fit_coef`` ((c0, c2, c4) of p_norm in s), ``p0_over_max_bins`` and ``p0_over_max_bins_se`` (its
     uncertainty: the innermost and the highest bin's standard errors, in quadrature; 0 when
-    the innermost is the highest), ``dip_ratio_fit``,
+    the innermost is the highest), ``p0_over_max_fit``,
     ``centre``, ``radius``, ``height``, ``rho_bulk``.
     """
 
@@ -166,11 +166,11 @@ class BasePressureProfile:
         self.p_norm = self.p / self.norm
         self.p_norm_rho2d = self.p / (run.g * float(run.meta["material"]["rho2d"]) * self.height)
         self.particles_per_bin = float(np.mean((n_left + n_right) / 2.0))
-        self.dip_ratio_bins = float(self.p[0] / self.p.max())
+        self.p0_over_max_bins = float(self.p[0] / self.p.max())
         self.p_se = _bin_standard_errors(bc["x"], bc["fn"], self.centre, per_bin, width)
         k = int(np.argmax(self.p))
         rel = np.hypot(self.p_se[0] / self.p[0], self.p_se[k] / self.p[k]) if k else self.p_se[0] / self.p[0]
-        self.dip_ratio_bins_se = float(self.dip_ratio_bins * rel) if k else 0.0
+        self.p0_over_max_bins_se = float(self.p0_over_max_bins * rel) if k else 0.0
 
         s_edges = edges / self.radius
         inside = self.s <= 1.0
@@ -178,8 +178,13 @@ class BasePressureProfile:
         self.fit_extent = float(min(1.0, s_edges[1:][inside][-1]))  # the fitted bins reach this s
         grid = np.linspace(0.0, self.fit_extent, 1001)
         fit = even_quartic(self.fit_coef, grid)
-        self.dip_ratio_fit = float(fit[0] / fit.max())
+        self.p0_over_max_fit = float(fit[0] / fit.max())
         return self
+
+    # the names before issue 38, still read by the scripts that used them
+    dip_ratio_bins = property(lambda self: self.p0_over_max_bins)
+    dip_ratio_bins_se = property(lambda self: self.p0_over_max_bins_se)
+    dip_ratio_fit = property(lambda self: self.p0_over_max_fit)
 
     def fit(self, s: np.ndarray) -> np.ndarray:
         """The fitted p / (g rho_bulk h) at s = r / R; NaN beyond the fitted bins (|s| >

@@ -3,7 +3,7 @@ Tables 1, 3 and 4, as transcribed in docs/model.md "What the paper found").
 
 The paper gives the dips of its simulated heaps in words only; the experiments' dips (Table 1,
 Jotaki and Moriyama, cones built in the wedge sequence) are the pressure at the centre in % of
-the maximum, i.e. the same ratio as ``dip_ratio_*`` here.
+the maximum, i.e. the same ratio as ``p0_over_max_*`` here.
 """
 
 PAPER_HEAPS = (
@@ -18,10 +18,10 @@ PAPER_HEAPS = (
 )
 
 EXPERIMENTS = (  # Table 1: material, centre pressure / maximum, angle of repose (deg)
-    {"material": "GB 708", "dip_ratio": 0.81, "angle_deg": 22.5},
-    {"material": "GB 733", "dip_ratio": 0.60, "angle_deg": 22.7},
-    {"material": "sea sand", "dip_ratio": 0.77, "angle_deg": 33.6},
-    {"material": "rape seed", "dip_ratio": 0.87, "angle_deg": 24.9},
+    {"material": "GB 708", "p0_over_max": 0.81, "angle_deg": 22.5},
+    {"material": "GB 733", "p0_over_max": 0.60, "angle_deg": 22.7},
+    {"material": "sea sand", "p0_over_max": 0.77, "angle_deg": 33.6},
+    {"material": "rape seed", "p0_over_max": 0.87, "angle_deg": 24.9},
 )
 
 

@@ -73,8 +73,8 @@ class Study:
                          "n_particles": s["n_particles"],
                          "particle_area_m2": float(np.sum(m.run.particles["area"])),  # from the run itself
                          "angle_left_deg": a["left"],
-                         "angle_right_deg": a["right"], "angle_deg": a["mean"], "dip_bins": s["dip_ratio_bins"],
-                         "dip_fit": s["dip_ratio_fit"], "mass_balance": s["mass_balance"],
+                         "angle_right_deg": a["right"], "angle_deg": a["mean"], "p0_over_max_bins": s["p0_over_max_bins"],
+                         "p0_over_max_fit": s["p0_over_max_fit"], "mass_balance": s["mass_balance"],
                          "height_m": s["height_m"], "radius_m": s["radius_m"],
                          "particles_per_bin": s["particles_per_bin"],
                          **{c: (m.strata.s_q[q] if m.strata.available else np.nan) for q, c in STRATA_COLUMNS},
@@ -92,6 +92,8 @@ class Study:
         prof = pd.DataFrame(prof, columns=["run", "x_over_R", "p_norm"])
         carried, carried_prof = self._carried(earlier, fresh)
         self.carried = carried["run"].tolist()
+        given = {str(r.path) for r in runs}  # a heap that failed before and is not here again stays on record
+        self.left_out += [tuple(f) for f in (earlier or {}).get("failed", []) if f[0] not in given | set(self.carried)]
         per_run = label_configurations(pd.concat([fresh, carried], ignore_index=True) if len(carried) else fresh)
         per_run = per_run.sort_values(["label", "seed"], kind="stable", ignore_index=True)  # a stable order
         if per_run.empty:
@@ -115,8 +117,8 @@ class Study:
         self.ensemble = ensemble.assign(protocol=ensemble["configuration"].map(protocol))
         self.dip_bound = DipBound().compute(self.ensemble).table
         # each row with the smallest centre dip its seeds exclude at 95 % (postprocess.dip_bound)
-        excluded = self.dip_bound.set_index("configuration")["dip_excluded_95"]
-        self.table = self.table.assign(dip_excluded_95=self.table["configuration"].map(excluded))
+        excluded = self.dip_bound.set_index("configuration")["dip_depth_excluded_95"]
+        self.table = self.table.assign(dip_depth_excluded_95=self.table["configuration"].map(excluded))
         self.axes = fold_axes_table(self.per_run)
         self.groups = [{"label": label, "runs": g, "measurements": [
             m for m in self.measurements if str(m.run.path) in set(g["run"])]}
@@ -150,11 +152,12 @@ class Study:
         centre_contrast.csv, dip_bound.csv (postprocess.dip_bound), fold_axes.csv (the dips folded
         about each axis, ``fold_axes_table``), study.json and PROVENANCE.md in out."""
         out = Path(out)
+        earlier = _earlier_writes(out / "PROVENANCE.md")
         with staged(out) as stage:  # the tables replace the old ones together, or not at all
-            self._write_files(stage, out.name, command)
+            self._write_files(stage, out.name, command, earlier)
         return out
 
-    def _write_files(self, out: Path, name: str, command: str):
+    def _write_files(self, out: Path, name: str, command: str, earlier: list[str]):
         self.per_run.to_csv(out / "runs.csv", index=False)
         self.profiles.to_csv(out / "profiles.csv", index=False)
         self.ensemble.to_csv(out / "ensemble.csv", index=False)
@@ -170,7 +173,9 @@ class Study:
         (out / "study.json").write_text(json.dumps({"heapdip_version": __version__, "commit": commit(),
                                                     "measurement": measurement,
                                                     "measured_here": [str(m.run.path) for m in self.measurements],
-                                                    "carried": self.carried}, indent=1) + "\n")
+                                                    "carried": self.carried,
+                                                    "failed": [list(f) for f in self.left_out if f[1] == "failed"]},
+                                                   indent=1) + "\n")
         lines = [f"# Provenance of {name}", "",
                  f"Written {datetime.date.today().isoformat()} by heapdip {__version__} (commit {commit()})"
                  + (f" with `{command}`" if command else "") + ".",
@@ -183,7 +188,19 @@ class Study:
         lines += [f"- {p}" for p in self.carried] or ["- none"]
         lines += ["", "Left out:"]
         lines += [f"- {p}: {st} ({why})" for p, st, why in self.left_out] or ["- none"]
+        if earlier:  # how the study was written before, newest first: where its carried rows came from
+            lines += ["", "## Earlier writes", *(f"- {w}" for w in earlier)]
         (out / "PROVENANCE.md").write_text("\n".join(lines) + "\n")
+
+
+def _earlier_writes(provenance: Path) -> list[str]:
+    """The "Written ..." lines of a study's PROVENANCE.md (its own and its earlier writes), newest
+    first; none for a study not written before."""
+    try:
+        text = provenance.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return []
+    return [line.removeprefix("- ") for line in text.splitlines() if line.removeprefix("- ").startswith("Written ")]
 
 
 def fold_axes_table(per_run: pd.DataFrame) -> pd.DataFrame:
@@ -197,7 +214,7 @@ def fold_axes_table(per_run: pd.DataFrame) -> pd.DataFrame:
         for axis in AXES:
             x = pd.to_numeric(g[f"{axis}_x_m"], errors="coerce") - pd.to_numeric(g["centre_x_m"], errors="coerce")
             row[f"{axis}_offset_m"], row[f"{axis}_offset_m_se"] = x.mean(), standard_error(x.dropna())
-            for measure in ("dip_bins", "dip_fit", "centre_next"):
+            for measure in ("p0_over_max_bins", "p0_over_max_fit", "centre_next"):
                 v = pd.to_numeric(g[f"{measure}_{axis}"], errors="coerce").dropna()
                 row[f"{measure}_{axis}"], row[f"{measure}_{axis}_se"] = (v.mean() if len(v) else np.nan,
                                                                          standard_error(v))
@@ -207,17 +224,17 @@ def fold_axes_table(per_run: pd.DataFrame) -> pd.DataFrame:
 
 def format_fold_axes_table(table: pd.DataFrame) -> str:
     """Markdown: per configuration and axis, its offset from x_c and the dips folded about it."""
-    lines = ["| configuration | runs | folded about | offset from x_c [mm] | dip (bins) | dip (fit) | centre over next |",
+    lines = ["| configuration | runs | folded about | offset from x_c [mm] | p(0)/max (bins) | p(0)/max (fit) | centre over next |",
              "|---|---|---|---|---|---|---|"]
     for r in table.to_dict("records"):
         for axis in AXES:
-            if not np.isfinite(r[f"dip_bins_{axis}"]):
+            if not np.isfinite(r[f"p0_over_max_bins_{axis}"]):
                 continue
             offset, se = 1e3 * r[f"{axis}_offset_m"], 1e3 * r[f"{axis}_offset_m_se"]
             lines.append(f"| {r['configuration']} | {r['runs']} | {axis} | "
                          + (f"{offset:+.1f}" + (f" ± {se:.1f}" if np.isfinite(se) else "")) + " | "
                          + " | ".join(plus_minus(r[f"{m}_{axis}"], r[f"{m}_{axis}_se"], "%.3f")
-                                      for m in ("dip_bins", "dip_fit", "centre_next")) + " |")
+                                      for m in ("p0_over_max_bins", "p0_over_max_fit", "centre_next")) + " |")
     return "\n".join(lines)
 
 
@@ -227,7 +244,7 @@ def _axis_columns(m) -> dict:
     out.update({c: np.nan for c in AXIS_COLUMNS})
     for axis, row in m.axes.axes.items():
         out[f"{axis}_x_m"] = row["x_m"]
-        out[f"dip_bins_{axis}"], out[f"dip_fit_{axis}"] = row["dip_ratio_bins"], row["dip_ratio_fit"]
+        out[f"p0_over_max_bins_{axis}"], out[f"p0_over_max_fit_{axis}"] = row["p0_over_max_bins"], row["p0_over_max_fit"]
         out[f"centre_next_{axis}"] = row["centre_over_next"]
     return out
 
@@ -248,10 +265,10 @@ def law_of(meta: dict) -> str:
 
 
 STRATA_COLUMNS = tuple((q, f"S_{q:g}") for q in S_Q_FRACTIONS)  # postprocess.strata
-AXIS_COLUMNS = [f"{measure}_{axis}" for axis in AXES for measure in ("dip_bins", "dip_fit", "centre_next")]
+AXIS_COLUMNS = [f"{measure}_{axis}" for axis in AXES for measure in ("p0_over_max_bins", "p0_over_max_fit", "centre_next")]
 RUN_COLUMNS = ["configuration", "key", "seed", "run", "engine", "protocol", "spec", *PARAMETER_COLUMNS,
                "n_particles", "particle_area_m2",
-               "angle_left_deg", "angle_right_deg", "angle_deg", "dip_bins", "dip_fit", "mass_balance",
+               "angle_left_deg", "angle_right_deg", "angle_deg", "p0_over_max_bins", "p0_over_max_fit", "mass_balance",
                "height_m", "radius_m", "particles_per_bin", *(c for _, c in STRATA_COLUMNS), "settled",
                "max_speed_m_s", "mean_ke_J", "law",
                # the profile folded about each axis (postprocess.fold_axes); empty in rows carried from before
@@ -302,18 +319,51 @@ def read_study(path) -> dict:
     study = {name: read_study_table(path / f"{name}.csv") for name in ("runs", "profiles", "ensemble", "table")}
     study["path"] = path
     meta = path / "study.json"
-    study["measurement"] = json.loads(meta.read_text())["measurement"] if meta.is_file() else None
+    written = json.loads(meta.read_text()) if meta.is_file() else {}
+    study["measurement"] = written.get("measurement")
+    study["failed"] = written.get("failed", _failed_in_provenance(path / "PROVENANCE.md"))
     return study
+
+
+def _failed_in_provenance(provenance: Path) -> list[tuple[str, str, str]]:
+    """The failed heaps (run, "failed", why) of a study written before study.json listed them,
+    from its PROVENANCE.md's "Left out:" lines ("- RUN: failed (WHY)"). A failed heap is a result
+    (the law or the protocol could not build it); an unfinished one is not carried."""
+    try:
+        lines = provenance.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError):
+        return []
+    found = []
+    for line in lines[lines.index("Left out:") + 1:] if "Left out:" in lines else []:
+        if not line.startswith("- "):
+            break
+        run, sep, rest = line[2:].partition(": failed (")
+        if sep and rest.endswith(")"):
+            found.append((run, "failed", rest[:-1]))
+    return found
 
 
 # what a study's tables must hold, and which of their columns, where there, must be finite numbers
 STUDY_COLUMNS = {
     "runs.csv": (("configuration", "run", "engine", "protocol"),
-                 ("seed", "n_particles", "angle_deg", "dip_bins", "dip_fit", "mass_balance")),
+                 ("seed", "n_particles", "angle_deg", "p0_over_max_bins", "p0_over_max_fit", "mass_balance")),
     "profiles.csv": (("run", "x_over_R", "p_norm"), ("seed", "x_over_R", "p_norm")),
     "ensemble.csv": (("configuration", "x_over_R", "p_norm_mean"), ("x_over_R", "p_norm_mean")),
     "table.csv": (("configuration",), ("runs",)),
 }
+
+
+# a study written before the names were one (issue 38): its columns read under today's names
+OLD_COLUMN_NAMES = {"dip_bins": "p0_over_max_bins", "dip_fit": "p0_over_max_fit",
+                    "dip_of_mean": "dip_depth_of_mean", "dip_excluded_95": "dip_depth_excluded_95"}
+
+
+def renamed(header: list[str]) -> list[str]:
+    """Today's name of each column (old ones, also with a suffix such as _se or _centre, renamed)."""
+    def today(c):
+        old = next((o for o in OLD_COLUMN_NAMES if c == o or c.startswith(o + "_")), None)
+        return c if old is None else OLD_COLUMN_NAMES[old] + c[len(old):]
+    return [today(c) for c in header]
 
 
 def read_study_table(f: Path) -> pd.DataFrame:
@@ -337,7 +387,7 @@ def read_study_table(f: Path) -> pd.DataFrame:
         rows = list(csv.reader(io.StringIO(raw.decode("utf-8"), newline="")))
     except (UnicodeDecodeError, csv.Error) as e:
         raise ContractError(f"{f}: is not a UTF-8 CSV table ({type(e).__name__})") from None
-    header = rows[0]
+    header = renamed(rows[0])
     twice = next((c for k, c in enumerate(header) if c in header[:k]), None)
     if twice is not None:
         raise ContractError(f"{f}: line 1: column {twice!r} appears twice in the header")
@@ -349,6 +399,7 @@ def read_study_table(f: Path) -> pd.DataFrame:
         raise ContractError(f"{f}: line {short} has {len(rows[short - 1])} fields, expected {len(header)} "
                             f"(truncated or malformed)")
     table = pd.read_csv(io.StringIO(raw.decode("utf-8")))
+    table.columns = header
     for c in (c for c in finite if c in table):
         values = pd.to_numeric(table[c], errors="coerce").to_numpy(dtype=float)
         bad = np.flatnonzero(~np.isfinite(values))

@@ -72,9 +72,9 @@ def summary(m: Measurement) -> dict:
         "particles": meta["particles"],
         "is_heap": m.not_a_heap is None,
         "not_a_heap_because": m.not_a_heap,
-        "dip_ratio_bins": pr.dip_ratio_bins,
-        "dip_ratio_bins_se": pr.dip_ratio_bins_se,
-        "dip_ratio_fit": pr.dip_ratio_fit,
+        "p0_over_max_bins": pr.p0_over_max_bins,
+        "p0_over_max_bins_se": pr.p0_over_max_bins_se,
+        "p0_over_max_fit": pr.p0_over_max_fit,
         "angle_of_repose_deg": {"left": m.repose.left_deg, "right": m.repose.right_deg,
                                 "mean": m.repose.mean_deg},
         "mass_balance": m.balance.ratio,
@@ -165,7 +165,7 @@ def _axes_lines(m: Measurement) -> list[str]:
     """The profile folded about each axis (postprocess.fold_axes), one line."""
     if m.axes is None:
         return []
-    parts = [f"{name} {a['x_m'] * 1e3:+.1f} mm: {a['dip_ratio_bins']:.3f} / {a['dip_ratio_fit']:.3f} / "
+    parts = [f"{name} {a['x_m'] * 1e3:+.1f} mm: {a['p0_over_max_bins']:.3f} / {a['p0_over_max_fit']:.3f} / "
              f"{a['centre_over_next']:.2f}" for name, a in m.axes.axes.items()]
     return ["folded about   " + ";  ".join(parts) + "   (bins / fit / centre over next)"]
 
@@ -194,7 +194,7 @@ def format_summary(m: Measurement, verbose: bool = False) -> str:
         f"height h       {s['height_m']:.4g} m     radius R {s['radius_m']:.4g} m",
         f"repose angle   left {a['left']:.2f}  right {a['right']:.2f}  mean {a['mean']:.2f} deg",
         *([f"the paper's    {_paper_line(paper)}"] if paper else []),
-        f"dip p(0)/max   bins {s['dip_ratio_bins']:.3f} ± {s['dip_ratio_bins_se']:.3f}   fit {s['dip_ratio_fit']:.3f}"
+        f"dip p(0)/max   bins {s['p0_over_max_bins']:.3f} ± {s['p0_over_max_bins_se']:.3f}   fit {s['p0_over_max_fit']:.3f}"
         f"   (the centre's pressure over the highest: 1.0 = no dip; ± from the scatter of the base forces"
         f" in the bins; the fit: an even quartic, as the paper draws, blind to dips narrower than 0.3 R)",
         *(_axes_lines(m) if verbose else []),

@@ -168,7 +168,7 @@ def synthetic_heap(out, dip: float = 0.25, angle_deg: float = 30.0, base_particl
         "wall_time_s": time.perf_counter() - t_start,
         "status": "complete",
         "status_reason": "",
-        "synthetic": {"dip": dip, "angle_deg": angle_deg, "mass_balance": mass_balance,
+        "synthetic": {"dip_depth": dip, "angle_deg": angle_deg, "mass_balance": mass_balance,
                       "dip_shape": dip_shape, "dip_width_R": dip_width if dip_shape == "gaussian" else None,
                       "dip_offset_R": dip_offset,
                       "law": ("even quartic, f(0) = 1 - dip, max 1, f(1) = 0" if dip_shape == "quartic" else

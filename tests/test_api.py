@@ -23,7 +23,7 @@ def test_measure_takes_a_small_heap_as_the_cli_does(tmp_path):
     run = postprocess.load(synthetic_heap(tmp_path / "tiny", base_particles=30, seed=5))
     m = postprocess.measure(run)
     assert m.profile.min_per_bin_asked == 12 and 1 <= m.profile.min_per_bin < 12
-    assert postprocess.measure(str(run.path)).profile.dip_ratio_fit == m.profile.dip_ratio_fit
+    assert postprocess.measure(str(run.path)).profile.p0_over_max_fit == m.profile.p0_over_max_fit
 
 
 def test_measure_gives_what_profile_wrote(tmp_path):
@@ -39,6 +39,6 @@ def test_measure_gives_what_profile_wrote(tmp_path):
     written = json.loads((path / "summary.json").read_text())
     m = postprocess.measure(postprocess.load(path))
     assert m.profile.min_per_bin == written["min_per_bin"] == 3 and list(m.repose.window) == [0.1, 0.9]
-    assert m.profile.dip_ratio_bins == written["dip_ratio_bins"] and m.profile.dip_ratio_fit == written["dip_ratio_fit"]
+    assert m.profile.p0_over_max_bins == written["p0_over_max_bins"] and m.profile.p0_over_max_fit == written["p0_over_max_fit"]
     assert postprocess.measure(path, min_per_bin=12).profile.min_per_bin == 12  # a number given is kept
 

@@ -23,14 +23,26 @@ def test_profile_writes_summary_and_prints_the_table(dip_heap, tmp_path):
     r = cli("profile", run)
     assert r.returncode == 0, r.stderr
     s = json.loads((run / "summary.json").read_text())
-    for key in ("dip_ratio_bins", "dip_ratio_fit", "mass_balance", "height_m", "n_particles",
+    for key in ("p0_over_max_bins", "p0_over_max_fit", "mass_balance", "height_m", "n_particles",
                 "particles_per_bin"):
         assert key in s
     assert set(s["angle_of_repose_deg"]) == {"left", "right", "mean"}
-    assert abs(s["dip_ratio_fit"] - 0.75) < 0.02 and abs(s["mass_balance"] - 0.97) < 1e-9
+    assert abs(s["p0_over_max_fit"] - 0.75) < 0.02 and abs(s["mass_balance"] - 0.97) < 1e-9
     assert "repose angle" in r.stdout and "p/(g rho h)" in r.stdout
     header = (run / "profile.csv").read_text().splitlines()[0].split(",")
     assert {"x_over_R", "p_N_m", "p_norm", "p_norm_fit", "n_left", "n_right"} <= set(header)
+    assert not OLD_DIP_NAMES & set(_keys(s)), "summary.json keeps an old dip name (issue 38: one name)"
+
+
+OLD_DIP_NAMES = {"dip_ratio_bins", "dip_ratio_bins_se", "dip_ratio_fit", "dip_bins", "dip_fit", "dip"}
+
+
+def _keys(d):
+    """Every key of a nested summary.json."""
+    for k, v in d.items():
+        yield k
+        if isinstance(v, dict):
+            yield from _keys(v)
 
 
 def test_profile_names_the_papers_heap_of_its_kind_and_survives_a_closed_pipe(dip_heap, tmp_path, capsys):
@@ -109,6 +121,8 @@ def test_compare_averages_seeds_and_leaves_out_incomplete_runs(tmp_path):
     assert row[header.index("runs")] == "2"
     assert float(row[header.index("angle_deg_se")]) > 0
     assert "| synthetic wedge 4x5 | 2 |" in r.stdout
+    assert not OLD_DIP_NAMES & {c.removesuffix("_se") for c in header}
+    assert "| p(0)/max (bins) | p(0)/max (fit) |" in r.stdout
     assert (tmp_path / "cmp" / "compare.png").stat().st_size > 10_000
 
 
@@ -177,5 +191,5 @@ def test_synthetic_names_its_dip_a_depth_and_keeps_the_old_flag(tmp_path):
     a = (tmp_path / "dip-depth" / "base_contacts.csv").read_bytes()
     assert a == (tmp_path / "dip" / "base_contacts.csv").read_bytes()
     r = cli("profile", tmp_path / "dip-depth", "--min-per-bin", "3")
-    fit = json.loads((tmp_path / "dip-depth" / "summary.json").read_text())["dip_ratio_fit"]
+    fit = json.loads((tmp_path / "dip-depth" / "summary.json").read_text())["p0_over_max_fit"]
     assert r.returncode == 0 and abs(fit - 0.7) < 0.03  # p(0)/max, 1 - the depth

@@ -23,22 +23,22 @@ def test_a_flat_ensemble_excludes_only_dips_beyond_t_standard_errors():
     row = DipBound().compute(ens).table.iloc[0]
     se = centre.std(ddof=1) / np.sqrt(5)
     assert row["seeds"] == 5 and row["p0_mean"] == pytest.approx(1.0) and row["p0_se"] == pytest.approx(se)
-    assert row["dip_of_mean"] == pytest.approx(0.0, abs=1e-12)
-    assert row["dip_excluded_95"] == pytest.approx(2.132 * se, rel=1e-9)
+    assert row["dip_depth_of_mean"] == pytest.approx(0.0, abs=1e-12)
+    assert row["dip_depth_excluded_95"] == pytest.approx(2.132 * se, rel=1e-9)
 
 
 def test_a_dipping_ensemble_bounds_its_dip_from_above():
     centre = np.array([0.88, 0.92, 0.90, 0.91, 0.89])  # a 10 % dip under a flat shoulder of 1
     ens = ensemble_profiles(_profiles(centre), np.round(np.arange(0.0, 1.001, 0.05), 4))
     row = DipBound().compute(ens).table.iloc[0]
-    assert row["dip_of_mean"] == pytest.approx(0.10, abs=1e-9)
+    assert row["dip_depth_of_mean"] == pytest.approx(0.10, abs=1e-9)
     se = centre.std(ddof=1) / np.sqrt(5)
-    assert row["dip_excluded_95"] == pytest.approx(0.10 + 2.132 * se, rel=1e-9)
+    assert row["dip_depth_excluded_95"] == pytest.approx(0.10 + 2.132 * se, rel=1e-9)
 
 
 def test_one_seed_bounds_nothing():
     ens = ensemble_profiles(_profiles([0.9]), np.round(np.arange(0.0, 1.001, 0.05), 4))
-    assert np.isnan(DipBound().compute(ens).table.iloc[0]["dip_excluded_95"])
+    assert np.isnan(DipBound().compute(ens).table.iloc[0]["dip_depth_excluded_95"])
 
 
 def test_students_quantiles():

@@ -12,8 +12,8 @@ from postprocess.engine_contrast import EngineContrast
 def _heaps(engine, angles, protocol="wedge", spec="4x5", n=2600, centre=(0.8, 0.8)):
     runs = pd.DataFrame({"configuration": f"{engine} {protocol} {spec}", "run": [f"{engine}/{spec}/{k}" for k in
                          range(len(angles))], "engine": engine, "protocol": protocol, "spec": spec,
-                         "n_particles": n, "angle_deg": angles, "height_m": 0.1, "dip_bins": 1.0,
-                         "dip_fit": 1.0})
+                         "n_particles": n, "angle_deg": angles, "height_m": 0.1, "p0_over_max_bins": 1.0,
+                         "p0_over_max_fit": 1.0})
     profiles = pd.concat([pd.DataFrame({"run": run, "x_over_R": [0.1, 0.3, 0.5], "p_norm": [*centre, 0.5]})
                           for run in runs["run"]])
     return runs, profiles

@@ -75,7 +75,7 @@ def test_no_force_chains_without_contacts(heap, tmp_path, capsys):
 def test_compare_draws_no_mean_for_a_kind_of_one_run(heap, figures, tmp_path):
     run, m = heap
     groups = [{"label": "one heap", "measurements": [m], "angle": 30.0, "angle_se": np.nan,
-               "dip_fit": m.profile.dip_ratio_fit, "dip_fit_se": np.nan, "paper": None}]
+               "p0_over_max_fit": m.profile.p0_over_max_fit, "p0_over_max_fit_se": np.nan, "paper": None}]
     plot.plot_compare(groups, tmp_path / "compare.png")
     profile_axes = figures[-1].axes[0]
     assert not [ln for ln in profile_axes.get_lines() if ln.get_linestyle() == "-"]

@@ -30,8 +30,8 @@ def narrow(tmp_path_factory):
 
 def test_the_quartic_fit_misses_a_narrow_dip_that_the_bins_see(narrow):
     m = measure(read_run(narrow), 12)
-    assert 1.0 - m.profile.dip_ratio_bins > 0.1  # the bins read 0.137 of it
-    assert 1.0 - m.profile.dip_ratio_fit < 0.06  # the fit 0.044: the quartic cannot bend that fast
+    assert 1.0 - m.profile.p0_over_max_bins > 0.1  # the bins read 0.137 of it
+    assert 1.0 - m.profile.p0_over_max_fit < 0.06  # the fit 0.044: the quartic cannot bend that fast
     apex = m.axes.axes["apex"]
     assert abs(apex["offset_m"]) < 1e-3  # the triangle's flanks meet above its centre
 
@@ -45,7 +45,7 @@ def test_a_dip_off_the_centre_is_found_by_folding_about_its_axis(tmp_path):
     assert s["source_x_m"] == pytest.approx(0.1 * radius)
     about_centre, about_source = s["fold_axes"]["centre"], s["fold_axes"]["source"]
     # folded about x_c both halves smear the dip; about its own axis it reads as if centred
-    assert 1.0 - about_source["dip_ratio_bins"] > 1.0 - about_centre["dip_ratio_bins"] + 0.02
+    assert 1.0 - about_source["p0_over_max_bins"] > 1.0 - about_centre["p0_over_max_bins"] + 0.02
     assert about_source["centre_over_next"] < about_centre["centre_over_next"] - 0.02
     assert json.loads(json.dumps(s))["fold_axes"]["source"]["x_m"] == pytest.approx(0.1 * radius)
 
@@ -56,10 +56,10 @@ def test_a_study_carries_the_axes_and_each_rows_detection_limit(tmp_path):
     runs = [read_run(synthetic_heap(tmp_path / f"s{k}", dip=0.1 + 0.05 * k, base_particles=60, seed=k))
             for k in range(1, 4)]
     study = Study(min_per_bin=4).compute(runs)
-    for c in ("centre_x_m", "source_x_m", "apex_x_m", "dip_bins_source", "dip_fit_apex", "centre_next_centre"):
+    for c in ("centre_x_m", "source_x_m", "apex_x_m", "p0_over_max_bins_source", "p0_over_max_fit_apex", "centre_next_centre"):
         assert study.per_run[c].notna().all(), c
     md = format_table(study.table)
-    assert "dips excluded at 95 %" in md.splitlines()[0] and "> " in md.splitlines()[2]
+    assert "dip depths excluded at 95 %" in md.splitlines()[0] and "> " in md.splitlines()[2]
     assert "| apex |" in format_fold_axes_table(study.axes)
     study.write(tmp_path / "study")
     assert (tmp_path / "study" / "fold_axes.csv").is_file()

@@ -16,8 +16,8 @@ def dip_measured(dip_heap):
 
 def test_dip_25_percent_is_recovered_within_2_points(dip_measured):
     pr = dip_measured.profile
-    assert abs(pr.dip_ratio_bins - 0.75) < 0.02
-    assert abs(pr.dip_ratio_fit - 0.75) < 0.02
+    assert abs(pr.p0_over_max_bins - 0.75) < 0.02
+    assert abs(pr.p0_over_max_fit - 0.75) < 0.02
 
 
 def test_30_degree_flanks_are_recovered_within_half_a_degree(dip_measured):
@@ -51,15 +51,15 @@ def test_height_radius_and_centre_of_the_triangle(dip_measured):
 def test_no_dip_and_another_angle(tmp_path):
     m = measure(read_run(synthetic_heap(tmp_path / "flat", dip=0.0, angle_deg=22.5, spec="2-5.5x2-5.5",
                                          base_particles=140, seed=4)))
-    assert m.profile.dip_ratio_bins > 0.98 and m.profile.dip_ratio_fit > 0.98
+    assert m.profile.p0_over_max_bins > 0.98 and m.profile.p0_over_max_fit > 0.98
     assert abs(m.repose.mean_deg - 22.5) < 0.5
 
 
 def test_paper_scale_bins_smear_the_dip_but_the_bin_averaged_fit_does_not(tmp_path):
     # 140 particles along the base, about 5 bins a half: the paper's resolution
     m = measure(read_run(synthetic_heap(tmp_path / "paper", base_particles=140, seed=6)))
-    assert m.profile.dip_ratio_bins - 0.75 > 0.02   # a bin of 0.2 R averages the dip away
-    assert abs(m.profile.dip_ratio_fit - 0.75) < 0.01
+    assert m.profile.p0_over_max_bins - 0.75 > 0.02   # a bin of 0.2 R averages the dip away
+    assert abs(m.profile.p0_over_max_fit - 0.75) < 0.01
 
 
 def test_centre_follows_a_shifted_heap(dip_heap, dip_measured):
@@ -68,7 +68,7 @@ def test_centre_follows_a_shifted_heap(dip_heap, dip_measured):
         table["x"] = table["x"] + 0.37
     m = measure(run)
     assert m.surface.centre == pytest.approx(dip_measured.surface.centre + 0.37, abs=1e-9)
-    assert m.profile.dip_ratio_bins == pytest.approx(dip_measured.profile.dip_ratio_bins, abs=1e-9)
+    assert m.profile.p0_over_max_bins == pytest.approx(dip_measured.profile.p0_over_max_bins, abs=1e-9)
     assert m.repose.mean_deg == pytest.approx(dip_measured.repose.mean_deg, abs=1e-6)
 
 
@@ -109,7 +109,7 @@ def test_a_small_heap_is_binned_with_fewer_contacts_only_when_allowed(small_heap
         BasePressureProfile(min_per_bin=pr.min_per_bin + 1).compute(run)  # the most that fits
     # the same profile as asking for that number outright
     direct = BasePressureProfile(min_per_bin=pr.min_per_bin).compute(run)
-    assert np.array_equal(direct.p, pr.p) and direct.dip_ratio_fit == pr.dip_ratio_fit
+    assert np.array_equal(direct.p, pr.p) and direct.p0_over_max_fit == pr.p0_over_max_fit
     # a heap that is large enough keeps the number asked
     assert BasePressureProfile(min_per_bin=2, fewer_if_needed=True).compute(run).min_per_bin == 2
 

@@ -27,7 +27,7 @@ DATA = Path(__file__).parent / "data" / "reference_heaps.json"
 SEEDS = (1, 2, 3, 4, 5)
 FLAGS = ["--protocol", "layered", "--particles", "4x5", "--n", "150", "--integrator", "leapfrog",
          "--settle-max-time", "1", "--threads", "1", "--quiet"]
-MEASURES = ("angle_deg", "height_m", "dip_ratio_bins", "dip_ratio_fit", "mass_balance")
+MEASURES = ("angle_deg", "height_m", "p0_over_max_bins", "p0_over_max_fit", "mass_balance")
 TOLERANCE = 3.0  # standard deviations between the seeds
 
 

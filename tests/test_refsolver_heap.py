@@ -137,8 +137,8 @@ def test_snapshots_follow_the_heap_as_it_grows(leapfrog_heap):
     assert np.sum(last["base_fn"]) == pytest.approx(weight, rel=0.02)
     assert np.all(np.isnan(last["base_x"]) == (last["base_fn"] == 0.0))
     final = measure(run, fewer_if_needed=True)
-    assert 0.0 < g.table["dip_fit"][-1] <= 1.0
-    assert g.table["dip_bins"][-1] == pytest.approx(final.profile.dip_ratio_bins, abs=0.15)
+    assert 0.0 < g.table["p0_over_max_fit"][-1] <= 1.0
+    assert g.table["p0_over_max_bins"][-1] == pytest.approx(final.profile.p0_over_max_bins, abs=0.15)
 
 
 def test_a_study_of_runs_with_snapshots_writes_their_growth(leapfrog_heap, tmp_path):
@@ -171,3 +171,27 @@ def test_a_source_that_rises_with_the_heap_drops_every_particle_from_the_same_ga
     ys = np.array([first_y[i] for i in sorted(first_y)])
     assert len(ys) >= 30 and ys[-1] > ys[0] + 0.01  # the source rose with the heap
     assert np.max(ys) < 0.03 + float(np.max(run.particles["y"])) + 0.02  # never far above it
+
+
+def test_a_study_written_again_keeps_the_growth_of_the_heaps_it_carries(leapfrog_heap, tmp_path):
+    """growth.csv is a study's file like runs.csv: a heap whose run directory is gone keeps its
+    history when the study is written again from the runs at hand (it was dropped before)."""
+    import json
+    import shutil
+    import pandas as pd
+    other = tmp_path / "other-seed"
+    shutil.copytree(leapfrog_heap, other)
+    meta = json.loads((other / "run.json").read_text())
+    meta["particles"]["seed"] = 99  # another heap of the same configuration
+    (other / "run.json").write_text(json.dumps(meta))
+
+    def study(*runs):
+        r = subprocess.run([sys.executable, "-m", "postprocess", "study", *map(str, runs), "--min-per-bin", "4",
+                            "--out", str(tmp_path / "study")], capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stderr[-2000:]
+        return pd.read_csv(tmp_path / "study" / "growth.csv")
+
+    both = study(leapfrog_heap, other)
+    assert set(both["run"]) == {str(leapfrog_heap), str(other)}
+    again = study(other)  # leapfrog_heap's directory "gone": carried
+    assert set(again["run"]) == {str(leapfrog_heap), str(other)} and len(again) == len(both)

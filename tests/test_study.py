@@ -110,7 +110,7 @@ def test_a_study_carries_the_heaps_whose_run_directories_are_gone(runs, tmp_path
     assert r.returncode == 0 and "carrying 5 heaps" in r.stderr, r.stderr[-2000:]
     after = read_study(out)
     assert len(after["runs"]) == 6 and len(after["profiles"]) == len(before["profiles"])
-    cols = ["angle_deg", "dip_bins", "dip_fit", "mass_balance", "runs"]
+    cols = ["angle_deg", "p0_over_max_bins", "p0_over_max_fit", "mass_balance", "runs"]
     assert np.allclose(after["table"][cols].to_numpy(float), before["table"][cols].to_numpy(float))
     assert np.allclose(after["ensemble"]["p_norm_mean"], before["ensemble"]["p_norm_mean"])
     assert json.loads((out / "study.json").read_text())["measured_here"] == [str(runs / "dip" / "seed-1")]
@@ -179,3 +179,35 @@ def test_configurations_that_share_a_label_are_named_by_the_parameters_they_chan
     assert labels["c"] == "refsolver wedge 4x5, gamma_n 2"
     # a and d differ in nothing listed (say, the force point): their keys tell them apart
     assert labels["a"] == "refsolver wedge 4x5 #a" and labels["d"] == "refsolver wedge 4x5 #d"
+
+
+def test_a_study_written_under_the_old_dip_names_is_read_and_rewritten_under_one_name(runs, tmp_path):
+    """Issue 38: p0_over_max (1 = no dip) and dip_depth (1 - p0_over_max) are the only names a
+    study writes; a committed study under the old ones (dip_bins, dip_fit, dip_excluded_95,
+    dip_of_mean, also with a suffix) still reads, and its heaps carry into the new one."""
+    from postprocess.study import OLD_COLUMN_NAMES
+    out = tmp_path / "data"
+
+    def study(*args):
+        return subprocess.run([sys.executable, "-m", "postprocess", "study", *map(str, args), "--out", str(out),
+                               "--img", str(tmp_path / "img")], cwd=ROOT, capture_output=True, text=True)
+
+    assert study(runs, "--min-per-bin", "6").returncode == 0
+    today = {f.name: f.read_text() for f in out.glob("*.csv")}
+    for name, text in today.items():  # back to the old names, as the studies of before wrote them
+        head, _, rest = text.partition("\n")
+        for new_prefix, old in ((n, o) for o, n in OLD_COLUMN_NAMES.items()):
+            head = ",".join(old + c[len(new_prefix):] if c.startswith(new_prefix) else c for c in head.split(","))
+        (out / name).write_text(head + "\n" + rest)
+    assert "dip_bins" in (out / "runs.csv").read_text().partition("\n")[0]
+    old = read_study(out)
+    assert {"p0_over_max_bins", "p0_over_max_fit", "p0_over_max_bins_centre"} <= set(old["runs"].columns)
+    assert "dip_depth_excluded_95" in old["table"] and "dip_bins_se" not in old["table"]
+    r = study(runs / "dip" / "seed-1", "--min-per-bin", "6")  # five heaps carried from the old-named files
+    assert r.returncode == 0 and "carrying 5 heaps" in r.stderr, r.stderr[-2000:]
+    for name in ("runs.csv", "table.csv", "dip_bound.csv", "fold_axes.csv"):
+        header = (out / name).read_text().partition("\n")[0].split(",")
+        assert not [c for c in header if any(c == o or c.startswith(o + "_") for o in OLD_COLUMN_NAMES)], name
+        assert (out / name).read_text() == today[name], f"{name} changed beyond its header"
+    provenance = (out / "PROVENANCE.md").read_text()  # the first write's line is kept, not overwritten
+    assert provenance.count("Written ") == 2 and "## Earlier writes\n- Written " in provenance

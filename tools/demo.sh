@@ -39,8 +39,8 @@ from pathlib import Path
 import numpy as np
 rows = [json.loads(p.read_text()) for p in sorted(Path(sys.argv[1]).glob("seed-*/summary.json"))]
 angle = np.array([r["angle_of_repose_deg"]["mean"] for r in rows])
-bins = np.array([r["dip_ratio_bins"] for r in rows])
-fit = np.array([r["dip_ratio_fit"] for r in rows])
+bins = np.array([r["p0_over_max_bins"] for r in rows])
+fit = np.array([r["p0_over_max_fit"] for r in rows])
 print(f"the paper (2000 heptagons 2-5.5 x 2-5.5 mm, poured): 28 degrees and its strongest dip, p(0)/max < 1")
 print(f"this model ({len(rows)} seeds of 250, each: " + ", ".join(f"{a:.1f}" for a in angle) + " degrees):")
 print(f"  angle {angle.mean():.1f} +- {angle.std(ddof=1):.1f} degrees (mean +- sd over seeds)")
