@@ -1,4 +1,6 @@
 """`make setup` is idempotent and fast when everything is already there."""
+import os
+import signal
 import subprocess
 import time
 from pathlib import Path
@@ -22,3 +24,21 @@ def test_second_setup_does_nothing_and_is_fast():
     # two YADE heaps; 13.7 s when a renamed kernel made it warm YADE's cache again, which the line
     # above now names)
     assert elapsed < 10.0
+
+
+def test_a_second_setup_waits_for_the_first():
+    """Two setups at once (make demo beside make test) compiled the same kernels into the same
+    caches, and Debian's numba crashed; the second one now waits for the first, and says so."""
+    import fcntl
+    with open(ROOT / ".setup.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # "the first setup"
+        p = subprocess.Popen(["bash", "tools/setup.sh"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True, start_new_session=True)
+        try:
+            out, _ = p.communicate(timeout=3)
+        except subprocess.TimeoutExpired:
+            os.killpg(p.pid, signal.SIGKILL)  # bash and the flock it waits in
+            out, _ = p.communicate()
+        else:
+            pytest.fail(f"setup ran while another held the lock (exit {p.returncode}): {out}")
+    assert out.strip().splitlines() == ["setup: another setup is running in this checkout; waiting for it"]

@@ -12,6 +12,14 @@ STAMP=$VENV/.heapdip-deps
 
 say() { printf 'setup: %s\n' "$*"; }
 
+# one setup at a time: two at once (make demo beside make test) compiled the same kernels into
+# the same caches, and Debian's numba crashed on it; the second waits for the first
+exec 9>.setup.lock
+if ! flock -n 9; then
+    say "another setup is running in this checkout; waiting for it"
+    flock 9
+fi
+
 # --- 1. Debian packages -------------------------------------------------------
 missing=()
 if [ -z "${HEAPDIP_NO_ENGINES:-}" ]; then
