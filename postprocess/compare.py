@@ -36,7 +36,7 @@ def compare(measurements: list[Measurement]) -> tuple[pd.DataFrame, list[dict]]:
         s = summary(m)
         rows.append({"label": label, "key": key, "run": str(m.run.path), "protocol": m.run.meta["protocol"],
                      "spec": m.run.meta["particles"].get("spec"), **parameters(m.run.meta),
-                     **{c: f(s) for c, f in MEASURES.items()}})
+                     **{c: f(s) for c, f in MEASURES.items()}, "p0_over_max_bins_own_se": s["p0_over_max_bins_se"]})
     per_run = label_configurations(pd.DataFrame(rows))
     table, groups = table_of(per_run), []
     for row in table.itertuples():
@@ -108,6 +108,8 @@ def table_of(per_run: pd.DataFrame) -> pd.DataFrame:
         for c in MEASURES:
             row[c] = g[c].mean()
             row[c + "_se"] = standard_error(g[c])
+        if len(g) == 1 and "p0_over_max_bins_own_se" in g:  # one heap: its bins' own uncertainty
+            row["p0_over_max_bins_se"] = float(g["p0_over_max_bins_own_se"].iloc[0])
         if "settled" in g:  # a study's rows: how many heaps met the settling criteria, how far the rest were
             row["settled_runs"] = int(g["settled"].astype(bool).sum())
             row["max_speed_m_s"] = g["max_speed_m_s"].max() if "max_speed_m_s" in g else np.nan
@@ -151,13 +153,21 @@ def format_table(table: pd.DataFrame) -> str:
         lines.append("| " + " | ".join([
             r.configuration, str(r.runs), plus_minus(r.angle_deg, r.angle_deg_se, "%.2f"),
             "" if np.isnan(r.paper_angle_deg) else f"{r.paper_angle_deg:g}",
-            plus_minus(r.p0_over_max_bins, r.p0_over_max_bins_se, "%.3f"), plus_minus(r.p0_over_max_fit, r.p0_over_max_fit_se, "%.3f"), r.paper_dip,
+            _bins(r), plus_minus(r.p0_over_max_fit, r.p0_over_max_fit_se, "%.3f"), r.paper_dip,
             *([_excluded(r.dip_depth_excluded_95)] if limit else []),
             plus_minus(r.mass_balance, r.mass_balance_se, "%.4f"), plus_minus(r.height_m, r.height_m_se, "%.3f"),
             "" if np.isnan(r.paper_height_m) else f"{r.paper_height_m:g}",
             f"{r.n_particles:.0f}", f"{r.particles_per_bin:.1f}",
             plus_minus(getattr(r, "S_0.2", np.nan), getattr(r, "S_0.2_se", np.nan), "%.2f"), _settled(r)]) + " |")
     return "\n".join(lines)
+
+
+def _bins(r) -> str:
+    """p(0)/max from the bins with its uncertainty: over seeds, or a single heap's own (the scatter
+    of its bins' base forces); a single heap measured before that was recorded says so."""
+    if r.runs == 1 and np.isfinite(r.p0_over_max_bins) and not np.isfinite(r.p0_over_max_bins_se):
+        return f"{r.p0_over_max_bins:.3f} (one heap, no ±)"
+    return plus_minus(r.p0_over_max_bins, r.p0_over_max_bins_se, "%.3f")
 
 
 def _excluded(v) -> str:

@@ -74,6 +74,7 @@ class Study:
                          "particle_area_m2": float(np.sum(m.run.particles["area"])),  # from the run itself
                          "angle_left_deg": a["left"],
                          "angle_right_deg": a["right"], "angle_deg": a["mean"], "p0_over_max_bins": s["p0_over_max_bins"],
+                         "p0_over_max_bins_own_se": s["p0_over_max_bins_se"],
                          "p0_over_max_fit": s["p0_over_max_fit"], "mass_balance": s["mass_balance"],
                          "height_m": s["height_m"], "radius_m": s["radius_m"],
                          "particles_per_bin": s["particles_per_bin"],
@@ -268,7 +269,8 @@ STRATA_COLUMNS = tuple((q, f"S_{q:g}") for q in S_Q_FRACTIONS)  # postprocess.st
 AXIS_COLUMNS = [f"{measure}_{axis}" for axis in AXES for measure in ("p0_over_max_bins", "p0_over_max_fit", "centre_next")]
 RUN_COLUMNS = ["configuration", "key", "seed", "run", "engine", "protocol", "spec", *PARAMETER_COLUMNS,
                "n_particles", "particle_area_m2",
-               "angle_left_deg", "angle_right_deg", "angle_deg", "p0_over_max_bins", "p0_over_max_fit", "mass_balance",
+               "angle_left_deg", "angle_right_deg", "angle_deg", "p0_over_max_bins", "p0_over_max_bins_own_se",
+               "p0_over_max_fit", "mass_balance",
                "height_m", "radius_m", "particles_per_bin", *(c for _, c in STRATA_COLUMNS), "settled",
                "max_speed_m_s", "mean_ke_J", "law",
                # the profile folded about each axis (postprocess.fold_axes); empty in rows carried from before

@@ -193,3 +193,20 @@ def test_synthetic_names_its_dip_a_depth_and_keeps_the_old_flag(tmp_path):
     r = cli("profile", tmp_path / "dip-depth", "--min-per-bin", "3")
     fit = json.loads((tmp_path / "dip-depth" / "summary.json").read_text())["p0_over_max_fit"]
     assert r.returncode == 0 and abs(fit - 0.7) < 0.03  # p(0)/max, 1 - the depth
+
+
+def test_a_table_row_of_one_heap_shows_its_bins_own_uncertainty(tmp_path):
+    """Issue 38, item 2: a single heap's p(0)/max from the bins is never printed bare; a row of
+    one heap carries that heap's own uncertainty (summary.json's p0_over_max_bins_se, the scatter
+    of its bins' base forces), where a row of several carries the standard error over seeds."""
+    run = synthetic_heap(tmp_path / "one", base_particles=80, dip=0.2, seed=1)
+    r = cli("compare", run, "--out", tmp_path / "cmp", "--min-per-bin", "6")
+    assert r.returncode == 0, r.stderr
+    assert cli("profile", run, "--min-per-bin", "6").returncode == 0
+    own = json.loads((run / "summary.json").read_text())["p0_over_max_bins_se"]
+    row = next(line for line in r.stdout.splitlines() if line.startswith("| synthetic"))
+    bins = row.split(" | ")[4]
+    assert own > 0 and bins.endswith(f" ± {own:.3f}"), (bins, own)
+    r = cli("study", run, "--out", tmp_path / "study", "--min-per-bin", "6")
+    assert r.returncode == 0, r.stderr
+    assert f" ± {own:.3f} |" in (tmp_path / "study" / "table.md").read_text()
