@@ -211,3 +211,28 @@ def test_a_study_written_under_the_old_dip_names_is_read_and_rewritten_under_one
         assert (out / name).read_text() == today[name], f"{name} changed beyond its header"
     provenance = (out / "PROVENANCE.md").read_text()  # the first write's line is kept, not overwritten
     assert provenance.count("Written ") == 2 and "## Earlier writes\n- Written " in provenance
+
+
+def test_a_failed_heap_stays_on_record_when_the_study_is_written_again(runs, tmp_path):
+    """A heap that failed (the law could not release it) is a result: rewriting the study from
+    the runs at hand, without its directory, keeps it among the left out (study.json's
+    "failed", PROVENANCE.md); one that was only interrupted is not carried."""
+    out = tmp_path / "data"
+    failed = synthetic_heap(tmp_path / "failed", dip=0.3, seed=7, base_particles=120)
+    meta = json.loads((failed / "run.json").read_text())
+    meta.update(status="failed", status_reason="particle 52 would be created touching particle 51")
+    (failed / "run.json").write_text(json.dumps(meta))
+
+    def study(*args):
+        r = subprocess.run([sys.executable, "-m", "postprocess", "study", *map(str, args), "--out", str(out),
+                            "--img", str(tmp_path / "img"), "--min-per-bin", "6"], cwd=ROOT, capture_output=True,
+                           text=True)
+        assert r.returncode == 0, r.stderr[-2000:]
+        return json.loads((out / "study.json").read_text())
+
+    first = study(runs, failed)  # runs holds an interrupted heap too ("stopped")
+    assert [f[:2] for f in first["failed"]] == [[str(failed), "failed"]]
+    again = study()  # no run at hand: all carried
+    assert again["failed"] == first["failed"] and again["carried"]
+    provenance = (out / "PROVENANCE.md").read_text()
+    assert f"- {failed}: failed (particle 52" in provenance and str(runs / "stopped") not in provenance
