@@ -6,8 +6,9 @@ next (``centre_next_centre`` in a study's runs.csv), pooled over the two centroi
 2-5.5 x 2-5.5 and 4 x 4-5.5 wedges), is set against the chord's middle on the same two kinds
 (docs/data/author-law, five seeds each). The lead stands if the new mean lies more than two
 standard errors of the difference below the chord's and below 1; it falls if it lies within two
-standard errors. Items 1-4 (law hgm2014) on the 4 x 4-5.5 wedge are read the same way against
-their own seeds 1-3.
+standard errors. Items 1-4 (law hgm2014) on the 4 x 4-5.5 wedge are "read the same way against
+their own seeds 1-3"; that sentence admits two readings, and both are printed: its seeds 4-8
+against its seeds 1-3 (do they agree), and against the chord's 4 x 4-5.5 wedge by the rule.
 
 Usage:  .venv/bin/python tools/centroid_test.py [--parts DIR] [--chord DIR]
 Prints the figures and the verdict; reads only committed tables.
@@ -100,6 +101,9 @@ def main(argv=None) -> int:
               f"({v['n_new']}) against seeds 1-3 {v['mean_ref']:.3f} ± {v['se_ref']:.3f}: "
               f"{v['z']:+.1f} se, the new seeds {agree} the first; "
               f"{sum(x < 1 for x in hgm_new + hgm_lead)} of {len(hgm_new + hgm_lead)} below 1")
+        chord_44 = centre_over_next(args.chord / "runs.csv", CHORD_LAW, ("4x4-5.5",))
+        print("  " + line("items 1-4, 4x4-5.5, seeds 4-8 against the chord's 4x4-5.5",
+                          verdict(hgm_new, chord_44)))
     return 0
 
 
