@@ -72,15 +72,22 @@ HEAP_SPEED = 0.5  # m/s: a particle that has hit something and moves slower is p
 def heap_top(sim, g: float) -> float:
     """Highest point (m) that any particle not falling down the stream can reach: centre y +
     circumradius, plus the ballistic rise vy^2 / 2g of a particle bouncing upwards."""
+    return highest_reach(sim, g)[0]
+
+
+def highest_reach(sim, g: float) -> tuple[float, int | None]:
+    """heap_top and the particle that reaches it (None when there is none)."""
     n = sim.n_active
     if n == 0:
-        return 0.0
+        return 0.0, None
     vy = sim.velocities()[:, 1]
     up = vy > -FALLING_SPEED
     if not up.any():
-        return 0.0
+        return 0.0, None
     rise = np.maximum(vy, 0.0) ** 2 / (2.0 * g)
-    return float(np.max((sim.positions()[:, 1] + sim.radius[:n] + rise)[up]))
+    reach = np.where(up, sim.positions()[:, 1] + sim.radius[:n] + rise, -np.inf)
+    i = int(np.argmax(reach))
+    return float(reach[i]), i
 
 
 def heap_surface_top(sim, max_speed: float = HEAP_SPEED) -> float:
@@ -246,6 +253,17 @@ def _stream_reach(sim) -> float:
     return _highest(sim, _falling_from_source(sim.velocities())) if sim.n_active else 0.0
 
 
+def _reach_note(sim, g: float) -> str:
+    """Why the stream was created this high: the particle whose reach sets the creation height
+    (heap_top), when one rises; '' otherwise."""
+    top, i = highest_reach(sim, g)
+    if i is None or sim.velocities()[i, 1] <= 0.0:
+        return ""
+    (x, y), (vx, vy) = sim.positions()[i, :2], sim.velocities()[i, :2]
+    return (f"; particle {i}, at x = {x:.4f} m, y = {y:.4f} m and rising at {vy:.2f} m/s, will "
+            f"reach {top:.4f} m, and the stream is created above that")
+
+
 def _create(sim, cfg, k, y, v, t_release, theta0):
     j = blocker(sim, cfg.source_x, y, float(sim.radius[k]))
     if j is not None:
@@ -254,7 +272,8 @@ def _create(sim, cfg, k, y, v, t_release, theta0):
         raise ReleaseError(f"particle {k} would be created at y = {y:.4f} m touching particle {j} "
                            f"(at x = {xj:.4f} m, y = {yj:.4f} m, moving {vxj:.2f}, {vyj:.2f} m/s; "
                            f"t = {sim.time:.4f} s): the release rate {cfg.release_rate:g}/s puts "
-                           f"the stream's particles closer than they can be created")
+                           f"the stream's particles closer than they can be created"
+                           f"{_reach_note(sim, cfg.g)}")
     sim.activate(cfg.source_x, y, theta0[k], 0.0, -v, 0.0, t_release)
 
 

@@ -42,3 +42,21 @@ def test_a_creation_touching_another_names_the_particle_in_the_way():
     with pytest.raises(P.ReleaseError, match=r"touching particle 1 \(at x = 0.0010 m, y = 0.1100 m, "
                                              r"moving -0.20, -1.10 m/s"):
         P._create(col, cfg, 2, 0.113, 2.3, 0.01, np.zeros(10))
+
+
+def test_a_creation_touching_another_names_the_particle_whose_rise_set_its_height():
+    # particle 0 kicked up from the heap at 2.7 m/s will rise to about 0.38 m: the stream is
+    # created above it, where at 200/s its particles fall closer together than they can be made
+    col = _Column([(0.001, 0.01), (0.0, 0.36)], [(0.6, 2.7), (0.0, -0.9)])
+    cfg = RunConfig(n=10, source_x=0.0)
+    top = 0.01 + 0.0025 + 2.7 ** 2 / (2 * 9.81)
+    assert P.highest_reach(col, 9.81) == (pytest.approx(top), 0)
+    with pytest.raises(P.ReleaseError, match=r"touching particle 1 .*; particle 0, at x = 0.0010 m, "
+                                             r"y = 0.0100 m and rising at 2.70 m/s, will reach "
+                                             + f"{top:.4f}"):
+        P._create(col, cfg, 2, 0.363, 0.85, 0.01, np.zeros(10))
+
+
+def test_no_rising_particle_no_reach_note():
+    col = _Column([(0.0, 0.05), (0.001, 0.11)], [(0.0, 0.0), (-0.2, -1.1)])
+    assert P._reach_note(col, 9.81) == ""
