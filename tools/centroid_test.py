@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import math
 import sys
 from pathlib import Path
@@ -27,6 +28,7 @@ CENTROID_LAW = "paper1998 + force_point centroid, tangential_damping 0.25, tange
 HGM_LAW = "hgm2014 + floor_thickness 0"
 TEST_SEEDS = range(4, 9)
 LEAD_SEEDS = range(1, 4)
+REPLACEMENT_SEEDS = range(9, 10)  # for the failed release of the 2-5.5 x 2-5.5 wedge's seed 8
 
 
 def mean_se(values: list[float]) -> tuple[float, float]:
@@ -50,6 +52,15 @@ def centre_over_next(runs_csv: Path, law: str, kinds=KINDS, seeds=None) -> list[
                 continue
             values.append(float(row["centre_next_centre"]))
     return values
+
+
+def failed_heaps(study_json: Path, name: str, seeds) -> list[tuple[str, str]]:
+    """(run, reason) of the failed heaps of [[config]] ``name`` among ``seeds`` in a study.json."""
+    if not study_json.is_file():
+        return []
+    failed = json.loads(study_json.read_text()).get("failed", [])
+    return [(run, why) for run, _, why in failed
+            if f"/{name}" in run and int(run.rsplit("seed-", 1)[1]) in seeds]
 
 
 def verdict(new: list[float], reference: list[float]) -> dict:
@@ -87,6 +98,14 @@ def main(argv=None) -> int:
     chord = centre_over_next(args.chord / "runs.csv", CHORD_LAW)
     centroid = centre_over_next(args.parts / "runs.csv", CENTROID_LAW, seeds=TEST_SEEDS)
     print(line("centroid, seeds 4-8, both kinds", verdict(centroid, chord)))
+    planned = len(KINDS) * len(TEST_SEEDS)
+    failed = failed_heaps(args.parts / "study.json", "tangential-centroid", TEST_SEEDS)
+    print(f"  {len(centroid)} of the {planned} heaps the rule counts are measured"
+          + "".join(f"; {run}: {why}" for run, why in failed))
+    extra = centre_over_next(args.parts / "runs.csv", CENTROID_LAW, seeds=REPLACEMENT_SEEDS)
+    if extra:  # beside the verdict, never instead of it
+        print("  with the replacement seed 9 (sweeps/author-law-centroid-seed9.toml), beside the "
+              "rule: " + line("seeds 4-9", verdict(centroid + extra, chord), with_verdict=False))
     for kind in KINDS:
         new = centre_over_next(args.parts / "runs.csv", CENTROID_LAW, (kind,), TEST_SEEDS)
         ref = centre_over_next(args.chord / "runs.csv", CHORD_LAW, (kind,))
