@@ -27,6 +27,7 @@ sharing one directory would each recompile everything on every start.
 import hashlib
 import os
 import re
+import time
 from pathlib import Path
 
 import numba
@@ -67,11 +68,19 @@ numba.config.CACHE_DIR = os.path.join(
     f"numba-{_sources_hash()}-{numba.__version__}")
 
 
-def other_runnable(proc_loadavg=Path("/proc/loadavg")) -> float:
+def other_runnable(proc_loadavg=Path("/proc/loadavg"), samples: int = 5, interval: float = 0.02) -> float:
     """Tasks (threads) runnable right now besides the caller: /proc/loadavg's running count less
-    one; where there is no /proc, the last minute's load average."""
+    one, the least of ``samples`` reads ``interval`` s apart (a job that computes is runnable in
+    every one; a kernel thread that wakes for a moment, such as DAMON's kdamond, which made an
+    idle machine read as busy in one of three reads here, is not); where there is no /proc, the
+    last minute's load average."""
     try:
-        return float(int(Path(proc_loadavg).read_text().split()[3].split("/")[0]) - 1)
+        counts = []
+        for k in range(samples):
+            if k:
+                time.sleep(interval)
+            counts.append(int(Path(proc_loadavg).read_text().split()[3].split("/")[0]) - 1)
+        return float(min(counts))
     except (OSError, IndexError, ValueError):
         return os.getloadavg()[0] if hasattr(os, "getloadavg") else 0.0
 

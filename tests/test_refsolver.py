@@ -289,6 +289,20 @@ def test_runnable_tasks_are_read_from_proc_loadavg(tmp_path):
     assert other_runnable(tmp_path / "loadavg") == 2.0  # two besides the reader
 
 
+def test_a_task_runnable_for_a_moment_is_not_a_busy_core(tmp_path, monkeypatch):
+    """The least of several reads: a job that computes is in every one, a kernel thread that
+    wakes for one read is not."""
+    from polycontact import numba_setup
+    f = tmp_path / "loadavg"
+    reads = iter(["3/250", "1/250", "3/250", "3/250", "3/250"])
+    monkeypatch.setattr(numba_setup.time, "sleep", lambda s: f.write_text(f"0.5 0.4 0.3 {next(reads)} 1\n"))
+    f.write_text("0.5 0.4 0.3 2/250 1\n")
+    assert numba_setup.other_runnable(f) == 0.0
+    f.write_text("0.5 0.4 0.3 3/250 1\n")
+    monkeypatch.setattr(numba_setup.time, "sleep", lambda s: None)
+    assert numba_setup.other_runnable(f) == 2.0
+
+
 def _rolling_heptagon(rocking: float, speed: float = 0.3, gamma_n: float = 4.0, t: float = 1.5) -> float:
     """A 4 x 5 mm heptagon at rest on the base, set rolling to +x at ``speed`` (m/s; omega =
     -speed / y_centre); its run-out (m) after t s."""
