@@ -2,7 +2,7 @@
 import sys
 
 from heapcore.errors import ConfigError, ContractError, EngineError
-from heapcore.flags import Parser, add_subcommand, examples, whole
+from heapcore.flags import Parser, add_subcommand, examples
 from heapcore.provenance import add_version_flag, add_version_to_subcommands
 
 
@@ -19,12 +19,12 @@ def parser() -> Parser:
                             help="what to do (COMMAND --help: its arguments and an example)")
     r = add_subcommand(sub, "run", "build one heap with liggghts_inputs/heap.in and write its run directory",
                        f"{CMD} run 300 runs/lig-300 2 -var mu_roll 0   # 300 spheres on 2 MPI ranks",
-                       more="make liggghts-heap N=300 OUT=runs/lig-300 runs it through tools/liggghts_heap.sh, "
-                            "which checks N and NP first. Ctrl-C or SIGTERM stops it (exit 130; LIGGGHTS "
+                       more="make liggghts-heap N=300 OUT=runs/lig-300 runs it through tools/liggghts_heap.sh. "
+                            "Ctrl-C or SIGTERM stops it (exit 130; LIGGGHTS "
                             "heaps do not resume).")
-    r.add_argument("n", type=whole, help="the number of spheres")
+    r.add_argument("n", help="the number of spheres (1-100000)")
     r.add_argument("out", help="the run directory to write (the deck's output: OUT.liggghts/)")
-    r.add_argument("np", type=whole, help="MPI ranks")
+    r.add_argument("np", help="MPI ranks (1 to this machine's cores)")
     r.add_argument("-var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
                    help="a variable of the deck (repeatable)")
     c = add_subcommand(sub, "convert", "turn the output of liggghts_inputs/heap.in into a run directory",

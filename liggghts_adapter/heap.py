@@ -22,13 +22,35 @@ DECK_VARIABLE = re.compile(r"^variable\s+(\w+)\s+index\s+(\S+)", re.M)
 THERMO = re.compile(rb"^ *(\d+) +([0-9.eE+-]+) +(\d+) ", re.M)  # the deck's thermo: step, time, atoms, ...
 
 
+MAX_SPHERES = 100000
+
+
+def sphere_count(n: int | str) -> int:
+    """N as given (a number or its text), checked: a whole number from 1 to MAX_SPHERES."""
+    text = str(n)
+    if not (text.isascii() and text.isdigit() and len(text) <= 6 and 1 <= int(text) <= MAX_SPHERES):
+        raise ConfigError(f"N = {text} must be a whole number of spheres from 1 to {MAX_SPHERES}")
+    return int(text)
+
+
+def rank_count(np_: int | str) -> int:
+    """NP as given, checked: a whole number of MPI ranks from 1 to this machine's cores."""
+    import os
+    text, cores = str(np_), os.cpu_count() or 1
+    if not (text.isascii() and text.isdigit() and len(text) <= 4 and 1 <= int(text) <= cores):
+        raise ConfigError(f"NP = {text} must be a whole number of MPI ranks from 1 to this machine's "
+                          f"{cores} cores")
+    return int(text)
+
+
 class LiggghtsHeap:
     """A heap of n spheres by ``liggghts_inputs/heap.in``: ``variables`` are the deck's (-var NAME
     VALUE; its defaults otherwise), ``ranks`` MPI ranks; the deck's own output goes to
     OUT.liggghts/, the run directory to ``out``."""
 
-    def __init__(self, n: int, out, ranks: int = 1, variables: dict | None = None):
-        self.n, self.out, self.ranks = n, Path(out), ranks
+    def __init__(self, n: int | str, out, ranks: int | str = 1, variables: dict | None = None):
+        self.n, self.ranks = sphere_count(n), rank_count(ranks)
+        self.out = Path(out)
         self.variables = dict(variables or {})
         self.raw = self.out.parent / f"{self.out.name}.liggghts"
 

@@ -295,3 +295,22 @@ def test_slab_heaps_stress_field_carries_its_weight(slab_heap, tmp_path):
     meta = stress_of(slab_heap, tmp_path / "stress")
     assert meta["fabric"] and abs(meta["checks"]["base_line_over_weight"] - 1.0) < 0.05
 
+
+
+@pytest.mark.parametrize("n, np_, message", [
+    ("0", "1", "N = 0 must be a whole number of spheres from 1 to 100000"),
+    ("100001", "1", "N = 100001 must be"),
+    ("3e2", "1", "N = 3e2 must be"),
+    ("٣", "1", "N = ٣ must be"),  # a digit, but not ASCII
+    ("30", "0", "NP = 0 must be a whole number of MPI ranks from 1"),
+    ("30", "999", "NP = 999 must be"),
+])
+def test_the_adapter_checks_n_and_np_itself(tmp_path, n, np_, message):
+    """The adapter refuses N and NP out of range whoever calls it (the wrapper calls the same
+    functions), before any file is written."""
+    from heapcore.errors import ConfigError
+    from liggghts_adapter.heap import LiggghtsHeap
+    with pytest.raises(ConfigError, match=message):
+        LiggghtsHeap(n, tmp_path / "r", np_)
+    assert list(tmp_path.iterdir()) == []
+    assert LiggghtsHeap("30", tmp_path / "r", "1").n == 30

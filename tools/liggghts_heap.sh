@@ -12,11 +12,11 @@ if [ "${1:-}" = "--version" ]; then
 fi
 [ $# -ge 3 ] || die "usage: tools/liggghts_heap.sh N OUT NP [-var NAME VALUE ...] (got $# arguments)"
 N=$1; OUT=$2; NP=$3; shift 3
-[[ "$N" =~ ^[1-9][0-9]*$ ]] && [ "${#N}" -le 6 ] && [ "$N" -le 100000 ] ||
-    die "N = $N must be a whole number of spheres from 1 to 100000"
-CORES=$(nproc)
-[[ "$NP" =~ ^[1-9][0-9]*$ ]] && [ "${#NP}" -le 4 ] && [ "$NP" -le "$CORES" ] ||
-    die "NP = $NP must be a whole number of MPI ranks from 1 to this machine's $CORES cores"
+# N and NP are checked by the adapter (liggghts_adapter/heap.py: sphere_count, rank_count)
+.venv/bin/python -c 'import sys; from heapcore.errors import ConfigError
+from liggghts_adapter.heap import sphere_count, rank_count
+try: sphere_count(sys.argv[1]); rank_count(sys.argv[2])
+except ConfigError as e: sys.exit(f"liggghts-heap: error: {e}")' "$N" "$NP" || exit 2
 [ -e "$OUT" ] && [ ! -d "$OUT" ] && die "$OUT is a file, not a directory; OUT names the run directory to write"
 if [ -e "$OUT" ] && [ -n "$(ls -A "$OUT" 2>/dev/null)" ]; then
     echo "liggghts-heap: error: $OUT already holds files; refusing to overwrite" >&2; exit 2
