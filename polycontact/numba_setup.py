@@ -70,17 +70,18 @@ numba.config.CACHE_DIR = os.path.join(
 
 def other_runnable(proc_loadavg=Path("/proc/loadavg"), samples: int = 5, interval: float = 0.02) -> float:
     """Tasks (threads) runnable right now besides the caller: /proc/loadavg's running count less
-    one, the least of ``samples`` reads ``interval`` s apart (a job that computes is runnable in
-    every one; a kernel thread that wakes for a moment, such as DAMON's kdamond, which made an
-    idle machine read as busy in one of three reads here, is not); where there is no /proc, the
-    last minute's load average."""
+    one, the median of ``samples`` reads ``interval`` s apart. A job that computes is runnable in
+    most of them; a kernel thread that wakes for a moment, such as DAMON's kdamond, which made an
+    idle machine read as busy in one of three reads here, is not. (The least of the reads would
+    miss a job that waits for a moment, and two threads beside it would spin.) Where there is no
+    /proc, the last minute's load average."""
     try:
         counts = []
         for k in range(samples):
             if k:
                 time.sleep(interval)
             counts.append(int(Path(proc_loadavg).read_text().split()[3].split("/")[0]) - 1)
-        return float(min(counts))
+        return float(sorted(counts)[len(counts) // 2])
     except (OSError, IndexError, ValueError):
         return os.getloadavg()[0] if hasattr(os, "getloadavg") else 0.0
 

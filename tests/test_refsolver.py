@@ -290,17 +290,19 @@ def test_runnable_tasks_are_read_from_proc_loadavg(tmp_path):
 
 
 def test_a_task_runnable_for_a_moment_is_not_a_busy_core(tmp_path, monkeypatch):
-    """The least of several reads: a job that computes is in every one, a kernel thread that
-    wakes for one read is not."""
+    """The median of several reads: a kernel thread that wakes for one read is not a busy core,
+    and a job that waits for one read still is."""
     from polycontact import numba_setup
     f = tmp_path / "loadavg"
-    reads = iter(["3/250", "1/250", "3/250", "3/250", "3/250"])
-    monkeypatch.setattr(numba_setup.time, "sleep", lambda s: f.write_text(f"0.5 0.4 0.3 {next(reads)} 1\n"))
-    f.write_text("0.5 0.4 0.3 2/250 1\n")
-    assert numba_setup.other_runnable(f) == 0.0
-    f.write_text("0.5 0.4 0.3 3/250 1\n")
-    monkeypatch.setattr(numba_setup.time, "sleep", lambda s: None)
-    assert numba_setup.other_runnable(f) == 2.0
+
+    def reads(first, then):
+        f.write_text(f"0.5 0.4 0.3 {first}/250 1\n")
+        it = iter(then)
+        monkeypatch.setattr(numba_setup.time, "sleep", lambda s: f.write_text(f"0.5 0.4 0.3 {next(it)}/250 1\n"))
+        return numba_setup.other_runnable(f)
+
+    assert reads(1, [2, 1, 1, 1]) == 0.0  # idle, but for a moment
+    assert reads(3, [3, 1, 3, 3]) == 2.0  # two jobs, one of which waited for a moment
 
 
 def _rolling_heptagon(rocking: float, speed: float = 0.3, gamma_n: float = 4.0, t: float = 1.5) -> float:
