@@ -1,6 +1,7 @@
 """One LIGGGHTS heap: the deck's variables in, LIGGGHTS run, its output read into a run directory."""
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import signal
@@ -27,19 +28,22 @@ MAX_SPHERES = 100000
 
 def sphere_count(n: int | str) -> int:
     """N as given (a number or its text), checked: a whole number from 1 to MAX_SPHERES."""
-    text = str(n)
-    if not (text.isascii() and text.isdigit() and len(text) <= 6 and 1 <= int(text) <= MAX_SPHERES):
-        raise ConfigError(f"N = {text} must be a whole number of spheres from 1 to {MAX_SPHERES}")
-    return int(text)
+    return _count(n, MAX_SPHERES, f"N = {n} must be a whole number of spheres from 1 to {MAX_SPHERES}")
 
 
 def rank_count(np_: int | str) -> int:
     """NP as given, checked: a whole number of MPI ranks from 1 to this machine's cores."""
-    import os
-    text, cores = str(np_), os.cpu_count() or 1
-    if not (text.isascii() and text.isdigit() and len(text) <= 4 and 1 <= int(text) <= cores):
-        raise ConfigError(f"NP = {text} must be a whole number of MPI ranks from 1 to this machine's "
-                          f"{cores} cores")
+    cores = os.cpu_count() or 1
+    return _count(np_, cores, f"NP = {np_} must be a whole number of MPI ranks from 1 to this machine's "
+                              f"{cores} cores")
+
+
+def _count(value: int | str, most: int, message: str) -> int:
+    """value as a whole number from 1 to most, written in ASCII digits without a leading zero (as
+    the wrapper's shell checks had it); else a ConfigError with message."""
+    text = str(value)
+    if not (re.fullmatch(r"[1-9][0-9]*", text) and int(text) <= most):
+        raise ConfigError(message)
     return int(text)
 
 

@@ -22,6 +22,8 @@ import math
 import sys
 from pathlib import Path
 
+from postprocess.compare import standard_error
+
 KINDS = ("2-5.5x2-5.5", "4x4-5.5")
 CHORD_LAW = "paper1998 + tangential_damping 0.25, tangential_cut spring"
 CENTROID_LAW = "paper1998 + force_point centroid, tangential_damping 0.25, tangential_cut spring"
@@ -32,13 +34,8 @@ REPLACEMENT_SEEDS = range(9, 10)  # for the failed release of the 2-5.5 x 2-5.5 
 
 
 def mean_se(values: list[float]) -> tuple[float, float]:
-    """Mean and its standard error (sample sd / sqrt(n)); se is nan for one value."""
-    n = len(values)
-    m = sum(values) / n
-    if n < 2:
-        return m, math.nan
-    sd = math.sqrt(sum((v - m) ** 2 for v in values) / (n - 1))
-    return m, sd / math.sqrt(n)
+    """Mean and its standard error (postprocess.compare.standard_error: ddof 1, nan for one)."""
+    return sum(values) / len(values), standard_error(values)
 
 
 def centre_over_next(runs_csv: Path, law: str, kinds=KINDS, seeds=None) -> list[float]:
