@@ -31,6 +31,7 @@ DEPTHS = (0.05, 0.1, 0.2, 0.3)
 SHAPES = [("quartic", None, 0.0), ("gaussian", 0.1, 0.0), ("gaussian", 0.2, 0.0), ("gaussian", 0.3, 0.0),
           ("gaussian", 0.1, 0.1), ("gaussian", 0.2, 0.1), ("quartic", None, 0.1)]
 FOUND = 0.02  # a measure reads a dip when it reads one at least this deep
+FWHM_PER_SD = 2.3548  # a gaussian's full width at half maximum over its standard deviation (width_R is the latter)
 MEASURES = [("bins", "p0_over_max_bins"), ("fit", "p0_over_max_fit"), ("centre over next", "centre_over_next")]
 
 
@@ -90,7 +91,7 @@ def table(rows: list[dict]) -> str:
                 smallest = f"{found[12]:g}" if 12 in found else f"> {DEPTHS[-1]:g}"
                 if found.get(15) != found.get(12):
                     smallest += f" ({found[15]:g})" if 15 in found else f" (> {DEPTHS[-1]:g})"
-                what = (f"{shape[0]}" + (f", width {shape[1]:g} R" if shape[1] else "")
+                what = (f"{shape[0]}" + (f", sd {shape[1]:g} R (FWHM {FWHM_PER_SD * shape[1]:.2f} R)" if shape[1] else "")
                         + (f", {shape[2]:g} R off x_c" if shape[2] else ""))
                 axis_name = "x_c" if axis == "centre" else "the dip's axis"
                 lines.append(f"| {what} | {name}, about {axis_name} | " + " | ".join(cells) + f" | {smallest} |")

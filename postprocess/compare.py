@@ -145,7 +145,7 @@ def plus_minus(v, se, fmt="%.3f") -> str:
 def format_table(table: pd.DataFrame) -> str:
     """Markdown table of the comparison."""
     limit = "dip_depth_excluded_95" in table  # a study's table: each row's detection limit (postprocess.dip_bound)
-    head = ("| configuration | runs | angle [deg] | paper angle | p(0)/max (bins) | p(0)/max (fit) | paper's dip "
+    head = ("| configuration | runs | angle [deg] | paper angle | p(0)/max (bins) | p(0)/max (quartic drawing) | paper's dip "
             + ("| dip depths excluded at 95 % " if limit else "")
             + "| mass balance | height [m] | paper height | particles | per bin | S_0.2 | settled |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]

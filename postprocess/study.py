@@ -116,7 +116,7 @@ class Study:
         protocol = self.per_run.groupby("configuration")["protocol"].first()
         ensemble = ensemble_profiles(self.profiles, self.s_grid)
         self.ensemble = ensemble.assign(protocol=ensemble["configuration"].map(protocol))
-        self.dip_bound = DipBound().compute(self.ensemble).table
+        self.dip_bound = DipBound().compute(self.ensemble, seed_curves(self.profiles, self.s_grid), self.s_grid).table
         # each row with the smallest centre dip its seeds exclude at 95 % (postprocess.dip_bound)
         excluded = self.dip_bound.set_index("configuration")["dip_depth_excluded_95"]
         self.table = self.table.assign(dip_depth_excluded_95=self.table["configuration"].map(excluded))
@@ -225,7 +225,7 @@ def fold_axes_table(per_run: pd.DataFrame) -> pd.DataFrame:
 
 def format_fold_axes_table(table: pd.DataFrame) -> str:
     """Markdown: per configuration and axis, its offset from x_c and the dips folded about it."""
-    lines = ["| configuration | runs | folded about | offset from x_c [mm] | p(0)/max (bins) | p(0)/max (fit) | centre over next |",
+    lines = ["| configuration | runs | folded about | offset from x_c [mm] | p(0)/max (bins) | p(0)/max (quartic drawing) | centre over next |",
              "|---|---|---|---|---|---|---|"]
     for r in table.to_dict("records"):
         for axis in AXES:
@@ -282,27 +282,36 @@ PROFILE_COLUMNS = ["configuration", "seed", "run", "x_over_R", "p_norm"]
 MAX_GAP = 0.3  # x/R: the widest step between two bins of a run that the ensemble interpolates across
 
 
-def ensemble_profiles(profiles: pd.DataFrame, s_grid) -> pd.DataFrame:
-    """Mean and standard error over seeds (ddof 1) of p_norm at the points s_grid (x/R), per
-    configuration. Each run's binned profile is interpolated linearly at the points within its
-    range, and held at its innermost bin's value nearer the centre, so that every seed counts
-    once at every point it reaches; ``seeds`` says how many did. (Averaging the bins as they
-    fall would mix different subsets of seeds in neighbouring points, and draw a zigzag.) Two
-    bins more than MAX_GAP apart (the wide outermost bin of a heap's sparse foot) are not
-    bridged."""
+def seed_curves(profiles: pd.DataFrame, s_grid) -> dict[str, np.ndarray]:
+    """Per configuration, each run's binned profile at the points s_grid (x/R): an array (seeds,
+    points) of p_norm, NaN where the run does not reach. Each run is interpolated linearly at the
+    points within its range and held at its innermost bin's value nearer the centre, so that
+    every seed counts once at every point it reaches. (Averaging the bins as they fall would mix
+    different subsets of seeds in neighbouring points, and draw a zigzag.) Two bins more than
+    MAX_GAP apart (the wide outermost bin of a heap's sparse foot) are not bridged. The rows keep
+    the seeds paired across points, which the paired dip bound needs (``dip_bound``)."""
     s_grid = np.asarray(s_grid, float)
-    columns = ["configuration", "x_over_R", "p_norm_mean", "p_norm_se", "seeds"]
-    rows = []
+    out = {}
     for label, conf in profiles.groupby("configuration", sort=False):
         curves = []
         for _, run in conf.groupby("seed", sort=False):
             run = run.sort_values("x_over_R")
-            x, p = run["x_over_R"].to_numpy(), run["p_norm"].to_numpy()
+            x, p = run["x_over_R"].to_numpy(float), run["p_norm"].to_numpy(float)
             hi = np.clip(np.searchsorted(x, s_grid), 1, max(len(x) - 1, 1))
             gap = x[hi] - x[hi - 1] if len(x) > 1 else np.zeros_like(s_grid)
             reached = (s_grid <= x[-1]) & ((s_grid <= x[0]) | (gap <= MAX_GAP))
             curves.append(np.where(reached, np.interp(s_grid, x, p), np.nan))
-        curves = np.array(curves)
+        out[label] = np.array(curves).reshape(len(curves), len(s_grid))
+    return out
+
+
+def ensemble_profiles(profiles: pd.DataFrame, s_grid) -> pd.DataFrame:
+    """Mean and standard error over seeds (ddof 1) of p_norm at the points s_grid (x/R), per
+    configuration, from ``seed_curves``; ``seeds`` says how many seeds reach each point."""
+    s_grid = np.asarray(s_grid, float)
+    columns = ["configuration", "x_over_R", "p_norm_mean", "p_norm_se", "seeds"]
+    rows = []
+    for label, curves in seed_curves(profiles, s_grid).items():
         for k, x in enumerate(s_grid):
             v = curves[:, k][np.isfinite(curves[:, k])]
             if len(v):

@@ -122,7 +122,7 @@ def test_compare_averages_seeds_and_leaves_out_incomplete_runs(tmp_path):
     assert float(row[header.index("angle_deg_se")]) > 0
     assert "| synthetic wedge 4x5 | 2 |" in r.stdout
     assert not OLD_DIP_NAMES & {c.removesuffix("_se") for c in header}
-    assert "| p(0)/max (bins) | p(0)/max (fit) |" in r.stdout
+    assert "| p(0)/max (bins) | p(0)/max (quartic drawing) |" in r.stdout
     assert (tmp_path / "cmp" / "compare.png").stat().st_size > 10_000
 
 
