@@ -9,7 +9,8 @@ Purpose  For every configuration of every committed study in docs/data/ with two
          shoulder at one-sided 95 %. Depths 0-0.9 in steps of 0.02, 1000 ensembles each.
 Run      .venv/bin/python bench/dip_power.py [--ensembles 1000] [--out docs/data/dip_power.csv]
 Prints   a Markdown table: per configuration, its seeds, the innermost bin's width (R), the
-         false-alarm rate (depth 0) and, per width, the smallest true depth found with 80 % and
+         false-alarm rate (depth 0), p(0)/max from the bins as a dip-free heap with its scatter
+         reads it (on the grid) beside its own heaps' mean, and, per width, the smallest true depth found with 80 % and
          with 95 % power ("-" when none up to 0.9). Writes it as CSV and beside it as .md.
 """
 from __future__ import annotations
@@ -33,7 +34,7 @@ ARCHIVED = {"paper-rule-dt"}  # superseded (docs/investigations/archive)
 
 
 def kinds(data: Path):
-    """(study, configuration, key, profiles of it) for every configuration of two seeds or more,
+    """(study, configuration, key, its runs, its profiles) for every configuration of two seeds or more,
     each configuration key once."""
     seen = set()
     for study in sorted(p.parent for p in data.glob("*/profiles.csv")):
@@ -45,7 +46,7 @@ def kinds(data: Path):
             if len(g) < 2 or key in seen:
                 continue
             seen.add(key)
-            yield study.name, label, key, profiles[profiles["configuration"] == label]
+            yield study.name, label, key, g, profiles[profiles["configuration"] == label]
 
 
 def main(argv=None) -> int:
@@ -55,13 +56,14 @@ def main(argv=None) -> int:
     ap.add_argument("--data", default=str(ROOT / "docs/data"))
     args = ap.parse_args(argv)
     rows, t0 = [], time.time()
-    for study, label, key, prof in kinds(Path(args.data)):
+    for study, label, key, runs, prof in kinds(Path(args.data)):
         curves = seed_curves(prof, GRID)[label]
         bins = [r.sort_values("x_over_R")["x_over_R"].to_numpy(float) for _, r in prof.groupby("seed", sort=False)]
         power = DipPower(ensembles=args.ensembles).compute(curves, bins, GRID)
         row = {"study": study, "configuration": label, "key": key, "seeds": len(bins),
                "first_bin_width_R": float(np.mean([2.0 * b[0] for b in bins])),
-               "false_alarm": power.false_alarm}
+               "false_alarm": power.false_alarm, "p0_over_max_dip_free": power.dip_free_p0_over_max,
+               "p0_over_max_bins": float(runs["p0_over_max_bins"].mean())}
         for w in WIDTHS:
             for p in POWERS:
                 row[f"depth_w{w:g}_p{round(100 * p)}"] = power.smallest[w][p]
@@ -78,14 +80,15 @@ def main(argv=None) -> int:
 
 
 def format_table(table: pd.DataFrame) -> str:
-    head = ("| study | configuration | seeds | innermost bin [R] | false alarms | "
+    head = ("| study | configuration | seeds | innermost bin [R] | false alarms | p(0)/max (bins), dip-free / its heaps | "
             + " | ".join(f"w {w:g} R: 80 % / 95 %" for w in WIDTHS) + " |")
-    lines = [head, "|" + "---|" * (5 + len(WIDTHS))]
+    lines = [head, "|" + "---|" * (6 + len(WIDTHS))]
     depth = lambda v: "-" if not np.isfinite(v) else f"{100 * v:.0f} %"  # noqa: E731
     for r in table.to_dict("records"):
         cells = [f"{depth(r[f'depth_w{w:g}_p80'])} / {depth(r[f'depth_w{w:g}_p95'])}" for w in WIDTHS]
         lines.append(f"| {r['study']} | {r['configuration']} | {r['seeds']} | {r['first_bin_width_R']:.2f} "
-                     f"| {100 * r['false_alarm']:.1f} % | " + " | ".join(cells) + " |")
+                     f"| {100 * r['false_alarm']:.1f} % | {r['p0_over_max_dip_free']:.3f} / {r['p0_over_max_bins']:.3f} | "
+                     + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 

@@ -68,8 +68,10 @@ class DipPower:
     point, the random ``seed``. After ``compute(curves, bins, s_grid)`` (a configuration's seed
     curves from ``study.seed_curves``, each seed's bin centres in x/R, the grid): ``power``, a
     table of width, depth and the share of ensembles that found the dip; ``false_alarm``, the
-    share at depth 0; ``smallest`` (width -> {power: the smallest depth found with it, NaN if
-    none up to the largest depth})."""
+    share at depth 0; ``dip_free_p0_over_max``, the mean p(0)/max (centre over the largest point)
+    of the single synthetic heaps at depth 0, the bias of that measure below 1 (NaN without depth
+    0); ``smallest`` (width -> {power: the smallest depth found with it, NaN if none up to the
+    largest depth})."""
 
     def __init__(self, widths=WIDTHS, depths=DEPTHS, ensembles: int = 1000, seed: int = 43):
         self.widths, self.depths, self.ensembles, self.seed = tuple(widths), tuple(depths), ensembles, seed
@@ -87,7 +89,7 @@ class DipPower:
         fine = np.linspace(0.0, grid[-1], 1201)
         mean_fine = np.interp(fine, grid, mean)
         rng = np.random.default_rng(self.seed)
-        rows = []
+        rows, self.dip_free_p0_over_max = [], np.nan
         for width in self.widths:
             sigma = width / FWHM_PER_SIGMA
             for depth in self.depths:
@@ -98,6 +100,8 @@ class DipPower:
                 layout = rng.integers(0, len(bins), (self.ensembles, n))
                 synthetic = (mean + noise) * factors[layout]
                 found = paired_bound(synthetic, grid)["dip_found_95"]
+                if depth == 0:  # what a dip-free heap's p(0)/max reads: the largest point of noise is high
+                    self.dip_free_p0_over_max = float(np.mean(synthetic[..., 0] / synthetic.max(axis=-1)))
                 rows.append({"width_R": width, "depth": depth, "amplitude": a, "power": float(found.mean())})
         self.power = pd.DataFrame(rows)
         at0 = self.power[self.power["depth"] == 0.0]["power"]
