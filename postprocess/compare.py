@@ -171,8 +171,12 @@ def _bins(r) -> str:
 
 
 def _excluded(v) -> str:
-    """'> 4.5 %': the centre dips of the ensemble-mean profile its seeds exclude at 95 %."""
-    return f"> {100 * v:.1f} %" if v is not None and np.isfinite(v) else "(one seed)"
+    """'> 4.5 %': the centre dips its seeds exclude at 95 % (postprocess.dip_bound, paired); "any"
+    where the centre lies above every point the maximum may be at, "none" where nothing is
+    excluded."""
+    if v is None or not np.isfinite(v):
+        return "(one seed)"
+    return "none" if v >= 1.0 else "any" if v <= 0.0 else f"> {100 * v:.1f} %"
 
 
 def _settled(r) -> str:
