@@ -7,6 +7,7 @@ checks every value before any work starts and raises ConfigError with one line n
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 import os
 import tomllib
 from dataclasses import asdict, dataclass, fields
@@ -391,11 +392,27 @@ def check_heap(cfg):
 
 
 def check_material(cfg):
-    _positive(cfg, "rho2d", "Y", "g")
-    _need(0 <= cfg.mu <= 10, f"mu = {cfg.mu!r} must lie in [0, 10]")
-    _need(cfg.mu_base is None or 0 <= cfg.mu_base <= 10, f"mu_base = {cfg.mu_base!r} must lie in [0, 10]")
-    _need(0 <= cfg.gamma_n <= 10, f"gamma_n = {cfg.gamma_n!r} must lie in [0, 10]")
-    _need(0 <= cfg.rocking_damping <= 100, f"rocking_damping = {cfg.rocking_damping!r} must lie in [0, 100]")
+    _positive(cfg, "g")
+    check_contact_material(cfg.rho2d, cfg.Y, cfg.mu, cfg.mu_base, cfg.gamma_n, cfg.rocking_damping)
+
+
+def check_contact_material(rho2d, Y, mu, mu_base, gamma_n, rocking_damping):
+    """The material of the area-overlap law, wherever it is set (a run's material part, YADE's
+    ``AreaOverlap``): one ConfigError line for the first value out of range."""
+    for name, v in (("rho2d", rho2d), ("Y", Y), ("mu", mu), ("mu_base", mu_base), ("gamma_n", gamma_n),
+                    ("rocking_damping", rocking_damping)):
+        _need(not _number(v) or math.isfinite(v), f"{name} = {v!r} must be a finite number")
+    values = SimpleNamespace(rho2d=rho2d, Y=Y)
+    _positive(values, "rho2d", "Y")
+    _need(_number(mu) and 0 <= mu <= 10, f"mu = {mu!r} must lie in [0, 10]")
+    _need(mu_base is None or _number(mu_base) and 0 <= mu_base <= 10, f"mu_base = {mu_base!r} must lie in [0, 10]")
+    _need(_number(gamma_n) and 0 <= gamma_n <= 10, f"gamma_n = {gamma_n!r} must lie in [0, 10]")
+    _need(_number(rocking_damping) and 0 <= rocking_damping <= 100,
+          f"rocking_damping = {rocking_damping!r} must lie in [0, 100]")
+
+
+def _number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
 def check_law(cfg):
@@ -450,9 +467,15 @@ def check_numerics(cfg):
 
 
 def check_guard(cfg):
-    _need(0 < cfg.max_overlap <= 1, f"max_overlap = {cfg.max_overlap!r} must lie in (0, 1]")
-    _need(0 < cfg.max_energy_gain <= 100, f"max_energy_gain = {cfg.max_energy_gain!r} must lie in (0, 100]")
+    check_guard_values(cfg.max_overlap, cfg.max_energy_gain)
     _need(cfg.domain_half_width > 0, f"domain_half_width = {cfg.domain_half_width!r} must be a positive number")
+
+
+def check_guard_values(max_overlap, max_energy_gain):
+    """The blow-up guard's bounds, wherever they are set (a run's guard part, ``AreaOverlap``)."""
+    _need(_number(max_overlap) and 0 < max_overlap <= 1, f"max_overlap = {max_overlap!r} must lie in (0, 1]")
+    _need(_number(max_energy_gain) and 0 < max_energy_gain <= 100,
+          f"max_energy_gain = {max_energy_gain!r} must lie in (0, 100]")
 
 
 def check_output(cfg):

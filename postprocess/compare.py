@@ -13,6 +13,7 @@ import pandas as pd
 
 from heapcore.configuration import configuration  # noqa: F401  (the studies' key, postprocess's too)
 from postprocess.reference import PAPER_PARAMETERS, paper_heap
+from postprocess.registry import column_names
 from postprocess.summary import Measurement, summary
 
 MEASURES = {  # column -> function of a summary dict
@@ -108,6 +109,9 @@ def table_of(per_run: pd.DataFrame) -> pd.DataFrame:
         for c in MEASURES:
             row[c] = g[c].mean()
             row[c + "_se"] = standard_error(g[c])
+        for c in (c for c in column_names() if c in g):  # the registered measurements' (postprocess.registry)
+            v = pd.to_numeric(g[c], errors="coerce").dropna()  # NaN: a heap carried from before it
+            row[c], row[c + "_se"] = (v.mean() if len(v) else np.nan), standard_error(v)
         if len(g) == 1 and "p0_over_max_bins_own_se" in g:  # one heap: its bins' own uncertainty
             row["p0_over_max_bins_se"] = float(g["p0_over_max_bins_own_se"].iloc[0])
         if "settled" in g:  # a study's rows: how many heaps met the settling criteria, how far the rest were

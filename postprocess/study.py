@@ -40,6 +40,7 @@ from heapcore.errors import ConfigError
 from postprocess.centre_shape import CentreShape
 from postprocess.dip_bound import COLUMNS as DIP_COLUMNS, DipBound
 from postprocess.fold_axes import AXES
+from postprocess.registry import column_names, column_values
 from postprocess.heap_shape import TriangleCheck
 from postprocess.summary import measure, summary
 from postprocess.defaults import FLANK_WINDOW, MIN_PER_BIN
@@ -86,10 +87,11 @@ class Study:
                          "law": law_of(m.run.meta),
                          **_axis_columns(m),
                          "engine_version": m.run.meta.get("engine_version"),
-                         "commit": m.run.meta.get("code", {}).get("commit", "")})
+                         "commit": m.run.meta.get("code", {}).get("commit", ""),
+                         **column_values(m.extra)})
             prof += [{"run": str(m.run.path), "x_over_R": float(x), "p_norm": float(p)}
                      for x, p in zip(m.profile.s, m.profile.p_norm)]
-        fresh = pd.DataFrame(rows, columns=["label", *RUN_COLUMNS[1:]])
+        fresh = pd.DataFrame(rows, columns=["label", *run_columns()[1:]])
         prof = pd.DataFrame(prof, columns=["run", "x_over_R", "p_norm"])
         carried, carried_prof = self._carried(earlier, fresh)
         self.carried = carried["run"].tolist()
@@ -104,7 +106,7 @@ class Study:
             self.centre = CentreShape().compute(pd.DataFrame(columns=RUN_COLUMNS), pd.DataFrame(columns=PROFILE_COLUMNS))
             self.groups = []
             return self
-        self.per_run = per_run.rename(columns={"label": "configuration"}).reindex(columns=RUN_COLUMNS)
+        self.per_run = per_run.rename(columns={"label": "configuration"}).reindex(columns=run_columns())
         self.table = table_of(per_run)
         self.triangle = TriangleCheck().compute(self.per_run).table
         by_run = self.per_run.set_index("run")
@@ -277,6 +279,12 @@ RUN_COLUMNS = ["configuration", "key", "seed", "run", "engine", "protocol", "spe
                "centre_x_m", "source_x_m", "apex_x_m", *AXIS_COLUMNS,
                "engine_version", "commit"]  # commit: of the code that made the run ("" before run.json kept it)
 PROFILE_COLUMNS = ["configuration", "seed", "run", "x_over_R", "p_norm"]
+
+
+def run_columns() -> list[str]:
+    """runs.csv's columns: the built-in RUN_COLUMNS, then the registered measurements'
+    (postprocess.registry; NaN for a heap carried from a study written before one was)."""
+    return RUN_COLUMNS + [c for c in column_names() if c not in RUN_COLUMNS]
 
 
 MAX_GAP = 0.3  # x/R: the widest step between two bins of a run that the ensemble interpolates across

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +13,7 @@ from postprocess.balance import MassBalance
 from postprocess.fold_axes import FoldAxes
 from heapcore.contract import ContractError, Run
 from postprocess.pressure import BasePressureProfile
+from postprocess.registry import registered
 from postprocess.reference import paper_heap
 from postprocess.repose import AngleOfRepose
 from postprocess.strata import Strata
@@ -36,6 +37,7 @@ class Measurement:
     balance: MassBalance
     strata: Strata
     axes: FoldAxes | None = None  # the profile folded about x_c, the source and the apex
+    extra: dict = field(default_factory=dict)  # the registered measurements' results, by name (postprocess.registry)
 
     @property
     def not_a_heap(self) -> str | None:
@@ -58,8 +60,10 @@ def measure(run: Run, min_per_bin: int = MIN_PER_BIN, flank_window=FLANK_WINDOW,
     repose = AngleOfRepose(flank_window).compute(run, surface)
     profile = BasePressureProfile(min_per_bin, fewer_if_needed).compute(run, surface, repose)
     axes = FoldAxes(min_per_bin, fewer_if_needed).compute(run, surface, repose, profile)
-    return Measurement(run, surface, repose, profile, MassBalance().compute(run), Strata().compute(run, surface),
-                       axes)
+    m = Measurement(run, surface, repose, profile, MassBalance().compute(run), Strata().compute(run, surface), axes)
+    for r in registered():  # then the registered ones, each given what is measured so far
+        m.extra[r.name] = r.compute(m)
+    return m
 
 
 def summary(m: Measurement) -> dict:
@@ -96,7 +100,17 @@ def summary(m: Measurement) -> dict:
         "source_x_m": m.axes.axes.get("source", {}).get("x_m") if m.axes else None,
         "apex_x_m": m.axes.axes["apex"]["x_m"] if m.axes else None,
         "fold_axes": _json_safe(m.axes.axes) if m.axes else None,
+        **{r.name: _json_safe(r.summary(m.extra[r.name])) for r in registered() if r.name in m.extra},
     }
+
+
+# summary.json's keys of the built-in measurements (a registered one may not take them)
+BUILT_IN_KEYS = ("heapdip_version", "contract_version", "engine", "protocol", "status", "particles", "is_heap",
+                 "not_a_heap_because", "p0_over_max_bins", "p0_over_max_bins_se", "p0_over_max_fit",
+                 "angle_of_repose_deg", "mass_balance", "weight_N", "base_force_N", "height_m", "radius_m",
+                 "centre_x_m", "bulk_density_kg_m2", "n_particles", "n_base_contacts", "particles_per_bin",
+                 "min_per_bin", "min_per_bin_asked", "n_bins", "fit_coefficients_c0_c2_c4", "flank_window",
+                 "strata", "source_x_m", "apex_x_m", "fold_axes")
 
 
 def _json_safe(v):
@@ -200,6 +214,7 @@ def format_summary(m: Measurement, verbose: bool = False) -> str:
         *(_axes_lines(m) if verbose else []),
         f"mass balance   {s['mass_balance']:.6f}  (base {s['base_force_N']:.6g} N / weight {s['weight_N']:.6g} N)",
         *(_strata_lines(m.strata) if verbose else _strata_line(m.strata)),
+        *(f"{r.name:<14} {r.line(m.extra[r.name])}" for r in registered() if r.line and r.name in m.extra),
         "",
         f"{'x/R':>7} {'n_L':>4} {'n_R':>4} {'p [N/m]':>11} {'p/(g rho h)':>12} {'fit':>7}",
     ]

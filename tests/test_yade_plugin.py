@@ -114,3 +114,20 @@ def test_particles_appended_while_it_runs_are_taken_up(tmp_path):
     (rec,) = _lines(_yade(EXAMPLES / "pour.py", 6, cwd=tmp_path))
     assert rec["error"] is None and rec["n"] == 6
     assert rec["ymax_m"] < 0.015  # all six came down onto the pile
+
+
+@pytest.mark.parametrize("given, flag", [("Y=-1e7", ["--Y=-1e7"]), ("mu=11", ["--mu", "11"]),
+                                         ("gamma_n=float('nan')", ["--gamma-n", "nan"])])
+def test_a_value_out_of_range_gets_the_command_lines_one_line(tmp_path, given, flag):
+    """AreaOverlap checks its values with the command line's checks (heapcore.config): the same
+    message, one line, status 2, before any step."""
+    script = tmp_path / "bad_value.py"
+    script.write_text(f"from yade_scripts.plugin import AreaOverlap\nlaw = AreaOverlap({given})\nprint('made')\n")
+    r = _yade(script, cwd=tmp_path, timeout=120)
+    cli = subprocess.run([sys.executable, "-m", "refsolver", "run", *flag, "--out", str(tmp_path / "r")],
+                         cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert cli.returncode == 2 and r.returncode == 2, (cli.stderr, r.stderr[-800:])
+    message = cli.stderr.strip().splitlines()[-1].split("error: ", 1)[1]
+    errors = [ln for ln in r.stderr.splitlines() if "error" in ln.lower() or "Traceback" in ln]
+    assert errors == [f"heapdip: error: {message}"], r.stderr[-800:]
+    assert "made" not in r.stdout

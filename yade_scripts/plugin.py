@@ -35,8 +35,8 @@ if "numba" not in sys.modules:  # numba's pool no larger than yade -jN: on one t
 
 import numpy as np
 
-from heapcore.config import LAW_READINGS, stable_dt
-from heapcore.errors import EngineError
+from heapcore.config import LAW_READINGS, check_contact_material, check_guard_values, stable_dt
+from heapcore.errors import ConfigError, EngineError
 from yade_scripts.polygon2d import turns
 
 _yade = None  # the yade module's builtins, filled on first use
@@ -148,6 +148,11 @@ def _turn(q, q0):
     return 2.0 * math.atan2(z, w)
 
 
+def _as_float(v):
+    """An int as the float the command line would have read (its messages show 11.0 for 11)."""
+    return float(v) if isinstance(v, int) and not isinstance(v, bool) else v
+
+
 class AreaOverlap:
     """The paper's law as a YADE engine for the bodies of a scene (module docstring).
 
@@ -172,6 +177,12 @@ class AreaOverlap:
             if not hasattr(self, k):
                 raise TypeError(f"AreaOverlap: no parameter {k!r}")
             setattr(self, k, v)
+        try:
+            self.check()
+        except ConfigError as e:  # the command line's one line and status (in IPython: SystemExit shown)
+            print(f"heapdip: error: {e}", file=sys.stderr)
+            sys.stderr.flush()
+            raise SystemExit(2) from None
         AreaOverlap._count += 1
         self.name = f"heapdip_law_{AreaOverlap._count}"
         import __main__
@@ -181,6 +192,22 @@ class AreaOverlap:
         self.half_planes = []
         self.error = None
         self._engine = None
+
+    def check(self):
+        """The values against the ranges of the command line's (heapcore.config's material and
+        guard checks, the same messages): a ConfigError naming the first one out of range. Run
+        when the law is made and again before its first step (attributes may change between)."""
+        try:
+            f = _as_float
+            check_contact_material(f(self.rho2d), f(self.Y), f(self.mu), f(self.mu_wall), f(self.gamma_n),
+                                   f(self.rocking))
+            check_guard_values(f(self.max_overlap), f(self.max_energy_gain))
+        except ConfigError as e:  # the command line's message, under this class's names where they differ
+            raise ConfigError(str(e).replace("mu_base = ", "mu_wall = ").replace("rocking_damping = ", "rocking = "))
+
+        if self.skin is not None and not (isinstance(self.skin, (int, float)) and math.isfinite(self.skin)
+                                          and self.skin > 0):
+            raise ConfigError(f"skin = {self.skin!r} must be a positive number")
 
     # --- the scene ------------------------------------------------------------------------------
     @property
@@ -237,6 +264,10 @@ class AreaOverlap:
 
     def _start(self):
         """Take up the scene: engines, gravity, bodies, walls; check what the law cannot run."""
+        try:
+            self.check()
+        except ConfigError as e:
+            raise EngineError(str(e)) from None
         Y = _g()
         O = self._O = Y.O
         names = [type(e).__name__ for e in O.engines]
