@@ -10,13 +10,13 @@ Per heap (its folded profile, s = x/R, on the study grid as ``study.seed_curves`
 A heap is its configuration key and seed: one that several studies carry counts once, from the
 first study (in the order given) that holds it.
 
-``pooled``: per scope (a set of heaps: all, each engine and protocol, refsolver's wedges, those of
-2000 particles or more) and measure, the plain mean over heaps with its standard error, and the
+``pooled``: per scope (a set of heaps: all, each engine and protocol, and the ``focus``, the engine
+and protocol with the most heaps unless given, of 2000 particles or more and settled) and measure, the plain mean over heaps with its standard error, and the
 random-effects mean over configurations (DerSimonian and Laird: each configuration of two heaps
 or more its mean and squared standard error, the between-configuration variance tau^2 from
 Cochran's Q) with its standard error and tau.
 
-``subgroups``: for the heaps of ``subgroup_scope`` (refsolver's wedges), every value of every
+``subgroups``: for the heaps of the focus (in the committed studies refsolver's wedges), every value of every
 factor (law, particles, count, ..., study, configuration) that holds two heaps or more; its
 mean, standard error, t = (mean - 1) / se, the one-sided p of "below 1" (Student, heaps - 1
 degrees of freedom), that p after Holm's correction over all subgroups of the measure, and
@@ -45,19 +45,22 @@ def integrator_of(label: str) -> str:
 
 
 class PooledCentre:
-    """Parameters: the ``ring`` (s from, to) of centre_over_ring, the ``s_grid``. After
-    ``compute(studies)`` (``study.read_study`` dicts, each with its ``path``): ``heaps``,
-    ``pooled`` and ``subgroups`` as the module says."""
+    """Parameters: the ``ring`` (s from, to) of centre_over_ring, the ``s_grid``, the ``focus``
+    (engine, protocol) whose heaps are split into subgroups (None: the pair with the most heaps).
+    After ``compute(studies)`` (``study.read_study`` dicts, each with its ``path``): ``heaps``,
+    ``pooled``, ``subgroups`` as the module says, and ``focus``."""
 
-    def __init__(self, ring=(0.2, 0.5), s_grid=GRID):
-        self.ring, self.s_grid = tuple(ring), np.asarray(s_grid, float)
+    def __init__(self, ring=(0.2, 0.5), s_grid=GRID, focus: tuple[str, str] | None = None):
+        self.ring, self.s_grid, self.focus = tuple(ring), np.asarray(s_grid, float), focus
 
     def compute(self, studies: list[dict]) -> "PooledCentre":
         self.heaps = self._heaps(studies)
-        self.pooled = pd.DataFrame([row for scope, mask in self._scopes(self.heaps)
+        if self.focus is None:
+            self.focus = tuple(self.heaps.groupby(["engine", "protocol"]).size().idxmax())
+        focus = ((self.heaps["engine"] == self.focus[0]) & (self.heaps["protocol"] == self.focus[1])).to_numpy()
+        self.pooled = pd.DataFrame([row for scope, mask in self._scopes(self.heaps, focus, " ".join(self.focus))
                                     for row in self._pool(scope, self.heaps[mask])])
-        wedges = self.heaps[(self.heaps["engine"] == "refsolver") & (self.heaps["protocol"] == "wedge")]
-        self.subgroups = self._subgroups(wedges)
+        self.subgroups = self._subgroups(self.heaps[focus])
         return self
 
     def _heaps(self, studies) -> pd.DataFrame:
@@ -88,14 +91,12 @@ class PooledCentre:
         return heaps
 
     @staticmethod
-    def _scopes(heaps):
-        refsolver = heaps["engine"] == "refsolver"
-        wedge = heaps["protocol"] == "wedge"
+    def _scopes(heaps, focus, name):
         yield "all heaps", np.ones(len(heaps), bool)
-        for (engine, protocol), g in heaps.groupby(["engine", "protocol"], sort=True):
+        for engine, protocol in heaps.groupby(["engine", "protocol"], sort=True).groups:
             yield f"{engine} {protocol}", ((heaps["engine"] == engine) & (heaps["protocol"] == protocol)).to_numpy()
-        yield "refsolver wedge, 2000 particles or more", (refsolver & wedge & (heaps["n_particles"] >= 2000)).to_numpy()
-        yield "refsolver wedge, settled", (refsolver & wedge & heaps["settled"]).to_numpy()
+        yield f"{name}, 2000 particles or more", focus & (heaps["n_particles"] >= 2000).to_numpy()
+        yield f"{name}, settled", focus & heaps["settled"].to_numpy(bool)
 
     @staticmethod
     def _pool(scope, heaps):

@@ -49,7 +49,7 @@ def main(argv=None) -> int:
         "bin over the profile's mean at 0.2-0.5 R; centre over next: the innermost bin over the next. 1 is flat, "
         "below 1 a dip.", "",
         format_pooled(pooled.pooled), "",
-        f"Subgroups of refsolver's wedges: {len(sub)} tested ({(sub['measure'] == 'centre_over_ring').sum()} per "
+        f"Subgroups of the {' '.join(pooled.focus)} heaps: {len(sub)} tested ({(sub['measure'] == 'centre_over_ring').sum()} per "
         f"measure), {int(sub['below_1_at_2se'].sum())} with the mean below 1 by more than 2 standard errors; the "
         f"smallest p after Holm's correction: centre over ring "
         f"{sub.loc[sub['measure'] == 'centre_over_ring', 'p_below_1_holm'].min():.3g}, centre over next "
