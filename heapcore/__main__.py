@@ -2,7 +2,6 @@
 import sys
 
 from heapcore.ensemble import add_sweep_arguments, sweep_command
-from heapcore.errors import ConfigError
 from heapcore.flags import Parser, add_subcommand, examples
 from heapcore.provenance import add_version_flag, add_version_to_subcommands
 
@@ -28,12 +27,9 @@ def parser() -> Parser:
 
 
 def main(argv=None) -> int:
-    ap = parser()
-    try:
-        return sweep_command(ap.parse_args(argv))
-    except ConfigError as e:
-        print(f"heapcore: error: {e}", file=sys.stderr)
-        return 2
+    """Exit status and error lines: heapcore.shell."""
+    from heapcore.shell import run_command
+    return run_command("heapcore", lambda: sweep_command(parser().parse_args(argv)))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """``python -m liggghts_adapter run N OUT NP [-var NAME VALUE ...]`` | ``convert RAW OUT [--overwrite]``."""
 import sys
 
-from heapcore.errors import ConfigError, ContractError, EngineError
+
 from heapcore.flags import Parser, add_subcommand, examples
 from heapcore.provenance import add_version_flag, add_version_to_subcommands
 
@@ -40,7 +40,9 @@ def main(argv=None) -> int:
     ap = parser()
     words = sys.argv[1:] if argv is None else list(argv)
     prog = "liggghts-heap" if words[:1] == ["run"] else "liggghts_adapter"  # run is make liggghts-heap's
-    try:
+    from heapcore.shell import run_command
+
+    def body():  # the exit status and error lines of every heapdip command (heapcore.shell)
         args = ap.parse_args(argv)
         if args.command == "convert":
             from liggghts_adapter.read import convert
@@ -52,12 +54,7 @@ def main(argv=None) -> int:
         heap.execute()
         print(f"wrote {heap.read()}")
         return 0
-    except ConfigError as e:  # a value or a path: exit 2, as every heapdip command
-        print(f"{prog}: error: {e}", file=sys.stderr)
-        return 2
-    except (ContractError, EngineError) as e:  # data it cannot read, or LIGGGHTS failed: exit 1
-        print(f"{prog}: error: {e}", file=sys.stderr)
-        return 1
+    return run_command(prog, body)
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 
+from polycontact.contact_frame import COL_A
 from polycontact.geometry import polygon_overlap
 from heapcore.errors import EngineError
 
@@ -71,11 +72,11 @@ class BlowUpGuard:
                               f"{s.energy_in:.4g} J brought in (+{self.max_energy_gain:.0%} allowed); "
                               f"particle {k} has the most, {energy[k]:.3g} J (dt = {sim.dt:.3g} s)")
         area = sim.particles.area
-        deep = sim._out.base_out[:n, 0] > self.max_overlap * area[:n]
+        deep = sim._out.base_out[:n, COL_A] > self.max_overlap * area[:n]
         if deep.any():
             k = int(np.argmax(deep))
             raise EngineError(f"blow-up {where}: particle {k} overlaps the base by "
-                              f"{sim._out.base_out[k, 0] / area[k]:.0%} of its area (limit {self.max_overlap:.0%})")
+                              f"{sim._out.base_out[k, COL_A] / area[k]:.0%} of its area (limit {self.max_overlap:.0%})")
         m = len(s.pi)
         a = sim._out.pair_out[:m, 0]
         deep = a > self.max_overlap * np.minimum(area[s.pi], area[s.pj])

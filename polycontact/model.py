@@ -18,7 +18,8 @@ import numpy as np
 from heapcore.config import RunConfig, kernel_switches, law_switches, tangential_stiffness
 from heapcore.particles import Particles
 from polycontact.blowup import BlowUpGuard
-from polycontact.forces import (FORCE_POINT_CENTROID, FORCE_POINT_CHORD, N_STATS, PAIR_COLUMNS, BaseHistory,
+from polycontact.contact_frame import COL_A, COL_FN, COL_FT, COL_NX, COL_NY, COL_SX, COL_SY
+from polycontact.forces import (BASE_COLUMNS, FORCE_POINT_CENTROID, FORCE_POINT_CHORD, N_STATS, PAIR_COLUMNS, Base,
                                 Bodies, LawParameters, Outputs, Pairs)
 from polycontact.geometry import SEP_UNKNOWN
 from polycontact.neighbours import build_pairs, carry_history, pair_index
@@ -73,13 +74,12 @@ class Material:
     def law(self, dt: float, gravity: bool = True) -> LawParameters:
         """The kernels' record of these parameters at time step dt (s); without ``gravity``
         (an engine that adds it itself) g = g_x = 0."""
-        return LawParameters(Y=float(self.Y), Yt=float(self.Yt), mu=float(self.mu), mu_base=float(self.base_mu),
+        return LawParameters(Y=float(self.Y), Yt=float(self.Yt), mu=float(self.mu),
                              gamma_n=float(self.gamma_n), rocking=float(self.rocking),
                              g=float(self.g) if gravity else 0.0, g_x=float(self.g_x) if gravity else 0.0,
                              dt=float(dt), force_point=int(self.force_point),
                              damping_t=float(self.damping_t), spring_cut=bool(self.spring_cut),
-                             length_factor=float(self.length_factor), approach_cap=float(self.approach_cap),
-                             floor_thickness=float(self.floor_thickness))
+                             length_factor=float(self.length_factor), approach_cap=float(self.approach_cap))
 
 
 @dataclass
@@ -160,7 +160,7 @@ class ContactModel:
         n, k = len(particles), particles.vertices.shape[1]
         self._vel = np.zeros((n, 3))
         self._out = Outputs(verts=np.zeros((n, k, 2)), aabb=np.zeros((n, 4)), pair_out=np.zeros((0, PAIR_COLUMNS)),
-                            base_out=np.zeros((n, 6)), acc=np.zeros((n, 3)))
+                            base_out=np.zeros((n, BASE_COLUMNS)), acc=np.zeros((n, 3)))
         self._index_pairs()
         self.guard = BlowUpGuard()  # polycontact.blowup: what stops a run as failed
 
@@ -210,8 +210,12 @@ class ContactModel:
         s = self.state
         return Pairs(s.pi, s.pj, *self._pair_index, s.hist_area, s.hist_ft, s.pair_sep)
 
-    def _base(self) -> BaseHistory:
-        return BaseHistory(self.state.base_area, self.state.base_ft)
+    built_in_base = True  # the half-plane y <= 0 (or the slab); a scene of walls has none (scene.SceneModel)
+
+    def _base(self) -> Base:
+        m = self.material
+        return Base(self.state.base_area, self.state.base_ft, self.built_in_base, float(m.base_mu),
+                    -0.5 * float(m.floor_thickness) if m.floor_thickness > 0.0 else np.nan)
 
     def _averages(self) -> Averages:
         s = self.state
@@ -336,7 +340,7 @@ class ContactModel:
         """The particle-particle contacts of the last evaluation: (i, j, out (k, PAIR_COLUMNS))."""
         s = self.state
         out = self._out.pair_out[:len(s.pi)]
-        on = out[:, 0] > 0.0
+        on = out[:, COL_A] > 0.0
         return s.pi[on], s.pj[on], out[on]
 
     def contact_counts(self) -> np.ndarray:
@@ -351,13 +355,13 @@ class ContactModel:
         """(n_active,) the base's normal force on each particle in the last evaluation (N, 0
         without a contact) and the x of its force point (m, NaN without one)."""
         n = self.state.n_active
-        fn = self._out.base_out[:n, 2].copy()
-        return fn, np.where(self._out.base_out[:n, 0] > 0.0, self._out.base_out[:n, 4], np.nan)
+        fn = self._out.base_out[:n, COL_FN].copy()
+        return fn, np.where(self._out.base_out[:n, COL_A] > 0.0, self._out.base_out[:n, COL_SX], np.nan)
 
     def base_contacts(self):
-        """The base contacts of the last evaluation: (ids, out (k, 6))."""
+        """The base contacts of the last evaluation: (ids, out (k, BASE_COLUMNS), their rows)."""
         n = self.state.n_active
-        on = self._out.base_out[:n, 0] > 0.0
+        on = self._out.base_out[:n, COL_A] > 0.0
         return np.flatnonzero(on), self._out.base_out[:n][on]
 
     # --- the run directory's tables (docs/data_contract.md) --------------------------------
@@ -370,10 +374,10 @@ class ContactModel:
             return {"particle_id": on, "x": s.avg_fnx[on] / s.avg_fn[on], "fn": s.avg_fn[on] / s.avg_samples,
                     "ft": s.avg_ft[on] / s.avg_samples}
         on, out_b = self.base_contacts()
-        return {"particle_id": on, "x": out_b[:, 4], "fn": out_b[:, 2], "ft": out_b[:, 3]}
+        return {"particle_id": on, "x": out_b[:, COL_SX], "fn": out_b[:, COL_FN], "ft": out_b[:, COL_FT]}
 
     def contact_table(self) -> dict:
         """contacts.csv: the particle contacts of the last evaluation, i < j."""
         ci, cj, co = self.contacts()
-        return {"i": ci, "j": cj, "x": co[:, 4], "y": co[:, 5], "nx": co[:, 6], "ny": co[:, 7],
-                "fn": co[:, 2], "ft": co[:, 3]}
+        return {"i": ci, "j": cj, "x": co[:, COL_SX], "y": co[:, COL_SY], "nx": co[:, COL_NX], "ny": co[:, COL_NY],
+                "fn": co[:, COL_FN], "ft": co[:, COL_FT]}

@@ -23,7 +23,6 @@ import numpy as np
 from heapcore.errors import EngineError
 from heapcore.particles import Particles, ParticleSpec, interior_angles, polygon_properties
 from polycontact.blowup import BlowUpGuard
-from polycontact.forces import NO_BASE
 from polycontact.geometry import MAX_VERT
 from polycontact.model import ContactModel, Material, State
 from polycontact.walls import WALL_COLUMNS, WALL_HALF_PLANE, WALL_POLYGON, Walls, wall_forces
@@ -146,7 +145,8 @@ class SceneModel(ContactModel):
     def __init__(self, particles: Particles, material: Material, dt: float, skin: float, walls=(),
                  gravity=(0.0, -9.81), base: int | None = None, n_vert=None):
         self.finite_l2 = material.floor_thickness > 0.0
-        material = replace(material, floor_thickness=NO_BASE, g=-float(gravity[1]), g_x=float(gravity[0]))
+        self.built_in_base = False  # the scene's walls are its base
+        material = replace(material, g=-float(gravity[1]), g_x=float(gravity[0]))
         super().__init__(particles, material, dt, skin)
         if n_vert is not None:
             self.state.n_vert[:] = n_vert

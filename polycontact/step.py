@@ -15,6 +15,7 @@ from collections import namedtuple
 import polycontact.numba_setup  # noqa: F401  (threading layer, before any kernel)
 from numba import njit
 
+from polycontact.contact_frame import COL_A, COL_FN, COL_FT, COL_FT_EL, COL_SX
 from polycontact.forces import evaluate
 from polycontact.neighbours import max_displacement_sq
 
@@ -29,16 +30,16 @@ def commit(n, pairs, base, out, averaging, avg):
     to avg (``Averages``)."""
     pair_out, base_out = out.pair_out, out.base_out
     for p in range(pairs.pi.shape[0]):
-        pairs.hist_area[p] = pair_out[p, 0]
-        pairs.hist_ft[p] = pair_out[p, 1]
+        pairs.hist_area[p] = pair_out[p, COL_A]
+        pairs.hist_ft[p] = pair_out[p, COL_FT_EL]
     for i in range(n):
-        base.area[i] = base_out[i, 0]
-        base.ft[i] = base_out[i, 1]
+        base.area[i] = base_out[i, COL_A]
+        base.ft[i] = base_out[i, COL_FT_EL]
     if averaging:
         for i in range(n):
-            avg.fn[i] += base_out[i, 2]
-            avg.ft[i] += base_out[i, 3]
-            avg.fnx[i] += base_out[i, 2] * base_out[i, 4]
+            avg.fn[i] += base_out[i, COL_FN]
+            avg.ft[i] += base_out[i, COL_FT]
+            avg.fnx[i] += base_out[i, COL_FN] * base_out[i, COL_SX]
 
 
 @njit(cache=True, error_model="numpy")

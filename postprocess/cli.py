@@ -16,7 +16,6 @@ stderr and exit status 1; a wrong command line in exit status 2.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import subprocess
 from pathlib import Path
@@ -525,23 +524,14 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    try:
+    """Exit status and error lines: heapcore.shell (2 input, 1 data or a failed write, 130 Ctrl-C)."""
+    from heapcore.shell import run_command
+
+    def body():
         args = parser().parse_args(argv)
         _check_measure_args(args)
         for name in ("out", "img", "ensemble"):
             if args.command not in ("synthetic", "vtk", "liggghts"):  # their own: a run directory, a folder
                 _refuse_out_file(getattr(args, name, None))
-        status = args.func(args)
-    except USER_ERRORS as e:  # 2: a value or a path the command cannot take; 1: data it cannot read or measure
-        print(f"{PROG}: error: {e}", file=sys.stderr)
-        return 2 if isinstance(e, ConfigError) else 1
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:  # `heapdip-post profile RUN | head`: the reader has what it wanted
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 0
-    except OSError as e:  # a write that failed (a full disk, a read-only directory, a folder in a file's place)
-        print(f"{PROG}: error: {e.filename + ': ' if e.filename else ''}{e.strerror or e}", file=sys.stderr)
-        return 1
-    return status or 0
+        return args.func(args)
+    return run_command(PROG, body)

@@ -21,7 +21,6 @@ import math
 import numpy as np
 import pandas as pd
 
-from heapcore import engines
 from postprocess.reference import paper_heap
 
 
@@ -52,6 +51,21 @@ class TriangleCheck:
     def __init__(self, particle_area=heptagon_area):
         self.particle_area = particle_area
 
+    @staticmethod
+    def _known_area(row) -> bool:
+        """Whether a heap's A_p can be had: runs.csv's particle_area_m2, or a spec of heapcore's
+        generator to rebuild its particles from (a row of a study written before that column;
+        spheres and other particles have specs it does not read)."""
+        area = getattr(row, "particle_area_m2", math.nan)
+        if area is not None and math.isfinite(float(area)):
+            return True
+        from heapcore.particles import ParticleSpec
+        try:
+            ParticleSpec.parse(row.spec)
+        except ValueError:
+            return False
+        return True
+
     def _area(self, row) -> float:
         """A heap's A_p (m^2): what its run's particles.csv holds (runs.csv's particle_area_m2),
         or, for a row of a study written before that column, its heptagons rebuilt from spec
@@ -66,8 +80,7 @@ class TriangleCheck:
         for label, g in per_run.groupby("configuration", sort=False):
             first = g.iloc[0]
             paper = paper_heap(first["protocol"], first["spec"])
-            engine = engines.get(str(first["engine"]))
-            if paper is None or engine is None or not engine.heptagons:
+            if paper is None or not all(self._known_area(r) for r in g.itertuples()):
                 continue
             area = np.array([self._area(r) for r in g.itertuples()])
             fill = np.array([triangle_fill(a, r.height_m, r.angle_deg) for a, r in zip(area, g.itertuples())])

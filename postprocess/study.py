@@ -30,7 +30,6 @@ import numpy as np
 import pandas as pd
 
 from postprocess import __version__
-from heapcore import engines
 from heapcore.atomic import staged
 from heapcore.provenance import commit
 from postprocess.strata import S_Q_FRACTIONS
@@ -257,14 +256,15 @@ def _number(v) -> float:
 
 
 def law_of(meta: dict) -> str:
-    """The contact law of a run in words: its reading and the switches set apart from it
-    (run.json's contact_law); "paper1998" for a polygon run written before the readings, ""
-    for an engine without the polygon law (LIGGGHTS)."""
+    """The contact law of a run in words, from its run.json alone: its reading and the switches
+    set apart from it (contact_law); "paper1998" for polygons built before the readings were
+    recorded (the printed law was then the only one); "" for particles without the polygon law
+    (LIGGGHTS' spheres) and for a known-answer heap (``heapdip-post synthetic``), which has none."""
     recorded = meta.get("contact_law") or meta.get("material", {}).get("law")
     if recorded:
         return recorded["label"]
-    engine = engines.get(meta.get("engine", ""))
-    return "paper1998" if engine is not None and engine.heptagons else ""
+    polygons = meta.get("particles", {}).get("shape") == "polygon"
+    return "paper1998" if polygons and "synthetic" not in meta else ""
 
 
 STRATA_COLUMNS = tuple((q, f"S_{q:g}") for q in S_Q_FRACTIONS)  # postprocess.strata

@@ -61,38 +61,27 @@ EXIT = {"complete": 0, "failed": 1, "interrupted": 130}
 
 
 def main(argv=None) -> int:
-    """Exit status: 0 complete, 1 failed (run.json says why), 2 bad input (nothing written),
-    130 interrupted (resume it)."""
-    try:
-        args = parser().parse_args(argv)
-    except ConfigError as e:  # a command line it cannot take: one line, not the usage
-        print(f"{PROG}: error: {e}", file=sys.stderr)
-        return 2
+    """Exit status: 0 complete, 1 failed (run.json says why) or a write that failed, 2 bad input
+    (nothing written), 130 interrupted (resume it); the error lines of heapcore.shell."""
+    from heapcore.shell import run_command
+    return run_command(PROG, lambda: _command(parser().parse_args(argv)))
+
+
+def _command(args) -> int:
     if args.command == "sweep":
-        try:
-            return sweep_command(args)
-        except ConfigError as e:
-            print(f"{PROG}: error: {e}", file=sys.stderr)
-            return 2
+        return sweep_command(args)
     from refsolver.run import resume, run
     stream = None if args.quiet else sys.stderr
-    try:
-        if not args.checkpoint_every > 0:
-            raise ConfigError(f"checkpoint_every = {args.checkpoint_every!r} must be a positive number of seconds")
-        if args.command == "resume":
-            path = resume(args.dir, stream, args.checkpoint_every, args.threads)
-        else:
-            cfg = config_from_args(args)
-            validate(cfg)
-            if unused_settings(cfg):
-                print(f"{PROG}: warning: {unused_settings(cfg)}", file=sys.stderr)
-            path = run(cfg, stream, args.checkpoint_every)
-    except ConfigError as e:
-        print(f"{PROG}: error: {e}", file=sys.stderr)
-        return 2
-    except OSError as e:  # the run directory could not be written (a full disk, say)
-        print(f"{PROG}: error: {e}", file=sys.stderr)
-        return 1
+    if not args.checkpoint_every > 0:
+        raise ConfigError(f"checkpoint_every = {args.checkpoint_every!r} must be a positive number of seconds")
+    if args.command == "resume":
+        path = resume(args.dir, stream, args.checkpoint_every, args.threads)
+    else:
+        cfg = config_from_args(args)
+        validate(cfg)
+        if unused_settings(cfg):
+            print(f"{PROG}: warning: {unused_settings(cfg)}", file=sys.stderr)
+        path = run(cfg, stream, args.checkpoint_every)
     status = json.loads((path / "run.json").read_text())
     print(f"wrote {path} ({status['status']}{': ' + status['status_reason'] if status['status_reason'] else ''})")
     return EXIT[status["status"]]

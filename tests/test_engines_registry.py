@@ -1,6 +1,7 @@
 """Engines registered by name (issue 36, item 1): the sweep runs a fourth engine defined in the
 test directory, and the analysis measures its heaps, with nothing in heapcore/ or postprocess/
 naming it; the three built-in engines come from the entry-point group heapdip.engines."""
+import ast
 import subprocess
 import sys
 from pathlib import Path
@@ -90,6 +91,20 @@ def test_the_analysis_asks_no_engine_by_name():
     LIGGGHTS output folder to the adapter: nothing it measures depends on which engine ran."""
     found = [(f.name, owner, v) for f in sorted((ROOT / "postprocess").glob("*.py")) for owner, v in _named_values(f)]
     assert found == [("cli.py", "parser", "liggghts"), ("cli.py", "main", "liggghts")], found
+
+
+def test_the_analysis_imports_no_engine_registry():
+    """postprocess reads what it needs from run.json and the study tables: it imports nothing of
+    heapcore.engines (issue 44), so measuring a run loads no engine's module."""
+    for f in sorted((ROOT / "postprocess").glob("*.py")):
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                names = [f"{node.module}.{a.name}" for a in node.names]
+            elif isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            else:
+                continue
+            assert not any(n.startswith("heapcore.engines") for n in names), (f.name, names)
 
 
 def test_a_run_records_its_configuration_and_an_old_one_gets_the_same(tmp_path):

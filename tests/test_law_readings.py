@@ -125,12 +125,19 @@ def test_the_whole_later_law_on_one_contact_needs_every_one_of_its_differences(k
 
 
 def test_the_readings_give_the_kernels_their_switches():
-    later = Material.from_config(resolve_law(RunConfig(law="hgm2014"))).law(1e-5)
+    material = Material.from_config(resolve_law(RunConfig(law="hgm2014")))
+    later = material.law(1e-5)
     assert (later.force_point, later.damping_t, later.spring_cut, later.length_factor, later.approach_cap,
-            later.floor_thickness) == (forces.FORCE_POINT_CENTROID, 0.25, True, 4.0, 4.0, 0.006)
-    paper = Material.from_config(RunConfig()).law(1e-5)
+            material.floor_thickness) == (forces.FORCE_POINT_CENTROID, 0.25, True, 4.0, 4.0, 0.006)
+    paper_material = Material.from_config(RunConfig())
+    paper = paper_material.law(1e-5)
     assert (paper.force_point, paper.damping_t, paper.spring_cut, paper.length_factor, paper.approach_cap,
-            paper.floor_thickness) == (forces.FORCE_POINT_CHORD, 1.0, False, 1.0, 0.0, 0.0)
+            paper_material.floor_thickness) == (forces.FORCE_POINT_CHORD, 1.0, False, 1.0, 0.0, 0.0)
+    # the base is a record of its own: the slab's centroid 3 mm under y = 0, the half-plane's l2 infinite
+    parts = generate("4x5", 1, 1)
+    slab = ContactModel(parts, material, 1e-5, 1e-3)._base()
+    half_plane = ContactModel(parts, paper_material, 1e-5, 1e-3)._base()
+    assert slab.present and slab.l2_y == -0.003 and np.isnan(half_plane.l2_y) and half_plane.mu == 0.6
 
 
 def _resting_particle(floor_thickness, x=0.01):

@@ -79,10 +79,9 @@ class AreaOverlapLaw(PyRunnerContacts):
         self.averaging = True
 
     def _apply(self):
-        O, V3 = self.O, self.Vector3
         history, new_history = self.history, {}
         pairs, base = [], []
-        for I in O.interactions:
+        for I in self.O.interactions:
             if not I.isReal:
                 continue
             id1, id2 = I.id1, I.id2
@@ -94,64 +93,75 @@ class AreaOverlapLaw(PyRunnerContacts):
             if not vol > 0.0:  # no overlap (or NaN), unless the bodies must overlap
                 self._check_no_overlap(id1, id2, wall)
                 continue
-            cp = g.contactPoint
-            sx, sy = cp[0], cp[1]
-            if wall:
-                pid = id2 if id1 == self.base_id else id1
-                k = self.index[pid]
-                st = self.states[pid]
-                self._check_overlap(vol, sx, sy, (k,), (st,), pid, None)
-                nx, ny = 0.0, 1.0  # from the base into the particle
-                rx, ry = sx - st.pos[0], sy - st.pos[1]
-                m = self.mass[k]
-                l1, vt, m_t = base_kinematics(rx, ry, st.vel[0], st.angVel[2], m, self.inertia[k])
-                A = vol / self.t
-                a_prev, ft_prev = history.get((id1, id2), (0.0, 0.0))
-                fn, ft, ft_el = contact_law(A, a_prev, ft_prev, l1, math.inf, m, m_t, vt,
-                                            self.Y, self.Yt, self.gamma_n, self.mu_base, self.dt, *PAPER_SWITCHES)
-                new_history[(id1, id2)] = (A, ft_el)
-                fx, fy = ft, fn  # F_n n - F_t t
-                O.forces.addF(pid, V3(fx, fy, 0.0))
-                O.forces.addT(pid, V3(0.0, 0.0, torque(rx, ry, fx, fy)))
-                base.append((k, sx, fn, ft))
-                if self.averaging:
-                    self.avg_fn[k] = self.avg_fn.get(k, 0.0) + fn
-                    self.avg_ft[k] = self.avg_ft.get(k, 0.0) + ft
-                    self.avg_fnx[k] = self.avg_fnx.get(k, 0.0) + fn * sx
-                continue
-            i, j = self.index[id1], self.index[id2]
-            si, sj = self.states[id1], self.states[id2]
-            self._check_overlap(vol, sx, sy, (i, j), (si, sj), id1, id2)
-            n = g.normal
-            nx, ny = n[0], n[1]
-            norm = math.hypot(nx, ny)
-            if norm == 0.0:
-                raise EngineError(f"YADE gave interaction {id1}-{id2} a normal along z (t = {O.time:.5f} s)")
-            nx, ny = nx / norm, ny / norm
-            pi_, pj_ = si.pos, sj.pos
-            if nx * (pj_[0] - pi_[0]) + ny * (pj_[1] - pi_[1]) < 0.0:  # from i to j
-                nx, ny = -nx, -ny
-            rix, riy = sx - pi_[0], sy - pi_[1]
-            rjx, rjy = sx - pj_[0], sy - pj_[1]
-            vi, vj = si.vel, sj.vel
-            l1, l2, vt, m_red, m_t = pair_kinematics(rix, riy, rjx, rjy, vi[0], vi[1], si.angVel[2],
-                                                     vj[0], vj[1], sj.angVel[2], nx, ny, self.mass[i],
-                                                     self.mass[j], self.inertia[i], self.inertia[j])
-            A = vol / self.t
             a_prev, ft_prev = history.get((id1, id2), (0.0, 0.0))
-            fn, ft, ft_el = contact_law(A, a_prev, ft_prev, l1, l2, m_red, m_t, vt,
-                                        self.Y, self.Yt, self.gamma_n, self.mu, self.dt, *PAPER_SWITCHES)
+            if wall:
+                A, ft_el = self._base_contact(id2 if id1 == self.base_id else id1, vol, g, a_prev, ft_prev, base)
+            else:
+                A, ft_el = self._pair_contact(id1, id2, vol, g, a_prev, ft_prev, pairs)
             new_history[(id1, id2)] = (A, ft_el)
-            fx, fy = force_on_j(fn, ft, nx, ny)
-            O.forces.addF(id2, V3(fx, fy, 0.0))
-            O.forces.addT(id2, V3(0.0, 0.0, torque(rjx, rjy, fx, fy)))
-            O.forces.addF(id1, V3(-fx, -fy, 0.0))
-            O.forces.addT(id1, V3(0.0, 0.0, -torque(rix, riy, fx, fy)))
-            pairs.append((i, j, sx, sy, nx, ny, fn, ft))
         self.history = new_history
         self.pairs, self.base = pairs, base
         if self.averaging:
             self.samples += 1
+
+    def _base_contact(self, pid, vol, g, a_prev, ft_prev, base):
+        """Body pid on the base (n = (0, 1), from the base into it), at YADE's contact point: its
+        force and torque added to O.forces, (k, Sx, F_n, F_t) to ``base``. Returns the history (A,
+        elastic F_t)."""
+        cp = g.contactPoint
+        sx, sy = cp[0], cp[1]
+        k = self.index[pid]
+        st = self.states[pid]
+        self._check_overlap(vol, sx, sy, (k,), (st,), pid, None)
+        rx, ry = sx - st.pos[0], sy - st.pos[1]
+        m = self.mass[k]
+        l1, vt, m_t = base_kinematics(rx, ry, st.vel[0], st.angVel[2], m, self.inertia[k])
+        A = vol / self.t
+        fn, ft, ft_el = contact_law(A, a_prev, ft_prev, l1, math.inf, m, m_t, vt,
+                                    self.Y, self.Yt, self.gamma_n, self.mu_base, self.dt, *PAPER_SWITCHES)
+        fx, fy = ft, fn  # F_n n - F_t t
+        self.O.forces.addF(pid, self.Vector3(fx, fy, 0.0))
+        self.O.forces.addT(pid, self.Vector3(0.0, 0.0, torque(rx, ry, fx, fy)))
+        base.append((k, sx, fn, ft))
+        if self.averaging:
+            self.avg_fn[k] = self.avg_fn.get(k, 0.0) + fn
+            self.avg_ft[k] = self.avg_ft.get(k, 0.0) + ft
+            self.avg_fnx[k] = self.avg_fnx.get(k, 0.0) + fn * sx
+        return A, ft_el
+
+    def _pair_contact(self, id1, id2, vol, g, a_prev, ft_prev, pairs):
+        """Bodies id1 and id2 at YADE's contact point and normal (turned to point from id1 to id2):
+        the force on each added to O.forces, (i, j, Sx, Sy, nx, ny, F_n, F_t) to ``pairs``. Returns
+        the history (A, elastic F_t)."""
+        O, V3 = self.O, self.Vector3
+        cp = g.contactPoint
+        sx, sy = cp[0], cp[1]
+        i, j = self.index[id1], self.index[id2]
+        si, sj = self.states[id1], self.states[id2]
+        self._check_overlap(vol, sx, sy, (i, j), (si, sj), id1, id2)
+        norm = math.hypot(g.normal[0], g.normal[1])
+        if norm == 0.0:
+            raise EngineError(f"YADE gave interaction {id1}-{id2} a normal along z (t = {O.time:.5f} s)")
+        nx, ny = g.normal[0] / norm, g.normal[1] / norm
+        pi_, pj_ = si.pos, sj.pos
+        if nx * (pj_[0] - pi_[0]) + ny * (pj_[1] - pi_[1]) < 0.0:  # from i to j
+            nx, ny = -nx, -ny
+        rix, riy = sx - pi_[0], sy - pi_[1]
+        rjx, rjy = sx - pj_[0], sy - pj_[1]
+        vi, vj = si.vel, sj.vel
+        l1, l2, vt, m_red, m_t = pair_kinematics(rix, riy, rjx, rjy, vi[0], vi[1], si.angVel[2],
+                                                 vj[0], vj[1], sj.angVel[2], nx, ny, self.mass[i],
+                                                 self.mass[j], self.inertia[i], self.inertia[j])
+        A = vol / self.t
+        fn, ft, ft_el = contact_law(A, a_prev, ft_prev, l1, l2, m_red, m_t, vt,
+                                    self.Y, self.Yt, self.gamma_n, self.mu, self.dt, *PAPER_SWITCHES)
+        fx, fy = force_on_j(fn, ft, nx, ny)
+        O.forces.addF(id2, V3(fx, fy, 0.0))
+        O.forces.addT(id2, V3(0.0, 0.0, torque(rjx, rjy, fx, fy)))
+        O.forces.addF(id1, V3(-fx, -fy, 0.0))
+        O.forces.addT(id1, V3(0.0, 0.0, -torque(rix, riy, fx, fy)))
+        pairs.append((i, j, sx, sy, nx, ny, fn, ft))
+        return A, ft_el
 
     def _check_overlap(self, vol, sx, sy, ks, states, id1, id2):
         """The failures YADE's law would pass over silently (zero force): an overlap larger than

@@ -214,13 +214,8 @@ def main(argv, yade_globals):
 
 
 if __name__ == "__main__":
-    try:
-        code = main(sys.argv[1:], globals())
-    except ConfigError as e:
-        print(f"heap.py: error: {e}", file=sys.stderr)
-        code = 2
-    except OSError as e:  # a write that failed (a full disk, a read-only directory): the run directory as it was
-        print(f"heap.py: error: {e.filename + ': ' if e.filename else ''}{e.strerror or e}", file=sys.stderr)
-        code = 1
+    from heapcore.shell import run_command  # the exit status and error lines of every heapdip command
+    code = run_command("heap.py", lambda: main(sys.argv[1:], globals()))
     sys.stdout.flush()
+    sys.stderr.flush()
     os._exit(code)  # yade's -x would exit 0 whatever happened; the exit status must tell
