@@ -1,16 +1,17 @@
-"""LIGGGHTS as an engine of the sweep (heapcore.engines): liggghts_inputs/heap.in through
-tools/liggghts_heap.sh, which converts its output into the run directory. A LIGGGHTS heap does
+"""LIGGGHTS as an engine of the sweep (heapcore.engines): liggghts_inputs/heap.in through the
+adapter, ``python -m liggghts_adapter run`` under the sweep's own Python (sys.executable), which
+checks N, NP and OUT itself and converts the output into the run directory. A LIGGGHTS heap does
 not resume: an unfinished one starts again. Its [[config]] keys are n, np (MPI ranks) and vars
-(the deck's variables); its seeds are primes above 10000, which the deck's random streams need."""
+(the deck's variables), checked as the adapter checks them; its seeds are primes above 10000,
+which the deck's random streams need."""
 import shutil
+import sys
 from dataclasses import dataclass
-from pathlib import Path
 
 from heapcore.engines import SweepEngine
 from heapcore.errors import ConfigError
+from liggghts_adapter.heap import rank_count, sphere_count
 
-ROOT = Path(__file__).resolve().parents[1]
-MAX_SPHERES = 100_000  # as tools/liggghts_heap.sh
 KEYS = ("n", "np", "vars")
 
 
@@ -39,10 +40,10 @@ class LiggghtsEngine(SweepEngine):
         if bad:
             raise ConfigError(f"unknown LIGGGHTS key(s) {', '.join(bad)} ({', '.join(KEYS)})")
         n, np_ = keys.get("n"), keys.get("np", 1)
-        if not (isinstance(n, int) and not isinstance(n, bool) and 1 <= n <= MAX_SPHERES):
-            raise ConfigError(f"n = {n!r} must be a whole number of spheres from 1 to {MAX_SPHERES}")
-        if not (isinstance(np_, int) and np_ >= 1):
-            raise ConfigError(f"np = {np_!r} must be a positive number of MPI ranks")
+        for value in (n, np_):
+            if not isinstance(value, int) or isinstance(value, bool):  # a TOML float or text: not a count
+                raise ConfigError(f"n = {n!r} and np = {np_!r} must be whole numbers (spheres, MPI ranks)")
+        n, np_ = sphere_count(n), rank_count(np_)  # the adapter's own checks
         if not isinstance(keys.get("vars", {}), dict):
             raise ConfigError("vars must be a table of the deck's variables")
         if not is_liggghts_seed(seed):
@@ -55,8 +56,7 @@ class LiggghtsEngine(SweepEngine):
             shutil.rmtree(raw)  # the raw output of a run that did not finish is not a result
         c = job.cfg
         variables = [a for k, v in sorted(c.vars.items()) for a in ("-var", k, str(v))]
-        # absolute: the wrapper runs from the repository's root
-        return ["bash", str(ROOT / "tools" / "liggghts_heap.sh"), str(c.n), str(job.out.absolute()),
+        return [sys.executable, "-m", "liggghts_adapter", "run", str(c.n), str(job.out.absolute()),
                 str(c.np), "-var", "seed", str(c.seed), *variables]
 
     def work(self, job):

@@ -243,7 +243,8 @@ def test_one_sweep_file_mixes_the_three_engines(tmp_path):
     assert yade[yade.index("--integrator") + 1] == "leapfrog" and yade[yade.index("--seed") + 1] == "2"
     assert yade[yade.index("--drop-height") + 1] == "0.1" and yade[yade.index("--contact") + 1] == "polygon2d"  # YADE's defaults
     assert yade[yade.index("--out") + 1] == str(tmp_path / "runs" / "yade" / "seed-2")
-    assert lig[1].endswith("tools/liggghts_heap.sh") and lig[2:4] == ["20", str((tmp_path / "runs" / "lig" / "seed-10007").absolute())]
+    assert lig[:4] == [sys.executable, "-m", "liggghts_adapter", "run"]
+    assert lig[4:6] == ["20", str((tmp_path / "runs" / "lig" / "seed-10007").absolute())]
     assert lig[lig.index("seed") + 1] == "10007" and ["-var", "settle_max", "0.5"] == lig[-3:]
     # a complete YADE heap of another heapcore version is another heap: left alone; a LIGGGHTS one is kept
     for job, version in ((jobs["yade"], "0.0.1"), (jobs["lig"], None)):
