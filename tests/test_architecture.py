@@ -46,7 +46,7 @@ def test_every_package_of_the_tree_has_its_layer():
 
 # the one crossing, stated in docs/ARCHITECTURE.md: heapdip-post's `liggghts` subcommand runs the
 # adapter's conversion in a subprocess (a convenience; postprocess reads none of its files)
-CROSSINGS = {"postprocess/cli.py": {"liggghts_adapter"}}
+CROSSINGS = {"postprocess/commands/liggghts.py": {"liggghts_adapter"}}
 
 
 @pytest.mark.parametrize("package", sorted(ALLOWED))

@@ -89,14 +89,16 @@ def test_the_core_holds_no_engine_and_no_engines_defaults():
 def test_the_analysis_asks_no_engine_by_name():
     """postprocess names an engine only as the name of its `liggghts` subcommand, which hands a
     LIGGGHTS output folder to the adapter: nothing it measures depends on which engine ran."""
-    found = [(f.name, owner, v) for f in sorted((ROOT / "postprocess").glob("*.py")) for owner, v in _named_values(f)]
-    assert found == [("cli.py", "parser", "liggghts"), ("cli.py", "main", "liggghts")], found
+    found = [(str(f.relative_to(ROOT / "postprocess")), owner, v) for f in sorted((ROOT / "postprocess").rglob("*.py"))
+             for owner, v in _named_values(f)]
+    assert found == [("cli.py", "main", "liggghts"), ("commands/__init__.py", "COMMANDS", "liggghts"),
+                     ("commands/liggghts.py", "add", "liggghts")], found
 
 
 def test_the_analysis_imports_no_engine_registry():
     """postprocess reads what it needs from run.json and the study tables: it imports nothing of
     heapcore.engines (issue 44), so measuring a run loads no engine's module."""
-    for f in sorted((ROOT / "postprocess").glob("*.py")):
+    for f in sorted((ROOT / "postprocess").rglob("*.py")):
         for node in ast.walk(ast.parse(f.read_text())):
             if isinstance(node, ast.ImportFrom):
                 names = [f"{node.module}.{a.name}" for a in node.names]
