@@ -112,32 +112,33 @@ def respond(A, A_prev, ft_prev, l1, l2, m_red, m_t, vt, nx, ny, mu, law, rocks, 
     return fn, ft, ft_el, fx, fy, couple
 
 
-@njit(cache=True, error_model="numpy")
-def write_row(row, A, ft_el, fn, ft, sx, sy, nx, ny, fx, fy, couple):
-    """One contact's output row (COLUMNS)."""
-    row[COL_A], row[COL_FT_EL], row[COL_FN], row[COL_FT] = A, ft_el, fn, ft
-    row[COL_SX], row[COL_SY], row[COL_NX], row[COL_NY] = sx, sy, nx, ny
-    row[COL_FX], row[COL_FY], row[COL_COUPLE] = fx, fy, couple
+@njit(cache=True, error_model="numpy", inline="always")  # inlined: arrays passed to a call cost reference counts
+def write_row(out, r, A, ft_el, fn, ft, sx, sy, nx, ny, fx, fy, couple):
+    """Row r of the output table out (COLUMNS). (The table and an index, not a row's view: a view
+    per contact costs its reference counting in the hot loop.)"""
+    out[r, COL_A], out[r, COL_FT_EL], out[r, COL_FN], out[r, COL_FT] = A, ft_el, fn, ft
+    out[r, COL_SX], out[r, COL_SY], out[r, COL_NX], out[r, COL_NY] = sx, sy, nx, ny
+    out[r, COL_FX], out[r, COL_FY], out[r, COL_COUPLE] = fx, fy, couple
 
 
-@njit(cache=True, error_model="numpy")
-def half_plane_contact(verts_i, nv, pos_i, vel_i, mass_i, inertia_i, wx, wy, c, s, wvx, wvy, ww, mu, l2_x, l2_y,
-                       a_prev, ft_prev, law, local, row):
+@njit(cache=True, error_model="numpy", inline="always")  # inlined: arrays passed to a call cost reference counts
+def half_plane_contact(verts, i, nv, pos, vel, mass_i, inertia_i, wx, wy, c, s, wvx, wvy, ww, mu, l2_x, l2_y,
+                       a_prev, ft_prev, law, local, out, r):
     """A particle on a half-plane (the base, or a wall of any orientation, fixed or moving): the
     overlap is the particle's part inside it, S the middle of the stretch of its boundary inside
     the particle (or the overlap's centroid, ``law.force_point``), n = (-sin theta, cos theta)
     into the particle, and the particle is body j.
 
-    verts_i (K, 2): the particle's world vertices (m), nv of them; pos_i, vel_i (3,): its pose
-    and rates; wx, wy (m), c, s: the half-plane's origin and the cosine and sine of its turn;
+    verts (N, K, 2): the particles' world vertices (m), particle i's nv of them; pos, vel (N, 3):
+    their poses and rates; wx, wy (m), c, s: the half-plane's origin and the cosine and sine of its turn;
     wvx, wvy (m/s), ww (rad/s): the origin's velocity and the spin about it; mu: friction;
     l2_x, l2_y (m): the point l2 is measured from (NaN: l2 = inf, the paper's base); a_prev,
     ft_prev: the committed history (m^2, N); local (K, 2): scratch.
-    Writes row (COLUMNS; untouched without an overlap). Returns (touching, Fx, Fy (N), the torque
+    Writes row r of out (COLUMNS; untouched without an overlap). Returns (touching, Fx, Fy (N), the torque
     on the particle (N m)). The base y <= 0 is the pose (0, 0), cos 1, sin 0, at rest, and gives
     its arithmetic bit for bit."""
     for k in range(nv):
-        dx, dy = verts_i[k, 0] - wx, verts_i[k, 1] - wy
+        dx, dy = verts[i, k, 0] - wx, verts[i, k, 1] - wy
         local[k, 0] = c * dx + s * dy
         local[k, 1] = -s * dx + c * dy
     A, ox, oy, x1, y1, x2, y2, n_cross = base_overlap(local, nv)
@@ -149,34 +150,34 @@ def half_plane_contact(verts_i, nv, pos_i, vel_i, mass_i, inertia_i, wx, wy, c, 
     l2 = np.inf
     if not np.isnan(l2_x):
         l2 = np.sqrt((sx - l2_x) * (sx - l2_x) + (sy - l2_y) * (sy - l2_y))
-    rx, ry = sx - pos_i[0], sy - pos_i[1]
+    rx, ry = sx - pos[i, 0], sy - pos[i, 1]
     ux = wvx - ww * (sy - wy)  # the half-plane's velocity at S
     uy = wvy + ww * (sx - wx)
-    l1, vt, m_t = wall_kinematics(rx, ry, vel_i[0], vel_i[1], vel_i[2], ux, uy, nx, ny, mass_i, inertia_i)
+    l1, vt, m_t = wall_kinematics(rx, ry, vel[i, 0], vel[i, 1], vel[i, 2], ux, uy, nx, ny, mass_i, inertia_i)
     chord = np.sqrt((x2 - x1) * (x2 - x1) + (y2 - y1) * (y2 - y1))
     fn, ft, ft_el, fx, fy, couple = respond(A, a_prev, ft_prev, l1, l2, mass_i, m_t, vt, nx, ny, mu, law,
-                                            n_cross == 2, chord, vel_i[2] - ww, 1.0 / inertia_i)
-    write_row(row, A, ft_el, fn, ft, sx, sy, nx, ny, fx, fy, couple)
+                                            n_cross == 2, chord, vel[i, 2] - ww, 1.0 / inertia_i)
+    write_row(out, r, A, ft_el, fn, ft, sx, sy, nx, ny, fx, fy, couple)
     return True, fx, fy, torque(rx, ry, fx, fy) + couple
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")  # inlined: arrays passed to a call cost reference counts
 def _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base, law, local, base_out):
     """Particle i on the base (``Base``), the half-plane y <= 0 at rest (``half_plane_contact``),
     or a fixed slab under y = 0, whose overlap with a particle is the same and whose centroid
     gives l2. Writes base_out[i] and returns the force (N) and torque (N m) on the particle."""
-    touching, fx, fy, tq = half_plane_contact(verts[i], n_vert[i], pos[i], vel[i], mass[i], inertia[i],
+    touching, fx, fy, tq = half_plane_contact(verts, i, n_vert[i], pos, vel, mass[i], inertia[i],
                                               0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, base.mu,
                                               0.0 if np.isfinite(base.l2_y) else np.nan, base.l2_y,
-                                              base.area[i], base.ft[i], law, local, base_out[i])
+                                              base.area[i], base.ft[i], law, local, base_out, i)
     return fx, fy, tq
 
 
-@njit(cache=True, error_model="numpy")
-def pair_contact(p, i, j, pos, vel, verts, n_vert, mass, inertia, hist_area, hist_ft, pair_sep, law, sc, row):
+@njit(cache=True, error_model="numpy", inline="always")  # inlined: arrays passed to a call cost reference counts
+def pair_contact(p, i, j, pos, vel, verts, n_vert, mass, inertia, hist_area, hist_ft, pair_sep, law, sc, pair_out):
     """The contact of particles i < j (pair p of the list): their overlap (``pair_overlap``, which
-    updates pair_sep[p]), its frame (``outline_frame``: n from i to j), the law at S. Writes row
-    (COLUMNS) when they overlap. Returns how the outlines cross: -1 without an overlap, else
+    updates pair_sep[p]), its frame (``outline_frame``: n from i to j), the law at S. Writes
+    pair_out[p] (COLUMNS) when they overlap. Returns how the outlines cross: -1 without an overlap, else
     n_cross (below 2: one inside the other; more than 2: counted by the caller)."""
     A, ox, oy, x1, y1, x2, y2, n_cross = pair_overlap(verts, i, n_vert[i], j, n_vert[j], pos[i, 0], pos[i, 1],
                                                       pos[j, 0], pos[j, 1], sc, pair_sep, p)
@@ -196,11 +197,11 @@ def pair_contact(p, i, j, pos, vel, verts, n_vert, mass, inertia, hist_area, his
     fn, ft, ft_el, fx, fy, couple = respond(A, hist_area[p], hist_ft[p], l1, l2, m_red, m_t, vt, nx, ny, law.mu,
                                             law, n_cross == 2, chord, vel[j, 2] - vel[i, 2],
                                             1.0 / inertia[i] + 1.0 / inertia[j])
-    write_row(row, A, ft_el, fn, ft, sx, sy, nx, ny, fx, fy, couple)
+    write_row(pair_out, p, A, ft_el, fn, ft, sx, sy, nx, ny, fx, fy, couple)
     return n_cross
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")  # inlined: arrays passed to a call cost reference counts
 def _bounding_box(pos, body, n_vert, i, verts, aabb):
     """Particle i's world vertices (into verts[i]) and their box xmin, xmax, ymin, ymax (aabb[i])."""
     world_vertices_of(pos, body, n_vert, i, verts)
@@ -212,7 +213,7 @@ def _bounding_box(pos, body, n_vert, i, verts, aabb):
     aabb[i, 0], aabb[i, 1], aabb[i, 2], aabb[i, 3] = xmin, xmax, ymin, ymax
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")  # inlined: arrays passed to a call cost reference counts
 def _gather(i, pos, mass, inertia, pair_out, first_of, second_of, of_second, fx_i, fy_i, tq_i):
     """Particle i's force and torque: (fx_i, fy_i, tq_i) so far (its base contact) plus its pairs,
     in the order of the list (those where it is second, then those where it is first), so that
@@ -267,7 +268,7 @@ def evaluate(pos, vel, n, bodies, pairs, base, law, out, stats):
                     or aabb[i, 3] < aabb[j, 2] or aabb[j, 3] < aabb[i, 2]):
                 continue
             n_cross = pair_contact(p, i, j, pos, vel, verts, n_vert, mass, inertia, hist_area, hist_ft, pair_sep,
-                                   law, sc, pair_out[p])
+                                   law, sc, pair_out)
             if n_cross > 2:
                 chunk_stats[c, STAT_MULTI_CROSS] += 1
             elif n_cross == 0 or n_cross == 1:
@@ -276,7 +277,8 @@ def evaluate(pos, vel, n, bodies, pairs, base, law, out, stats):
     local = np.empty_like(verts)  # each particle's vertices in the base's frame
     for i in prange(n):
         fx_i, fy_i, tq_i = 0.0, 0.0, 0.0
-        base_out[i, :] = 0.0
+        for k in range(BASE_COLUMNS):
+            base_out[i, k] = 0.0
         if base.present and aabb[i, 2] < 0.0:
             fx_i, fy_i, tq_i = _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base, law, local[i], base_out)
         fx_i, fy_i, tq_i = _gather(i, pos, mass, inertia, pair_out, first_of, second_of, of_second, fx_i, fy_i, tq_i)

@@ -45,18 +45,18 @@ Walls = namedtuple("Walls", [
 ])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")  # inlined: arrays passed to a call cost reference counts
 def polygon_wall_contact(i, pos, vel, verts, nv, mass_i, inertia_i, walls, w, wv, a_prev, ft_prev, law, V, sc, sep,
-                         row):
+                         out, r):
     """Particle i on the convex polygon wall w (world vertices wv (K, 2)): the overlap of the two
     outlines (``pair_overlap``), its frame (``outline_frame``: n into the particle, whose centre
     lies on n's side of the overlap: a long thin wall's own centre says nothing there), the wall
-    as body i of infinite mass, the law at S. V (2, K, 2), sc, sep: scratch. Writes row (COLUMNS)
-    when they touch. Returns (touching, Fx, Fy (N), the torque on the particle (N m))."""
+    as body i of infinite mass, the law at S. wv (W, K, 2): the walls' world vertices; V (2, K, 2),
+    sc, sep: scratch. Writes row r of out (COLUMNS) when they touch. Returns (touching, Fx, Fy (N), the torque on the particle (N m))."""
     wx, wy = walls.pose[w, 0], walls.pose[w, 1]
     nw = walls.n_vert[w]
     for k in range(nw):
-        V[0, k, 0], V[0, k, 1] = wv[k, 0], wv[k, 1]
+        V[0, k, 0], V[0, k, 1] = wv[w, k, 0], wv[w, k, 1]
     for k in range(nv):
         V[1, k, 0], V[1, k, 1] = verts[i, k, 0], verts[i, k, 1]
     sep[0] = SEP_UNKNOWN
@@ -78,7 +78,7 @@ def polygon_wall_contact(i, pos, vel, verts, nv, mass_i, inertia_i, walls, w, wv
     chord = np.sqrt((x2 - x1) * (x2 - x1) + (y2 - y1) * (y2 - y1))
     fn, ft, ft_el, fx, fy, couple = respond(A, a_prev, ft_prev, l1, l2, mass_i, m_t, vt, nx, ny, walls.mu[w], law,
                                             n_cross == 2, chord, vel[i, 2] - walls.vel[w, 2], 1.0 / inertia_i)
-    write_row(row, A, ft_el, fn, ft, sx, sy, nx, ny, fx, fy, couple)
+    write_row(out, r, A, ft_el, fn, ft, sx, sy, nx, ny, fx, fy, couple)
     return True, fx, fy, torque(rx, ry, fx, fy) + couple
 
 
@@ -119,35 +119,39 @@ def wall_forces(pos, vel, n, bodies, verts, walls, hist_area, hist_ft, law, acc,
     local = np.empty((n_chunks, MAX_VERT, 2))  # a particle in a half-plane's frame
     scratch = np.empty((n_chunks, *SCRATCH_SHAPE))
     seps = np.empty((n_chunks, 1), np.int64)
+    rows = wall_out.reshape(wall_out.shape[0] * n_walls, WALL_COLUMNS)  # particle i's wall w: row i W + w
     for ch in prange(n_chunks):
+        V, P, sc, sep = pair_v[ch], local[ch], scratch[ch], seps[ch]
         for i in range(ch * n // n_chunks, (ch + 1) * n // n_chunks):
             fx_i, fy_i, tq_i = acc[i, 0] * mass[i], acc[i, 1] * mass[i], acc[i, 2] * inertia[i]
             for w in range(n_walls):
-                wall_out[i, w, :] = 0.0
+                r = i * n_walls + w
+                for q in range(WALL_COLUMNS):
+                    rows[r, q] = 0.0
                 touching, fx, fy, tq = False, 0.0, 0.0, 0.0
                 if walls.kind[w] == WALL_HALF_PLANE:
                     wx, wy = walls.pose[w, 0], walls.pose[w, 1]
                     c, s = np.cos(walls.pose[w, 2]), np.sin(walls.pose[w, 2])
                     if -s * (pos[i, 0] - wx) + c * (pos[i, 1] - wy) < radius[i]:
                         touching, fx, fy, tq = half_plane_contact(
-                            verts[i], n_vert[i], pos[i], vel[i], mass[i], inertia[i], wx, wy, c, s,
+                            verts, i, n_vert[i], pos, vel, mass[i], inertia[i], wx, wy, c, s,
                             walls.vel[w, 0], walls.vel[w, 1], walls.vel[w, 2], walls.mu[w],
                             wx if walls.finite_l2[w] else np.nan, wy, hist_area[i, w], hist_ft[i, w], law,
-                            local[ch], wall_out[i, w])
+                            P, rows, r)
                 else:
                     dxw, dyw = pos[i, 0] - walls.pose[w, 0], pos[i, 1] - walls.pose[w, 1]
                     reach = radius[i] + walls.radius[w]
                     if dxw * dxw + dyw * dyw < reach * reach:
                         touching, fx, fy, tq = polygon_wall_contact(
-                            i, pos, vel, verts, n_vert[i], mass[i], inertia[i], walls, w, wv[w], hist_area[i, w],
-                            hist_ft[i, w], law, pair_v[ch], scratch[ch], seps[ch], wall_out[i, w])
+                            i, pos, vel, verts, n_vert[i], mass[i], inertia[i], walls, w, wv, hist_area[i, w],
+                            hist_ft[i, w], law, V, sc, sep, rows, r)
                 if touching:
                     fx_i += fx
                     fy_i += fy
                     tq_i += tq
             for w in range(n_walls):  # the step's history, committed
-                hist_area[i, w] = wall_out[i, w, COL_A]
-                hist_ft[i, w] = wall_out[i, w, COL_FT_EL]
+                hist_area[i, w] = rows[i * n_walls + w, COL_A]
+                hist_ft[i, w] = rows[i * n_walls + w, COL_FT_EL]
             force[i, 0] = fx_i
             force[i, 1] = fy_i
             force[i, 2] = tq_i
