@@ -13,6 +13,8 @@ from collections import namedtuple
 import numpy as np
 from numba import njit, prange
 
+from polycontact.numba_setup import INLINE_HELPERS
+
 import polycontact.contact_frame as frame_py
 import polycontact.contact_law as law_py
 from polycontact.contact_frame import (COL_A, COL_COUPLE, COL_FN, COL_FT, COL_FT_EL, COL_FX, COL_FY, COL_NX, COL_NY,
@@ -112,7 +114,7 @@ def respond(A, A_prev, ft_prev, l1, l2, m_red, m_t, vt, nx, ny, mu, law, rocks, 
     return fn, ft, ft_el, fx, fy, couple
 
 
-@njit(cache=True, error_model="numpy", inline="always")  # inlined: arrays passed to a call cost reference counts
+@njit(cache=True, error_model="numpy", inline=INLINE_HELPERS)  # polycontact.numba_setup
 def write_row(out, r, A, ft_el, fn, ft, sx, sy, nx, ny, fx, fy, couple):
     """Row r of the output table out (COLUMNS). (The table and an index, not a row's view: a view
     per contact costs its reference counting in the hot loop.)"""
@@ -121,7 +123,7 @@ def write_row(out, r, A, ft_el, fn, ft, sx, sy, nx, ny, fx, fy, couple):
     out[r, COL_FX], out[r, COL_FY], out[r, COL_COUPLE] = fx, fy, couple
 
 
-@njit(cache=True, error_model="numpy", inline="always")  # inlined: arrays passed to a call cost reference counts
+@njit(cache=True, error_model="numpy", inline=INLINE_HELPERS)  # polycontact.numba_setup
 def half_plane_contact(verts, i, nv, pos, vel, mass_i, inertia_i, wx, wy, c, s, wvx, wvy, ww, mu, l2_x, l2_y,
                        a_prev, ft_prev, law, local, out, r):
     """A particle on a half-plane (the base, or a wall of any orientation, fixed or moving): the
@@ -161,7 +163,7 @@ def half_plane_contact(verts, i, nv, pos, vel, mass_i, inertia_i, wx, wy, c, s, 
     return True, fx, fy, torque(rx, ry, fx, fy) + couple
 
 
-@njit(cache=True, error_model="numpy", inline="always")  # inlined: arrays passed to a call cost reference counts
+@njit(cache=True, error_model="numpy", inline=INLINE_HELPERS)  # polycontact.numba_setup
 def _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base, law, local, base_out):
     """Particle i on the base (``Base``), the half-plane y <= 0 at rest (``half_plane_contact``),
     or a fixed slab under y = 0, whose overlap with a particle is the same and whose centroid
@@ -173,7 +175,7 @@ def _base_contact(pos, vel, i, verts, n_vert, mass, inertia, base, law, local, b
     return fx, fy, tq
 
 
-@njit(cache=True, error_model="numpy", inline="always")  # inlined: arrays passed to a call cost reference counts
+@njit(cache=True, error_model="numpy", inline=INLINE_HELPERS)  # polycontact.numba_setup
 def pair_contact(p, i, j, pos, vel, verts, n_vert, mass, inertia, hist_area, hist_ft, pair_sep, law, sc, pair_out):
     """The contact of particles i < j (pair p of the list): their overlap (``pair_overlap``, which
     updates pair_sep[p]), its frame (``outline_frame``: n from i to j), the law at S. Writes
@@ -201,7 +203,7 @@ def pair_contact(p, i, j, pos, vel, verts, n_vert, mass, inertia, hist_area, his
     return n_cross
 
 
-@njit(cache=True, error_model="numpy", inline="always")  # inlined: arrays passed to a call cost reference counts
+@njit(cache=True, error_model="numpy", inline=INLINE_HELPERS)  # polycontact.numba_setup
 def _bounding_box(pos, body, n_vert, i, verts, aabb):
     """Particle i's world vertices (into verts[i]) and their box xmin, xmax, ymin, ymax (aabb[i])."""
     world_vertices_of(pos, body, n_vert, i, verts)
@@ -213,7 +215,7 @@ def _bounding_box(pos, body, n_vert, i, verts, aabb):
     aabb[i, 0], aabb[i, 1], aabb[i, 2], aabb[i, 3] = xmin, xmax, ymin, ymax
 
 
-@njit(cache=True, error_model="numpy", inline="always")  # inlined: arrays passed to a call cost reference counts
+@njit(cache=True, error_model="numpy", inline=INLINE_HELPERS)  # polycontact.numba_setup
 def _gather(i, pos, mass, inertia, pair_out, first_of, second_of, of_second, fx_i, fy_i, tq_i):
     """Particle i's force and torque: (fx_i, fy_i, tq_i) so far (its base contact) plus its pairs,
     in the order of the list (those where it is second, then those where it is first), so that

@@ -38,6 +38,12 @@ if "NUMBA_THREADING_LAYER" not in os.environ:
 
 PACKAGES = ("polycontact", "refsolver")  # the packages whose modules numba compiles
 
+# The contact frame's helpers (polycontact.forces, .walls) take arrays; a call that is not
+# inlined counts their references, and made refsolver's step 1.7-2.6 times slower. Inlined at
+# numba's level they cost nothing, but Debian's numba 0.56 (YADE's) then took over 26 minutes to
+# compile the kernels, against about 13: it inlines them only from numba 0.57 on (.venv's).
+INLINE_HELPERS = "always" if tuple(int(v) for v in numba.__version__.split(".")[:2]) >= (0, 57) else "never"
+
 
 def kernel_sources(root: Path = Path(__file__).parents[1]) -> list[Path]:
     """The modules numba compiles: those of polycontact and refsolver (under ``root``) that jit a

@@ -24,6 +24,8 @@ import numpy as np
 import polycontact.numba_setup  # noqa: F401  (threading layer, before any kernel)
 from numba import njit, prange
 
+from polycontact.numba_setup import INLINE_HELPERS
+
 from polycontact.contact_frame import COL_A, COL_FT_EL, COLUMNS
 from polycontact.forces import (force_point, half_plane_contact, outline_frame, respond, torque, wall_kinematics,
                                 write_row)
@@ -45,7 +47,7 @@ Walls = namedtuple("Walls", [
 ])
 
 
-@njit(cache=True, error_model="numpy", inline="always")  # inlined: arrays passed to a call cost reference counts
+@njit(cache=True, error_model="numpy", inline=INLINE_HELPERS)  # polycontact.numba_setup
 def polygon_wall_contact(i, pos, vel, verts, nv, mass_i, inertia_i, walls, w, wv, a_prev, ft_prev, law, V, sc, sep,
                          out, r):
     """Particle i on the convex polygon wall w (world vertices wv (K, 2)): the overlap of the two
