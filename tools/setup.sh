@@ -88,7 +88,7 @@ if [ -z "${HEAPDIP_NO_ENGINES:-}" ]; then
             "$cache"/*/walls.wall_forces-*.nbi "$cache"/*/polygon2d.turns-*.nbi >/dev/null 2>&1; then
         say "YADE's polygon2d kernels compiled"
     else
-        say "compiling YADE's polygon2d kernels with Debian's numba (once; about 10 min)"
+        say "compiling YADE's polygon2d kernels with Debian's numba (once; about 15 min)"
         warm=$(mktemp -d)
         if ! /usr/bin/python3 -m polycontact.warm >"$warm/log" 2>&1 || \
                 ! yade -n -x yade_scripts/heap.py --n 2 --settle-max-time 0.01 --average-time 0.001 --quiet \
