@@ -230,8 +230,8 @@ class RunConfig:
         cfg = base or cls()
         try:
             flat = flatten_parts(read_toml(path), cls)
-        except ConfigError as e:
-            raise ConfigError(f"{path}: {e}") from None
+        except ConfigError as e:  # named by its file once (the reader's own lines name it already)
+            raise ConfigError(str(e) if str(e).startswith(f"{path}:") else f"{path}: {e}") from None
         for name, value in flat.items():
             setattr(cfg, name, value)
         return cfg
